@@ -1,0 +1,33 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Few executables on purpose: each PCL-including translation unit is costly.
+# finst_core_tests: Eigen-only modules. finst_pcl_tests: PCL adaptors and I/O.
+add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp)
+target_link_libraries(finst_core_tests PRIVATE finst::finst GTest::gtest_main)
+finst_target_warnings(finst_core_tests)
+gtest_discover_tests(finst_core_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(finst_pcl_tests test_pcl_adaptors.cpp)
+target_link_libraries(finst_pcl_tests PRIVATE finst::finst GTest::gtest_main)
+finst_target_warnings(finst_pcl_tests)
+gtest_discover_tests(finst_pcl_tests DISCOVERY_TIMEOUT 60)
+
+# Consumer test: install finst into a staging prefix, then configure, build and
+# run tests/consumer, a separate project that only knows find_package(finst).
+set(FINST_STAGING "${CMAKE_CURRENT_BINARY_DIR}/staging")
+set(FINST_CONSUMER_FLAGS "${CMAKE_CXX_FLAGS}")
+if(FINST_SANITIZE)
+  string(APPEND FINST_CONSUMER_FLAGS " -fsanitize=address,undefined")
+endif()
+add_test(NAME finst_install
+  COMMAND "${CMAKE_COMMAND}" --install "${PROJECT_BINARY_DIR}" --prefix "${FINST_STAGING}" --config $<CONFIG>)
+set_tests_properties(finst_install PROPERTIES FIXTURES_SETUP finst_staged)
+add_test(NAME finst_consumer
+  COMMAND "${CMAKE_CTEST_COMMAND}" --build-and-test
+    "${CMAKE_CURRENT_SOURCE_DIR}/consumer" "${CMAKE_CURRENT_BINARY_DIR}/consumer"
+    --build-generator "${CMAKE_GENERATOR}"
+    --build-options "-DCMAKE_PREFIX_PATH=${FINST_STAGING}" "-DCMAKE_BUILD_TYPE=$<CONFIG>"
+      "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}"
+    --test-command finst_consumer)
+set_tests_properties(finst_consumer PROPERTIES FIXTURES_REQUIRED finst_staged TIMEOUT 900)
