@@ -31,3 +31,10 @@ add_test(NAME finst_consumer
       "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}"
     --test-command finst_consumer)
 set_tests_properties(finst_consumer PROPERTIES FIXTURES_REQUIRED finst_staged TIMEOUT 900)
+
+# A consumer declared CXX-only gets finstConfig.cmake's message, not a VTK error.
+add_test(NAME finst_consumer_without_c
+  COMMAND "${CMAKE_COMMAND}" -S "${CMAKE_CURRENT_SOURCE_DIR}/consumer_cxx_only"
+    -B "${CMAKE_CURRENT_BINARY_DIR}/consumer_cxx_only" "-DCMAKE_PREFIX_PATH=${FINST_STAGING}")
+set_tests_properties(finst_consumer_without_c PROPERTIES FIXTURES_REQUIRED finst_staged
+  PASS_REGULAR_EXPRESSION "finst needs the C language enabled")
