@@ -30,14 +30,24 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
 # ---------------------------------------------------------------- the library
-add_library(finst INTERFACE)
+# Header-mostly: the templated modules live in include/finst/; src/ holds what
+# need not be a template (PCD sequence I/O, the scene renderer).
+add_library(finst STATIC
+  src/io/pcd_parser.cpp
+  src/io/pcd_sequence.cpp
+  src/io/output_folder.cpp
+  src/io/sequence_info.cpp)
 add_library(finst::finst ALIAS finst)
-target_compile_features(finst INTERFACE cxx_std_17)
-target_include_directories(finst INTERFACE
+set_target_properties(finst PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME finst)
+target_compile_features(finst PUBLIC cxx_std_17)
+target_include_directories(finst PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(finst INTERFACE Eigen3::Eigen ${FINST_PCL_TARGETS})
+target_link_libraries(finst PUBLIC Eigen3::Eigen ${FINST_PCL_TARGETS})
+# nlohmann_json is header-only and used in src/ alone: not part of the interface.
+target_link_libraries(finst PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+finst_target_warnings(finst)
 
 configure_file(cmake/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/finst/version.hpp" @ONLY)
 

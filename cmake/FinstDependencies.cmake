@@ -10,3 +10,6 @@ set(FINST_PCL_TARGETS)
 foreach(component IN LISTS FINST_PCL_COMPONENTS)
   list(APPEND FINST_PCL_TARGETS pcl_${component})
 endforeach()
+
+# Private, header-only: JSON for sequence.json, run.json, metrics.json.
+find_package(nlohmann_json 3.10 REQUIRED)

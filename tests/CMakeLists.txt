@@ -3,14 +3,17 @@ include(GoogleTest)
 
 # Few executables on purpose: each PCL-including translation unit is costly.
 # finst_core_tests: Eigen-only modules. finst_pcl_tests: PCL adaptors and I/O.
-add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp)
+add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp test_pmota.cpp)
 target_link_libraries(finst_core_tests PRIVATE finst::finst GTest::gtest_main)
 finst_target_warnings(finst_core_tests)
 gtest_discover_tests(finst_core_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(finst_pcl_tests test_pcl_adaptors.cpp)
+add_executable(finst_pcl_tests test_pcl_adaptors.cpp test_io.cpp)
 target_link_libraries(finst_pcl_tests PRIVATE finst::finst GTest::gtest_main)
 finst_target_warnings(finst_pcl_tests)
+# Real frames for oracle tests (SPEC §9); the tests skip when it is absent.
+target_compile_definitions(finst_pcl_tests PRIVATE
+  FINST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 gtest_discover_tests(finst_pcl_tests DISCOVERY_TIMEOUT 60)
 
 # Consumer test: install finst into a staging prefix, then configure, build and

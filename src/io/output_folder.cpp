@@ -1,0 +1,47 @@
+// finst — output folders that never touch the input.
+// SPDX-License-Identifier: BSD-3-Clause
+#include "finst/io/output_folder.hpp"
+
+#include <fstream>
+
+namespace finst::io {
+namespace fs = std::filesystem;
+
+namespace {
+// True when `inner` is `outer` or lies inside it (both already canonical).
+bool is_within(const fs::path& inner, const fs::path& outer) {
+  auto i = inner.begin();
+  for (auto o = outer.begin(); o != outer.end(); ++o, ++i) {
+    if (o->empty()) continue;  // a trailing separator
+    if (i == inner.end() || *i != *o) return false;
+  }
+  return true;
+}
+}  // namespace
+
+void prepare_output_folder(const fs::path& out, const std::vector<fs::path>& inputs) {
+  std::error_code ec;
+  const fs::path target = fs::weakly_canonical(fs::absolute(out), ec);
+  if (ec) throw Error(out.string() + ": cannot resolve the output folder: " + ec.message());
+  for (const auto& in : inputs) {
+    const fs::path source = fs::weakly_canonical(fs::absolute(in), ec);
+    if (ec) continue;
+    if (is_within(target, source))
+      throw Error(out.string() + ": the output folder is " + (target == source ? "the" : "inside the") +
+                  " input folder " + in.string() + "; finst never writes into its input, choose another --output");
+  }
+  if (fs::exists(target, ec)) {
+    if (!fs::is_directory(target, ec)) throw Error(out.string() + ": exists and is not a folder");
+    const bool empty = fs::directory_iterator(target, ec) == fs::directory_iterator();
+    if (!empty && !fs::exists(target / output_marker, ec))
+      throw Error(out.string() + ": the folder is not empty and was not made by finst; choose an empty or new "
+                  "folder so that nothing in it is overwritten");
+  } else if (!fs::create_directories(target, ec) || ec) {
+    throw Error(out.string() + ": cannot create the output folder: " + ec.message());
+  }
+  std::ofstream marker(target / output_marker);
+  marker << "This folder was written by finst; finst may replace its outputs here.\n";
+  if (!marker) throw Error(out.string() + ": cannot write into the output folder");
+}
+
+}  // namespace finst::io

@@ -1,0 +1,57 @@
+// finst — a strict, bounds-checked PCD parser (private to src/io).
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// PCL's own reader trusts its input: a forged header or corrupt compressed
+// data can make it read out of bounds. finst parses PCD itself, validating
+// every count against the file before it allocates or copies, and reports the
+// first inconsistency as an Error naming the file.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace finst::io::detail {
+
+struct PcdField {
+  std::string name;
+  char type = 'F';  ///< 'F' float, 'I' signed, 'U' unsigned
+  std::uint32_t size = 4;
+  std::uint32_t count = 1;
+  std::uint32_t offset = 0;  ///< in the point, in bytes
+};
+
+/// A PCD file's content: the fields and the points as an array of
+/// structures (`point_step` bytes per point, fields at their offsets).
+struct PcdBlob {
+  std::vector<PcdField> fields;
+  std::uint32_t width = 0;
+  std::uint32_t height = 0;
+  std::uint32_t point_step = 0;
+  std::string encoding;  ///< ascii, binary, binary_compressed
+  std::vector<std::uint8_t> data;
+
+  const PcdField* field(const std::string& name) const {
+    for (const auto& f : fields)
+      if (f.name == name) return &f;
+    return nullptr;
+  }
+  std::uint64_t points() const { return std::uint64_t{width} * height; }
+};
+
+/// Parses the header only (`data` stays empty).
+PcdBlob parse_pcd_header(const std::filesystem::path& path);
+
+/// Parses the whole file.
+PcdBlob parse_pcd(const std::filesystem::path& path);
+
+/// Reads field `f` (element `k`) of the point at `point` as a double.
+double read_value(const std::uint8_t* point, const PcdField& f, std::uint32_t k = 0);
+
+/// LZF decompression (the codec of binary_compressed), bounds-checked.
+/// Returns false on corrupt input or when the output would not be exactly
+/// `out.size()` bytes.
+bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::vector<std::uint8_t>& out);
+
+}  // namespace finst::io::detail

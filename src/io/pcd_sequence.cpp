@@ -1,0 +1,214 @@
+// finst — PCD sequence reading and labelled cloud writing.
+// SPDX-License-Identifier: BSD-3-Clause
+#include "finst/io/pcd_sequence.hpp"
+
+#include "pcd_parser.hpp"
+
+#include <pcl/exceptions.h>
+#include <pcl/io/pcd_io.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstring>
+#include <fstream>
+#include <limits>
+#include <sstream>
+
+namespace finst::io {
+namespace fs = std::filesystem;
+
+namespace {
+
+[[noreturn]] void fail(const fs::path& path, const std::string& what) { throw Error(path.string() + ": " + what); }
+
+void check_readable_file(const fs::path& path) {
+  std::error_code ec;
+  const auto status = fs::status(path, ec);
+  if (ec || !fs::exists(status)) fail(path, "no such file");
+  if (!fs::is_regular_file(status)) fail(path, "not a regular file");
+  if (fs::file_size(path, ec) == 0 || ec) fail(path, "empty file (0 bytes), not a PCD file");
+}
+
+void check_xyz(const fs::path& path, const detail::PcdBlob& blob) {
+  for (const char* axis : {"x", "y", "z"}) {
+    const auto* f = blob.field(axis);
+    if (!f) fail(path, std::string("no '") + axis + "' field; finst needs x y z");
+    if (f->type != 'F') fail(path, std::string("field '") + axis + "' is not a float");
+  }
+}
+
+}  // namespace
+
+bool PcdInfo::has_field(const std::string& name) const {
+  return std::find(fields.begin(), fields.end(), name) != fields.end();
+}
+
+PcdInfo read_pcd_info(const fs::path& path) {
+  check_readable_file(path);
+  const detail::PcdBlob blob = detail::parse_pcd_header(path);
+  check_xyz(path, blob);
+  PcdInfo info;
+  info.width = blob.width;
+  info.height = blob.height;
+  for (const auto& f : blob.fields) info.fields.push_back(f.name);
+  return info;
+}
+
+template <typename PointT>
+Frame<PointT> read_frame(const fs::path& path) {
+  check_readable_file(path);
+  const detail::PcdBlob blob = detail::parse_pcd(path);
+  check_xyz(path, blob);
+
+  Frame<PointT> frame;
+  frame.cloud.reset(new pcl::PointCloud<PointT>);
+  auto& cloud = *frame.cloud;
+  const std::size_t n = static_cast<std::size_t>(blob.points());
+  cloud.resize(n);
+  cloud.width = blob.width;  // resize() makes the cloud unorganized: restore the layout
+  cloud.height = blob.height;
+
+  const auto& fx = *blob.field("x");
+  const auto& fy = *blob.field("y");
+  const auto& fz = *blob.field("z");
+  const detail::PcdField* colour = blob.field("rgba");
+  if (!colour) colour = blob.field("rgb");
+  if (colour && colour->size != 4) colour = nullptr;
+  const detail::PcdField* label = blob.field("label");
+  if (label && label->type == 'F') fail(path, "field 'label' is a float; labels must be integers");
+  frame.has_truth = label != nullptr;
+  if (label) frame.truth.resize(n);
+
+  bool dense = true;
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint8_t* base = blob.data.data() + i * blob.point_step;
+    PointT& p = cloud[i];
+    p.x = static_cast<float>(detail::read_value(base, fx));
+    p.y = static_cast<float>(detail::read_value(base, fy));
+    p.z = static_cast<float>(detail::read_value(base, fz));
+    dense = dense && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+    if constexpr (pcl::traits::has_color_v<PointT>) {
+      if (colour) {
+        std::uint32_t rgba;
+        std::memcpy(&rgba, base + colour->offset, 4);
+        p.rgba = rgba;
+        if (colour->name == "rgb") p.a = 255;
+      }
+    }
+    if (label) {
+      const double v = detail::read_value(base, *label);
+      if (!(v >= 0) || v > std::numeric_limits<std::uint32_t>::max()) {
+        std::ostringstream msg;
+        msg << "point " << i << " has label " << v << "; labels must be in [0, 2^32)";
+        fail(path, msg.str());
+      }
+      frame.truth[i] = static_cast<std::uint32_t>(v);
+      if constexpr (pcl::traits::has_label_v<PointT>) p.label = frame.truth[i];
+    }
+  }
+  cloud.is_dense = dense;
+  return frame;
+}
+
+bool natural_less(const std::string& a, const std::string& b) {
+  std::size_t i = 0, j = 0;
+  while (i < a.size() && j < b.size()) {
+    const bool da = std::isdigit(static_cast<unsigned char>(a[i])) != 0;
+    const bool db = std::isdigit(static_cast<unsigned char>(b[j])) != 0;
+    if (da && db) {
+      std::size_t ie = i, je = j;
+      while (ie < a.size() && std::isdigit(static_cast<unsigned char>(a[ie]))) ++ie;
+      while (je < b.size() && std::isdigit(static_cast<unsigned char>(b[je]))) ++je;
+      // Compare the numbers without leading zeros: longer is larger, then digit by digit.
+      std::size_t is = i, js = j;
+      while (is + 1 < ie && a[is] == '0') ++is;
+      while (js + 1 < je && b[js] == '0') ++js;
+      if (ie - is != je - js) return ie - is < je - js;
+      const int c = a.compare(is, ie - is, b, js, je - js);
+      if (c != 0) return c < 0;
+      if (ie - i != je - j) return ie - i < je - j;  // fewer leading zeros first
+      i = ie, j = je;
+    } else {
+      if (a[i] != b[j]) return a[i] < b[j];
+      ++i, ++j;
+    }
+  }
+  return a.size() - i < b.size() - j;
+}
+
+PcdSequence::PcdSequence(const fs::path& folder) : folder_(folder) {
+  std::error_code ec;
+  if (!fs::exists(folder, ec)) throw Error(folder.string() + ": no such folder");
+  if (!fs::is_directory(folder, ec)) throw Error(folder.string() + ": not a folder");
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    if (entry.path().extension() == ".pcd" && entry.is_regular_file(ec)) paths_.push_back(entry.path());
+  }
+  if (ec) throw Error(folder.string() + ": cannot list the folder: " + ec.message());
+  if (paths_.empty()) throw Error(folder.string() + ": no .pcd files in this folder");
+  std::sort(paths_.begin(), paths_.end(), [](const fs::path& a, const fs::path& b) {
+    return natural_less(a.filename().string(), b.filename().string());
+  });
+}
+
+void write_labelled(const fs::path& path, const pcl::PointCloud<pcl::PointXYZRGBL>& cloud, bool compressed) {
+  if (cloud.empty()) {
+    // PCL refuses to write an empty cloud; an empty frame is still a frame.
+    std::ofstream out(path, std::ios::binary);
+    out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z rgb label\nSIZE 4 4 4 4 4\n"
+           "TYPE F F F U U\nCOUNT 1 1 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n";
+    if (!out) fail(path, "could not write the labelled cloud (does the folder exist and is it writable?)");
+    return;
+  }
+  pcl::PCDWriter writer;
+  int rc = -1;
+  try {
+    rc = compressed ? writer.writeBinaryCompressed(path.string(), cloud) : writer.writeBinary(path.string(), cloud);
+  } catch (const pcl::PCLException&) {
+    rc = -1;
+  }
+  if (rc < 0) fail(path, "could not write the labelled cloud (does the folder exist and is it writable?)");
+}
+
+template <typename PointT>
+pcl::PointCloud<pcl::PointXYZRGBL> make_labelled(const pcl::PointCloud<PointT>& cloud,
+                                                 const std::vector<std::uint32_t>& labels) {
+  if (labels.size() != cloud.size()) {
+    std::ostringstream msg;
+    msg << "finst::io::make_labelled: " << labels.size() << " labels for a cloud of " << cloud.size() << " points";
+    throw Error(msg.str());
+  }
+  pcl::PointCloud<pcl::PointXYZRGBL> out;
+  out.resize(cloud.size());
+  out.width = cloud.width;
+  out.height = cloud.height;
+  out.is_dense = cloud.is_dense;
+  out.sensor_origin_ = cloud.sensor_origin_;
+  out.sensor_orientation_ = cloud.sensor_orientation_;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    auto& q = out[i];
+    q.x = cloud[i].x;
+    q.y = cloud[i].y;
+    q.z = cloud[i].z;
+    if constexpr (pcl::traits::has_color_v<PointT>)
+      q.rgba = cloud[i].rgba;
+    else
+      q.rgba = 0xff000000u;
+    q.label = labels[i];
+  }
+  return out;
+}
+
+template Frame<pcl::PointXYZ> read_frame<pcl::PointXYZ>(const fs::path&);
+template Frame<pcl::PointXYZRGB> read_frame<pcl::PointXYZRGB>(const fs::path&);
+template Frame<pcl::PointXYZRGBA> read_frame<pcl::PointXYZRGBA>(const fs::path&);
+template Frame<pcl::PointXYZRGBL> read_frame<pcl::PointXYZRGBL>(const fs::path&);
+template pcl::PointCloud<pcl::PointXYZRGBL> make_labelled(const pcl::PointCloud<pcl::PointXYZ>&,
+                                                          const std::vector<std::uint32_t>&);
+template pcl::PointCloud<pcl::PointXYZRGBL> make_labelled(const pcl::PointCloud<pcl::PointXYZRGB>&,
+                                                          const std::vector<std::uint32_t>&);
+template pcl::PointCloud<pcl::PointXYZRGBL> make_labelled(const pcl::PointCloud<pcl::PointXYZRGBA>&,
+                                                          const std::vector<std::uint32_t>&);
+template pcl::PointCloud<pcl::PointXYZRGBL> make_labelled(const pcl::PointCloud<pcl::PointXYZRGBL>&,
+                                                          const std::vector<std::uint32_t>&);
+
+}  // namespace finst::io

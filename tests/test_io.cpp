@@ -1,0 +1,318 @@
+// PCD sequence I/O: round trips of every point type and encoding, natural
+// order, sequence.json, output-folder safety, and a clear error for every
+// kind of bad file.
+#include "finst/io/output_folder.hpp"
+#include "finst/io/pcd_sequence.hpp"
+#include "finst/io/sequence_info.hpp"
+
+#include <gtest/gtest.h>
+
+#include <pcl/io/pcd_io.h>
+
+#include <fstream>
+#include <random>
+
+namespace {
+namespace fs = std::filesystem;
+
+// A fresh folder under the test's temporary directory.
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("finst_test_io_" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+template <typename PointT>
+pcl::PointCloud<PointT> organized_cloud(std::uint32_t w, std::uint32_t h, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-1, 1);
+  pcl::PointCloud<PointT> c;
+  c.resize(w * h);
+  c.width = w;
+  c.height = h;
+  c.is_dense = false;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    c[i].x = u(rng);
+    c[i].y = u(rng);
+    c[i].z = 1 + u(rng);
+    if (i % 7 == 3) c[i].x = c[i].y = c[i].z = std::numeric_limits<float>::quiet_NaN();
+    if constexpr (pcl::traits::has_color_v<PointT>) c[i].rgba = 0xff000000u | (static_cast<std::uint32_t>(i) * 2654435761u >> 8);
+    if constexpr (pcl::traits::has_label_v<PointT>) c[i].label = static_cast<std::uint32_t>(i % 5);
+  }
+  return c;
+}
+
+bool same_float(float a, float b) { return (std::isnan(a) && std::isnan(b)) || a == b; }
+
+template <typename PointT>
+void round_trip(int encoding) {
+  const fs::path dir = scratch("round_trip");
+  const auto cloud = organized_cloud<PointT>(8, 6, 3);
+  const fs::path file = dir / "f.pcd";
+  pcl::PCDWriter w;
+  const int rc = encoding == 0   ? w.writeASCII(file.string(), cloud, 9)
+                 : encoding == 1 ? w.writeBinary(file.string(), cloud)
+                                 : w.writeBinaryCompressed(file.string(), cloud);
+  ASSERT_EQ(rc, 0);
+  const auto frame = finst::io::read_frame<PointT>(file);
+  ASSERT_EQ(frame.cloud->width, 8u);
+  ASSERT_EQ(frame.cloud->height, 6u);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    EXPECT_TRUE(same_float((*frame.cloud)[i].x, cloud[i].x)) << i;
+    EXPECT_TRUE(same_float((*frame.cloud)[i].z, cloud[i].z)) << i;
+    if constexpr (pcl::traits::has_color_v<PointT>) {
+      EXPECT_EQ((*frame.cloud)[i].r, cloud[i].r) << i;
+      EXPECT_EQ((*frame.cloud)[i].b, cloud[i].b) << i;
+    }
+  }
+  EXPECT_EQ(frame.has_truth, pcl::traits::has_label_v<PointT>);
+  if constexpr (pcl::traits::has_label_v<PointT>) {
+    for (std::size_t i = 0; i < cloud.size(); ++i) EXPECT_EQ(frame.truth[i], cloud[i].label);
+  }
+}
+
+TEST(PcdIo, RoundTripOfEveryPointTypeAndEncoding) {
+  for (int enc = 0; enc < 3; ++enc) {
+    SCOPED_TRACE(enc);
+    round_trip<pcl::PointXYZ>(enc);
+    round_trip<pcl::PointXYZRGB>(enc);
+    round_trip<pcl::PointXYZRGBA>(enc);
+    round_trip<pcl::PointXYZRGBL>(enc);
+  }
+}
+
+TEST(PcdIo, ReadsAnyStoredTypeIntoAnyRequestedType) {
+  const fs::path dir = scratch("cross");
+  const auto labelled = organized_cloud<pcl::PointXYZRGBL>(4, 3, 1);
+  pcl::io::savePCDFileBinary((dir / "l.pcd").string(), labelled);
+  const auto as_xyz = finst::io::read_frame<pcl::PointXYZ>(dir / "l.pcd");
+  EXPECT_TRUE(as_xyz.has_truth);  // truth comes with any requested type
+  EXPECT_EQ(as_xyz.truth[4], labelled[4].label);
+  const auto plain = organized_cloud<pcl::PointXYZ>(4, 3, 1);
+  pcl::io::savePCDFileBinary((dir / "p.pcd").string(), plain);
+  const auto as_rgbl = finst::io::read_frame<pcl::PointXYZRGBL>(dir / "p.pcd");
+  EXPECT_FALSE(as_rgbl.has_truth);
+  EXPECT_EQ((*as_rgbl.cloud)[5].label, 0u);
+  EXPECT_EQ((*as_rgbl.cloud)[5].x, plain[5].x);
+}
+
+TEST(PcdIo, WriteLabelledKeepsLayoutAndOrder) {
+  const fs::path dir = scratch("labelled");
+  const auto cloud = organized_cloud<pcl::PointXYZRGB>(5, 4, 2);
+  std::vector<std::uint32_t> labels(cloud.size());
+  for (std::size_t i = 0; i < labels.size(); ++i) labels[i] = static_cast<std::uint32_t>(100 + i);
+  for (const bool compressed : {false, true}) {
+    const auto out = finst::io::make_labelled(cloud, labels);
+    finst::io::write_labelled(dir / "o.pcd", out, compressed);
+    const auto back = finst::io::read_frame<pcl::PointXYZRGBL>(dir / "o.pcd");
+    EXPECT_EQ(back.cloud->width, 5u);
+    EXPECT_EQ(back.cloud->height, 4u);
+    EXPECT_EQ(back.truth, labels);
+    EXPECT_EQ((*back.cloud)[7].rgba, cloud[7].rgba);
+  }
+  EXPECT_THROW(finst::io::make_labelled(cloud, std::vector<std::uint32_t>(3)), finst::io::Error);
+  // An empty frame is still written and read back as empty.
+  finst::io::write_labelled(dir / "empty.pcd", pcl::PointCloud<pcl::PointXYZRGBL>());
+  EXPECT_EQ(finst::io::read_frame<pcl::PointXYZ>(dir / "empty.pcd").cloud->size(), 0u);
+  EXPECT_THROW(finst::io::write_labelled(dir / "missing" / "o.pcd", finst::io::make_labelled(cloud, labels)),
+               finst::io::Error);
+}
+
+TEST(PcdSequence, NaturalOrder) {
+  EXPECT_TRUE(finst::io::natural_less("frame2.pcd", "frame10.pcd"));
+  EXPECT_FALSE(finst::io::natural_less("frame10.pcd", "frame2.pcd"));
+  EXPECT_TRUE(finst::io::natural_less("a.pcd", "b.pcd"));
+  EXPECT_TRUE(finst::io::natural_less("f_007.pcd", "f_8.pcd"));
+  EXPECT_TRUE(finst::io::natural_less("x1", "x1a"));
+  EXPECT_FALSE(finst::io::natural_less("x1", "x1"));
+  const fs::path dir = scratch("order");
+  const auto c = organized_cloud<pcl::PointXYZ>(2, 2, 0);
+  for (const char* name : {"learn10.pcd", "learn2.pcd", "learn1.pcd", "notes.txt"})
+    pcl::io::savePCDFileBinary((dir / name).string(), c);
+  const finst::io::PcdSequence seq(dir);
+  ASSERT_EQ(seq.size(), 3u);
+  EXPECT_EQ(seq.path(0).filename(), "learn1.pcd");
+  EXPECT_EQ(seq.path(1).filename(), "learn2.pcd");
+  EXPECT_EQ(seq.path(2).filename(), "learn10.pcd");
+}
+
+// Expects an Error whose message names `needle` (the file) and `what`.
+void expect_error(const std::function<void()>& f, const std::string& needle, const std::string& what) {
+  try {
+    f();
+    ADD_FAILURE() << "no error for " << needle;
+  } catch (const finst::io::Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find(needle), std::string::npos) << m;
+    EXPECT_NE(m.find(what), std::string::npos) << m;
+  }
+}
+
+TEST(PcdIo, BadFilesGiveErrorsNamingTheFile) {
+  const fs::path dir = scratch("bad");
+  expect_error([&] { finst::io::PcdSequence s(dir / "nowhere"); }, "nowhere", "no such folder");
+  expect_error([&] { finst::io::PcdSequence s(dir); }, dir.string(), "no .pcd files");
+  expect_error([&] { finst::io::read_frame<pcl::PointXYZ>(dir / "absent.pcd"); }, "absent.pcd", "no such file");
+  std::ofstream(dir / "zero.pcd").close();
+  expect_error([&] { finst::io::read_frame<pcl::PointXYZ>(dir / "zero.pcd"); }, "zero.pcd", "empty file");
+  {
+    std::ofstream garbage(dir / "garbage.pcd", std::ios::binary);
+    std::mt19937 rng(9);
+    for (int i = 0; i < 4096; ++i) garbage.put(static_cast<char>(rng()));
+  }
+  expect_error([&] { finst::io::read_frame<pcl::PointXYZ>(dir / "garbage.pcd"); }, "garbage.pcd", "");
+  // Truncated binary and binary_compressed files.
+  const auto cloud = organized_cloud<pcl::PointXYZRGBL>(40, 30, 4);
+  for (const bool compressed : {false, true}) {
+    const fs::path full = dir / "full.pcd";
+    compressed ? pcl::io::savePCDFileBinaryCompressed(full.string(), cloud)
+               : pcl::io::savePCDFileBinary(full.string(), cloud);
+    const auto size = fs::file_size(full);
+    fs::copy_file(full, dir / "cut.pcd", fs::copy_options::overwrite_existing);
+    fs::resize_file(dir / "cut.pcd", size - 100);
+    expect_error([&] { finst::io::read_frame<pcl::PointXYZ>(dir / "cut.pcd"); }, "cut.pcd", "");
+  }
+  // A truncated ASCII file.
+  pcl::PCDWriter w;
+  w.writeASCII((dir / "ascii.pcd").string(), cloud);
+  fs::resize_file(dir / "ascii.pcd", fs::file_size(dir / "ascii.pcd") / 2);
+  expect_error([&] { finst::io::read_frame<pcl::PointXYZ>(dir / "ascii.pcd"); }, "ascii.pcd", "");
+  // No z field.
+  {
+    std::ofstream f(dir / "noz.pcd");
+    f << "VERSION .7\nFIELDS x y\nSIZE 4 4\nTYPE F F\nCOUNT 1 1\nWIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+         "POINTS 2\nDATA ascii\n1 2\n3 4\n";
+  }
+  expect_error([&] { finst::io::read_frame<pcl::PointXYZ>(dir / "noz.pcd"); }, "noz.pcd", "'z'");
+  expect_error([&] { finst::io::read_pcd_info(dir / "noz.pcd"); }, "noz.pcd", "'z'");
+}
+
+TEST(SequenceInfo, RoundTripAndValidation) {
+  const fs::path dir = scratch("info");
+  EXPECT_FALSE(finst::io::read_sequence_info(dir).frame_rate.has_value());
+  finst::io::SequenceInfo info;
+  info.frame_rate = 30;
+  info.intrinsics = finst::io::Intrinsics{};
+  info.intrinsics->fx = 520;
+  info.workspace = finst::io::WorkspaceInfo{};
+  info.workspace->centre = std::array<double, 3>{0, 0.1, 1.0};
+  info.workspace->radius = 0.4;
+  finst::io::write_sequence_info(dir, info);
+  const auto back = finst::io::read_sequence_info(dir);
+  EXPECT_EQ(*back.frame_rate, 30);
+  EXPECT_EQ(back.intrinsics->fx, 520);
+  EXPECT_EQ(back.intrinsics->width, 640);
+  EXPECT_EQ((*back.workspace->centre)[2], 1.0);
+  EXPECT_EQ(back.workspace->radius, 0.4);
+  for (const std::string bad : {"{", "[1, 2]", R"({"frame_rate": -3})", R"({"frame_rate": "fast"})",
+                                R"({"intrinsics": {"fx": 0}})", R"({"workspace": {"centre": [1, 2]}})",
+                                R"({"workspace": {"box_min": [0, 0, 0], "box_max": [1, -1, 1]}})"}) {
+    std::ofstream(dir / "sequence.json") << bad;
+    expect_error([&] { finst::io::read_sequence_info(dir); }, "sequence.json", "");
+  }
+}
+
+TEST(OutputFolder, NeverInsideTheInputAndNeverOverAForeignFolder) {
+  const fs::path root = scratch("out");
+  const fs::path in = root / "in";
+  fs::create_directories(in);
+  std::ofstream(in / "frame.pcd") << "x";
+  expect_error([&] { finst::io::prepare_output_folder(in, {in}); }, "in", "input folder");
+  expect_error([&] { finst::io::prepare_output_folder(in / "sub", {in}); }, "sub", "inside the input folder");
+  expect_error([&] { finst::io::prepare_output_folder(in / ".." / "in", {in}); }, "in", "input folder");
+  const fs::path foreign = root / "foreign";
+  fs::create_directories(foreign);
+  std::ofstream(foreign / "thesis.tex") << "precious";
+  expect_error([&] { finst::io::prepare_output_folder(foreign, {in}); }, "foreign", "not empty");
+  EXPECT_TRUE(fs::exists(foreign / "thesis.tex"));
+  std::ofstream(root / "file") << "x";
+  expect_error([&] { finst::io::prepare_output_folder(root / "file", {in}); }, "file", "not a folder");
+  // A new folder, then the same folder again (made by finst): fine.
+  const fs::path out = root / "result" / "run1";
+  finst::io::prepare_output_folder(out, {in});
+  EXPECT_TRUE(fs::exists(out / finst::io::output_marker));
+  std::ofstream(out / "frame.pcd") << "old";
+  EXPECT_NO_THROW(finst::io::prepare_output_folder(out, {in}));
+  // A sibling whose name starts like the input is not inside it.
+  EXPECT_NO_THROW(finst::io::prepare_output_folder(root / "in_result", {in}));
+  EXPECT_EQ(std::ifstream(in / "frame.pcd").get(), 'x');
+}
+
+}  // namespace
+
+namespace {
+
+// Real Kinect frames (SPEC §9), when the shared data folder is present.
+fs::path shared_data() {
+  if (const char* env = std::getenv("FINST_DATA_DIR")) return env;
+  return FINST_SHARED_DATA;
+}
+
+TEST(PcdIo, RealFramesReadExactlyAsPclReadsThem) {
+  std::vector<fs::path> files;
+  for (const char* sub : {"mosd/learn", "pcl_grabber"}) {
+    const fs::path dir = shared_data() / sub;
+    if (!fs::is_directory(dir)) continue;
+    const finst::io::PcdSequence seq(dir);
+    files.push_back(seq.path(0));
+    files.push_back(seq.path(seq.size() - 1));
+  }
+  if (files.empty()) GTEST_SKIP() << "no shared data under " << shared_data() << " (set FINST_DATA_DIR)";
+  for (const auto& file : files) {
+    SCOPED_TRACE(file.string());
+    pcl::PointCloud<pcl::PointXYZRGBA> oracle;
+    ASSERT_EQ(pcl::io::loadPCDFile(file.string(), oracle), 0);
+    const auto frame = finst::io::read_frame<pcl::PointXYZRGBA>(file);
+    ASSERT_EQ(frame.cloud->width, oracle.width);
+    ASSERT_EQ(frame.cloud->height, oracle.height);
+    std::size_t differing = 0;
+    for (std::size_t i = 0; i < oracle.size(); ++i)
+      if (!same_float((*frame.cloud)[i].x, oracle[i].x) || !same_float((*frame.cloud)[i].z, oracle[i].z) ||
+          (*frame.cloud)[i].rgba != oracle[i].rgba)
+        ++differing;
+    EXPECT_EQ(differing, 0u);
+    if (finst::io::read_pcd_info(file).has_field("label")) {
+      pcl::PointCloud<pcl::PointXYZRGBL> labelled;
+      ASSERT_EQ(pcl::io::loadPCDFile(file.string(), labelled), 0);
+      ASSERT_TRUE(frame.has_truth);
+      for (std::size_t i = 0; i < labelled.size(); i += 97) ASSERT_EQ(frame.truth[i], labelled[i].label) << i;
+    }
+  }
+}
+
+// Every truncation and many byte flips of valid files, in each encoding:
+// either a frame or an Error, never a crash (run under ASan in CI).
+TEST(PcdIo, CorruptedFilesNeverCrash) {
+  const fs::path dir = scratch("corrupt");
+  const auto cloud = organized_cloud<pcl::PointXYZRGBL>(6, 5, 8);
+  pcl::PCDWriter w;
+  w.writeASCII((dir / "a.pcd").string(), cloud);
+  w.writeBinary((dir / "b.pcd").string(), cloud);
+  w.writeBinaryCompressed((dir / "c.pcd").string(), cloud);
+  std::mt19937 rng(21);
+  std::size_t errors = 0, frames = 0;
+  for (const char* name : {"a.pcd", "b.pcd", "c.pcd"}) {
+    std::ifstream in(dir / name, std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const auto attempt = [&](const std::string& content) {
+      std::ofstream(dir / "x.pcd", std::ios::binary) << content;
+      try {
+        finst::io::read_frame<pcl::PointXYZRGBL>(dir / "x.pcd");
+        ++frames;
+      } catch (const finst::io::Error&) {
+        ++errors;
+      }
+    };
+    for (std::size_t cut = 1; cut < bytes.size(); cut += 3) attempt(bytes.substr(0, cut));
+    for (int k = 0; k < 400; ++k) {
+      std::string flipped = bytes;
+      for (int f = 0; f < 3; ++f) flipped[rng() % flipped.size()] = static_cast<char>(rng());
+      attempt(flipped);
+    }
+  }
+  EXPECT_GT(errors, 100u);  // the damage was noticed
+  EXPECT_GT(frames, 10u);   // and harmless flips (inside values) still read
+}
+
+}  // namespace
