@@ -36,7 +36,10 @@ add_library(finst STATIC
   src/io/pcd_parser.cpp
   src/io/pcd_sequence.cpp
   src/io/output_folder.cpp
-  src/io/sequence_info.cpp)
+  src/io/sequence_info.cpp
+  src/sim/render.cpp
+  src/sim/scenario.cpp
+  src/sim/simulate.cpp)
 add_library(finst::finst ALIAS finst)
 set_target_properties(finst PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME finst)
 target_compile_features(finst PUBLIC cxx_std_17)
@@ -81,3 +84,12 @@ endif()
 if(FINST_BUILD_EXAMPLES)
   add_subdirectory(examples)
 endif()
+
+# ---------------------------------------------------------------- the tool
+find_package(CLI11 REQUIRED)
+find_package(PNG REQUIRED)
+add_executable(finst_cli src/cli/main.cpp src/cli/sim.cpp src/cli/eval.cpp src/cli/render.cpp)
+set_target_properties(finst_cli PROPERTIES OUTPUT_NAME finst)
+target_link_libraries(finst_cli PRIVATE finst::finst CLI11::CLI11 PNG::PNG nlohmann_json::nlohmann_json)
+finst_target_warnings(finst_cli)
+install(TARGETS finst_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

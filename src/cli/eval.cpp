@@ -1,0 +1,116 @@
+// finst eval — PMOTA of a result sequence against the truth.
+// SPDX-License-Identifier: BSD-3-Clause
+#include "commands.hpp"
+
+#include "finst/eval/pmota.hpp"
+#include "finst/io/pcd_sequence.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+namespace finst::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::vector<std::uint32_t> labels_of(const fs::path& file, const char* what) {
+  auto frame = io::read_frame<pcl::PointXYZ>(file);
+  if (!frame.has_truth) throw io::Error(file.string() + ": has no 'label' field, so it cannot serve as " + what);
+  return std::move(frame.truth);
+}
+
+std::uint32_t hand_label_of(const fs::path& truth_dir) {
+  const fs::path file = truth_dir / "truth.json";
+  std::ifstream in(file);
+  if (!in) throw io::Error(file.string() + ": --ignore-hand needs the truth.json that finst sim writes");
+  try {
+    return nlohmann::json::parse(in).at("hand_label").get<std::uint32_t>();
+  } catch (const nlohmann::json::exception& e) {
+    throw io::Error(file.string() + ": no usable 'hand_label': " + e.what());
+  }
+}
+
+}  // namespace
+
+Runner add_eval(CLI::App& app) {
+  struct Options {
+    std::string truth, result, json, csv;
+    std::vector<std::uint32_t> ignore;
+    bool ignore_hand = false;
+    bool double_count = false;
+  };
+  auto o = std::make_shared<Options>();
+  app.add_option("--truth", o->truth, "Folder of labelled truth frames (label field)")->required();
+  app.add_option("--result", o->result, "Folder of labelled result frames, same count and order")->required();
+  app.add_option("--ignore-label", o->ignore, "A truth label to treat as background (repeatable)");
+  app.add_flag("--ignore-hand", o->ignore_hand, "Treat the hand of a finst sim sequence as background");
+  app.add_flag("--double-count", o->double_count, "Count a wrong-ID point as a miss and a false positive");
+  app.add_option("--json", o->json, "Write metrics.json here");
+  app.add_option("--csv", o->csv, "Write per-frame scores here");
+  return [o] {
+    const io::PcdSequence truth(o->truth), result(o->result);
+    if (truth.size() != result.size())
+      throw io::Error(o->result + ": " + std::to_string(result.size()) + " frames, but the truth " + o->truth +
+                      " has " + std::to_string(truth.size()));
+    eval::PmotaOptions options;
+    options.ignore_labels = o->ignore;
+    if (o->ignore_hand) options.ignore_labels.push_back(hand_label_of(o->truth));
+    options.double_count_mismatches = o->double_count;
+    eval::PmotaAccumulator acc(options);
+    for (std::size_t i = 0; i < truth.size(); ++i) {
+      const auto g = labels_of(truth.path(i), "truth");
+      const auto h = labels_of(result.path(i), "a result");
+      if (g.size() != h.size())
+        throw io::Error(result.path(i).string() + ": " + std::to_string(h.size()) + " points, but its truth " +
+                        truth.path(i).string() + " has " + std::to_string(g.size()));
+      acc.add_frame(g, h);
+    }
+    const auto s = acc.summary();
+    const auto num = [](double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); };
+    if (!o->json.empty()) {
+      nlohmann::json per_frame = nlohmann::json::array();
+      for (const auto& f : s.per_frame) per_frame.push_back(num(f.pmota));
+      nlohmann::json j = {{"pmota_mean", num(s.pmota_mean)},
+                          {"pmota_std", num(s.pmota_std)},
+                          {"pmota_pooled", num(s.pmota_pooled)},
+                          {"misses", s.totals.misses},
+                          {"false_positives", s.totals.false_positives},
+                          {"mismatches", s.totals.mismatches},
+                          {"id_switches", s.totals.id_switches},
+                          {"frames", s.frames},
+                          {"frames_scored", s.frames_scored},
+                          {"truth_points", s.totals.truth_points},
+                          {"per_frame_pmota", per_frame}};
+      std::ofstream out(o->json);
+      out << j.dump(2) << '\n';
+      if (!out) throw io::Error(o->json + ": cannot write");
+    }
+    if (!o->csv.empty()) {
+      std::ofstream out(o->csv);
+      out << "frame,pmota,truth_points,misses,mismatches,false_positives,id_switches,objects\n";
+      for (const auto& f : s.per_frame) {
+        char line[256];
+        std::snprintf(line, sizeof line, "%zu,%.9f,%llu,%llu,%llu,%llu,%llu,%zu\n", f.frame, f.pmota,
+                      static_cast<unsigned long long>(f.counts.truth_points),
+                      static_cast<unsigned long long>(f.counts.misses),
+                      static_cast<unsigned long long>(f.counts.mismatches),
+                      static_cast<unsigned long long>(f.counts.false_positives),
+                      static_cast<unsigned long long>(f.counts.id_switches), f.objects);
+        out << line;
+      }
+      if (!out) throw io::Error(o->csv + ": cannot write");
+    }
+    std::printf("PMOTA mean %.4f std %.4f pooled %.4f over %zu frames (%zu scored); misses %llu, mismatches %llu, "
+                "false positives %llu, ID switches %llu\n",
+                s.pmota_mean, s.pmota_std, s.pmota_pooled, s.frames, s.frames_scored,
+                static_cast<unsigned long long>(s.totals.misses), static_cast<unsigned long long>(s.totals.mismatches),
+                static_cast<unsigned long long>(s.totals.false_positives),
+                static_cast<unsigned long long>(s.totals.id_switches));
+    return 0;
+  };
+}
+
+}  // namespace finst::cli

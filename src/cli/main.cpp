@@ -1,0 +1,69 @@
+// finst — command-line tools: simulate, run, evaluate, render.
+// SPDX-License-Identifier: BSD-3-Clause
+#include "commands.hpp"
+
+#include "finst/io/error.hpp"
+#include "finst/version.hpp"
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <unistd.h>
+
+namespace finst::cli {
+
+Progress::Progress(std::string what)
+    : what_(std::move(what)),
+      tty_(::isatty(STDERR_FILENO) != 0),
+      start_(std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count()) {}
+
+void Progress::update(int done, int total) {
+  if (!tty_) return;
+  const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  const double rate = done / std::max(now - start_, 1e-9);
+  const double eta = (total - done) / std::max(rate, 1e-9);
+  std::fprintf(stderr, "\r%s: frame %d/%d, %.1f frames/s, ETA %.0f s   ", what_.c_str(), done, total, rate, eta);
+  shown_ = true;
+}
+
+void Progress::finish() {
+  if (shown_) std::fprintf(stderr, "\n");
+  shown_ = false;
+}
+
+}  // namespace finst::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{"finst: find and track the individual objects on a table in RGB-D point-cloud sequences"};
+  app.set_version_flag("--version", std::string("finst ") + finst::version());
+  app.require_subcommand(1);
+  std::vector<std::pair<CLI::App*, finst::cli::Runner>> commands;
+  const auto add = [&](const char* name, const char* help, finst::cli::Runner (*make)(CLI::App&)) {
+    CLI::App* sub = app.add_subcommand(name, help);
+    commands.emplace_back(sub, make(*sub));
+  };
+  add("sim", "Render a labelled synthetic manipulation sequence (stacking, unstacking, occluding)",
+      finst::cli::add_sim);
+  add("eval", "Score a labelled result sequence against the truth (PMOTA, eq 11)", finst::cli::add_eval);
+  add("render", "Draw PNG images of a labelled sequence", finst::cli::add_render);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+  try {
+    for (auto& [sub, run] : commands)
+      if (sub->parsed()) return run();
+  } catch (const finst::io::Error& e) {
+    std::cerr << "finst: " << e.what() << '\n';
+    return 1;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "finst: " << e.what() << '\n';
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "finst: unexpected error: " << e.what() << '\n';
+    return 1;
+  }
+  return 2;
+}
