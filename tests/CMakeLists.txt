@@ -8,7 +8,7 @@ target_link_libraries(finst_core_tests PRIVATE finst::finst GTest::gtest_main)
 finst_target_warnings(finst_core_tests)
 gtest_discover_tests(finst_core_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(finst_pcl_tests test_pcl_adaptors.cpp test_io.cpp)
+add_executable(finst_pcl_tests test_pcl_adaptors.cpp test_io.cpp test_sim.cpp)
 target_link_libraries(finst_pcl_tests PRIVATE finst::finst GTest::gtest_main)
 finst_target_warnings(finst_pcl_tests)
 # Real frames for oracle tests (SPEC §9); the tests skip when it is absent.

@@ -64,10 +64,10 @@ Camera Camera::looking_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& tar
 
 namespace {
 
-bool intersect_box(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, double& t,
-                   Eigen::Vector3d& normal) {
-  const Eigen::Vector3d lo = p.rotation.transpose() * (o - p.centre);
-  const Eigen::Vector3d ld = p.rotation.transpose() * d;
+// Boxes and cylinders are intersected in their own frame: lo, ld are the ray's
+// origin and direction there; the normal is returned in that frame too.
+bool intersect_box_local(const Primitive& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& ld, double t_min,
+                         double& t, Eigen::Vector3d& normal) {
   double t0 = -std::numeric_limits<double>::infinity(), t1 = std::numeric_limits<double>::infinity();
   int axis0 = -1, axis1 = -1;
   for (int k = 0; k < 3; ++k) {
@@ -91,16 +91,13 @@ bool intersect_box(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Ve
     return false;
   }
   if (axis < 0) return false;
-  Eigen::Vector3d n = Eigen::Vector3d::Zero();
-  n[axis] = (lo[axis] + t * ld[axis]) > 0 ? 1.0 : -1.0;
-  normal = p.rotation * n;
+  normal.setZero();
+  normal[axis] = (lo[axis] + t * ld[axis]) > 0 ? 1.0 : -1.0;
   return true;
 }
 
-bool intersect_cylinder(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min,
-                        double& t, Eigen::Vector3d& normal) {
-  const Eigen::Vector3d lo = p.rotation.transpose() * (o - p.centre);
-  const Eigen::Vector3d ld = p.rotation.transpose() * d;
+bool intersect_cylinder_local(const Primitive& p, const Eigen::Vector3d& lo, const Eigen::Vector3d& ld, double t_min,
+                              double& t, Eigen::Vector3d& normal) {
   const double r = p.half.x(), h = p.half.z();
   double best = std::numeric_limits<double>::infinity();
   Eigen::Vector3d best_n = Eigen::Vector3d::Zero();
@@ -136,7 +133,7 @@ bool intersect_cylinder(const Primitive& p, const Eigen::Vector3d& o, const Eige
   }
   if (!std::isfinite(best)) return false;
   t = best;
-  normal = p.rotation * best_n;
+  normal = best_n;
   return true;
 }
 
@@ -221,43 +218,44 @@ Rect image_rect(const Primitive& p, const Camera& cam) {
   return {u0, u1, v0, v1};
 }
 
-struct Hit {
-  double depth = std::numeric_limits<double>::infinity();  // camera z
-  Eigen::Vector3f normal = Eigen::Vector3f::Zero();         // world
-  std::uint32_t label = 0;
-  Colour colour{0, 0, 0};
-};
+std::uint8_t shaded(std::uint8_t c, double shade) { return static_cast<std::uint8_t>(c * shade + 0.5); }
 
 }  // namespace
 
 bool intersect(const Primitive& p, const Eigen::Vector3d& o, const Eigen::Vector3d& d, double t_min, double& t,
                Eigen::Vector3d& normal) {
-  switch (p.shape) {
-    case Shape::box: return intersect_box(p, o, d, t_min, t, normal);
-    case Shape::cylinder: return intersect_cylinder(p, o, d, t_min, t, normal);
-    case Shape::capsule: return intersect_capsule(p, o, d, t_min, t, normal);
-  }
-  return false;
+  if (p.shape == Shape::capsule) return intersect_capsule(p, o, d, t_min, t, normal);
+  const Eigen::Vector3d lo = p.rotation.transpose() * (o - p.centre);
+  const Eigen::Vector3d ld = p.rotation.transpose() * d;
+  const bool hit = p.shape == Shape::box ? intersect_box_local(p, lo, ld, t_min, t, normal)
+                                         : intersect_cylinder_local(p, lo, ld, t_min, t, normal);
+  if (hit) normal = p.rotation * normal;
+  return hit;
 }
 
-pcl::PointCloud<pcl::PointXYZRGBL> render(const Scene& scene, const Camera& cam, const DepthNoise& noise, Rng& rng) {
+void Renderer::render(const Scene& scene, const Camera& cam, const DepthNoise& noise, Rng& rng,
+                      pcl::PointCloud<pcl::PointXYZRGBL>& cloud) {
   const int w = cam.width, h = cam.height;
-  std::vector<Hit> hits(static_cast<std::size_t>(w) * h);
+  const double inf = std::numeric_limits<double>::infinity();
+  hits_.assign(static_cast<std::size_t>(w) * h, Hit{inf, Eigen::Vector3f::Zero(), 0, {0, 0, 0}});
   const Eigen::Matrix3d r = cam.pose.linear();
   const Eigen::Vector3d o = cam.pose.translation();
-  // Rays p(t) = o + t·R·(x, y, 1): t is the camera depth z of the hit.
-  const auto ray = [&](int u, int v) { return Eigen::Vector3d(r * Eigen::Vector3d((u - cam.cx) / cam.fx, (v - cam.cy) / cam.fy, 1.0)); };
+  // Rays p(t) = o + t·R·K⁻¹(u, v, 1): t is the camera depth z of the hit.
+  // K⁻¹(u, v, 1) is affine in u and v, so every ray is a base plus steps.
+  Eigen::Matrix3d k_inv;
+  k_inv << 1 / cam.fx, 0, -cam.cx / cam.fx, 0, 1 / cam.fy, -cam.cy / cam.fy, 0, 0, 1;
+  const Eigen::Matrix3d world_rays = r * k_inv;  // world direction = world_rays · (u, v, 1)
 
   // Table and floor: planes z = 0 (within the rectangle) and z = floor_z.
   const Table& tb = scene.table;
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
-      const Eigen::Vector3d d = ray(u, v);
+      const Eigen::Vector3d d = world_rays * Eigen::Vector3d(u, v, 1);
       if (d.z() >= 0) continue;
-      Hit& hit = hits[static_cast<std::size_t>(v) * w + u];
+      Hit& hit = hits_[static_cast<std::size_t>(v) * w + u];
       const double t_table = -o.z() / d.z();
-      const Eigen::Vector3d q = o + t_table * d;
-      if (t_table > 0 && q.x() >= tb.x_min && q.x() <= tb.x_max && q.y() >= tb.y_min && q.y() <= tb.y_max) {
+      const double qx = o.x() + t_table * d.x(), qy = o.y() + t_table * d.y();
+      if (t_table > 0 && qx >= tb.x_min && qx <= tb.x_max && qy >= tb.y_min && qy <= tb.y_max) {
         hit = {t_table, Eigen::Vector3f::UnitZ(), 0, tb.colour};
       } else {
         const double t_floor = (tb.floor_z - o.z()) / d.z();
@@ -266,17 +264,29 @@ pcl::PointCloud<pcl::PointXYZRGBL> render(const Scene& scene, const Camera& cam,
     }
   for (const auto& p : scene.primitives) {
     const Rect rect = image_rect(p, cam);
+    const bool local = p.shape != Shape::capsule;
+    const Eigen::Matrix3d local_rays = p.rotation.transpose() * world_rays;
+    const Eigen::Vector3d lo = p.rotation.transpose() * (o - p.centre);
     for (int v = rect.v0; v <= rect.v1; ++v)
       for (int u = rect.u0; u <= rect.u1; ++u) {
-        Hit& hit = hits[static_cast<std::size_t>(v) * w + u];
+        Hit& hit = hits_[static_cast<std::size_t>(v) * w + u];
         double t;
         Eigen::Vector3d n;
-        if (intersect(p, o, ray(u, v), 1e-6, t, n) && t < hit.depth) hit = {t, n.cast<float>(), p.label, p.colour};
+        const Eigen::Vector3d uv1(u, v, 1);
+        bool found;
+        if (local) {
+          const Eigen::Vector3d ld = local_rays * uv1;
+          found = p.shape == Shape::box ? intersect_box_local(p, lo, ld, 1e-6, t, n)
+                                        : intersect_cylinder_local(p, lo, ld, 1e-6, t, n);
+          if (found && t < hit.depth) n = p.rotation * n;
+        } else {
+          found = intersect_capsule(p, o, world_rays * uv1, 1e-6, t, n);
+        }
+        if (found && t < hit.depth) hit = {t, n.cast<float>(), p.label, p.colour};
       }
   }
 
-  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
-  cloud.resize(hits.size());
+  cloud.resize(hits_.size());
   cloud.width = static_cast<std::uint32_t>(w);
   cloud.height = static_cast<std::uint32_t>(h);
   cloud.is_dense = false;
@@ -285,14 +295,14 @@ pcl::PointCloud<pcl::PointXYZRGBL> render(const Scene& scene, const Camera& cam,
   for (int v = 0; v < h; ++v)
     for (int u = 0; u < w; ++u) {
       const std::size_t i = static_cast<std::size_t>(v) * w + u;
-      const Hit& hit = hits[i];
+      const Hit& hit = hits_[i];
       auto& pt = cloud[i];
       pt.x = pt.y = pt.z = nan;
       pt.rgba = 0xff000000u;
       pt.label = 0;
       if (!std::isfinite(hit.depth)) continue;
-      const Eigen::Vector3d d = ray(u, v);
-      const double cos_view = std::abs(hit.normal.cast<double>().dot(d.normalized()));
+      const Eigen::Vector3d d = world_rays * Eigen::Vector3d(u, v, 1);
+      const double cos_view = std::abs(hit.normal.cast<double>().dot(d)) / d.norm();
       double z = hit.depth;
       if (noise.enabled) {
         // Draw every random number whatever the branch, so that one pixel's
@@ -304,8 +314,8 @@ pcl::PointCloud<pcl::PointXYZRGBL> render(const Scene& scene, const Camera& cam,
         for (const auto& [du, dv] : {std::pair{1, 0}, std::pair{-1, 0}, std::pair{0, 1}, std::pair{0, -1}}) {
           const int nu = u + du, nv = v + dv;
           if (nu < 0 || nv < 0 || nu >= w || nv >= h) continue;
-          const double nd = hits[static_cast<std::size_t>(nv) * w + nu].depth;
-          if (!std::isfinite(nd) || std::abs(nd - z) > noise.edge_jump) edge = true;
+          const double nd = hits_[static_cast<std::size_t>(nv) * w + nu].depth;
+          if (!(std::abs(nd - z) <= noise.edge_jump)) edge = true;  // also when the neighbour has no depth
         }
         if (edge && drop < noise.edge_drop) continue;
         z += (noise.sigma_at_0_4m + noise.quadratic * (z - 0.4) * (z - 0.4)) * gauss;
@@ -318,11 +328,16 @@ pcl::PointCloud<pcl::PointXYZRGBL> render(const Scene& scene, const Camera& cam,
       pt.y = static_cast<float>((v - cam.cy) / cam.fy * z);
       pt.z = static_cast<float>(z);
       const double shade = 0.35 + 0.65 * cos_view;
-      pt.r = static_cast<std::uint8_t>(std::lround(hit.colour[0] * shade));
-      pt.g = static_cast<std::uint8_t>(std::lround(hit.colour[1] * shade));
-      pt.b = static_cast<std::uint8_t>(std::lround(hit.colour[2] * shade));
+      pt.r = shaded(hit.colour[0], shade);
+      pt.g = shaded(hit.colour[1], shade);
+      pt.b = shaded(hit.colour[2], shade);
       pt.label = hit.label;
     }
+}
+
+pcl::PointCloud<pcl::PointXYZRGBL> render(const Scene& scene, const Camera& cam, const DepthNoise& noise, Rng& rng) {
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  Renderer().render(scene, cam, noise, rng, cloud);
   return cloud;
 }
 

@@ -349,11 +349,18 @@ Scene Scenario::scene_at(int frame) const {
   return scene;
 }
 
-pcl::PointCloud<pcl::PointXYZRGBL> Scenario::render_frame(int frame) const {
+void Scenario::render_frame(int frame, Renderer& renderer, pcl::PointCloud<pcl::PointXYZRGBL>& out) const {
   DepthNoise noise;
   noise.enabled = config_.noise;
   Rng rng(config_.seed * 0x9e3779b97f4a7c15ull ^ (static_cast<std::uint64_t>(frame) + 1) * 0xd1b54a32d192ed03ull);
-  return render(scene_at(frame), camera_, noise, rng);
+  renderer.render(scene_at(frame), camera_, noise, rng, out);
+}
+
+pcl::PointCloud<pcl::PointXYZRGBL> Scenario::render_frame(int frame) const {
+  Renderer renderer;
+  pcl::PointCloud<pcl::PointXYZRGBL> out;
+  render_frame(frame, renderer, out);
+  return out;
 }
 
 }  // namespace finst::sim

@@ -126,8 +126,10 @@ SimulationSummary simulate(const ScenarioConfig& config, const fs::path& out, bo
   SimulationSummary summary;
   summary.frames = config.frames;
   std::map<std::uint32_t, int> split_run, hidden_run;
+  Renderer renderer;
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
   for (int k = 0; k < config.frames; ++k) {
-    const auto cloud = scenario.render_frame(k);
+    scenario.render_frame(k, renderer, cloud);
     char name[32];
     std::snprintf(name, sizeof name, "frame_%05d.pcd", k);
     io::write_labelled(out / name, cloud, compressed);

@@ -65,6 +65,8 @@ class Scenario {
   Scene scene_at(int frame) const;
   /// Renders frame k with the scenario's noise, seeded by (seed, k).
   pcl::PointCloud<pcl::PointXYZRGBL> render_frame(int frame) const;
+  /// The same into `out`, reusing `renderer`'s buffers.
+  void render_frame(int frame, Renderer& renderer, pcl::PointCloud<pcl::PointXYZRGBL>& out) const;
 
   /// One key pose of the hand's script; the hand moves smoothly between keys.
   struct HandKey {

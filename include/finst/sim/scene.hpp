@@ -84,8 +84,26 @@ struct DepthNoise {
   double grazing_deg = 78.0;        ///< pixels seen more obliquely than this are dropped
 };
 
-/// Renders `scene` into an organized width × height cloud in the camera
-/// frame: xyz (NaN where no depth), rgb, label (0 = table, floor, nothing).
+/// Renders scenes into organized width × height clouds in the camera frame:
+/// xyz (NaN where no depth), rgb, label (0 = table, floor, nothing). Keeps its
+/// scratch buffers, so that rendering a sequence allocates nothing after the
+/// first frame; use one Renderer per thread.
+class Renderer {
+ public:
+  void render(const Scene& scene, const Camera& camera, const DepthNoise& noise, Rng& rng,
+              pcl::PointCloud<pcl::PointXYZRGBL>& out);
+
+ private:
+  struct Hit {
+    double depth;  // camera z
+    Eigen::Vector3f normal;  // world
+    std::uint32_t label;
+    Colour colour;
+  };
+  std::vector<Hit> hits_;
+};
+
+/// One frame with a temporary Renderer.
 pcl::PointCloud<pcl::PointXYZRGBL> render(const Scene& scene, const Camera& camera, const DepthNoise& noise,
                                           Rng& rng);
 
