@@ -8,8 +8,11 @@ target_link_libraries(finst_core_tests PRIVATE finst::finst GTest::gtest_main)
 finst_target_warnings(finst_core_tests)
 gtest_discover_tests(finst_core_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(finst_pcl_tests test_pcl_adaptors.cpp test_io.cpp test_sim.cpp)
-target_link_libraries(finst_pcl_tests PRIVATE finst::finst GTest::gtest_main)
+add_executable(finst_pcl_tests test_pcl_adaptors.cpp test_io.cpp test_sim.cpp test_front_end.cpp)
+# PCL's own filters and segmentation serve as the oracle of the front end.
+find_package(PCL 1.10 REQUIRED COMPONENTS filters sample_consensus search kdtree segmentation)
+target_link_libraries(finst_pcl_tests PRIVATE finst::finst GTest::gtest_main
+  pcl_filters pcl_sample_consensus pcl_search pcl_kdtree pcl_segmentation)
 finst_target_warnings(finst_pcl_tests)
 # Real frames for oracle tests (SPEC §9); the tests skip when it is absent.
 target_compile_definitions(finst_pcl_tests PRIVATE

@@ -7,7 +7,7 @@
 // camera frame, as a depth camera delivers it: x right, y down, z forward.
 #pragma once
 
-#include "finst/sim/rng.hpp"
+#include "finst/rng.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -22,6 +22,7 @@
 namespace finst::sim {
 
 using Colour = std::array<std::uint8_t, 3>;
+using finst::Rng;
 
 enum class Shape { box, cylinder, capsule };
 

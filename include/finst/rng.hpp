@@ -2,14 +2,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // A small seeded generator (xoshiro256**, seeded by splitmix64) with its own
-// uniform and normal transforms, so that a seed gives the same scene on every
+// uniform and normal transforms, so that a seed gives the same result on every
 // standard library and platform — the std:: distributions do not promise that.
 #pragma once
 
 #include <cmath>
 #include <cstdint>
 
-namespace finst::sim {
+namespace finst {
 
 class Rng {
  public:
@@ -65,4 +65,4 @@ class Rng {
   bool has_spare_ = false;
 };
 
-}  // namespace finst::sim
+}  // namespace finst

@@ -1,0 +1,169 @@
+// finst — unsupervised object individuation from RGB-D sequences.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Individuation by location (the paper's Fig. 3, first box; SPEC §1): crop to
+// the workspace, voxel grid, table removal, Euclidean clustering, and one
+// Gaussian per segment, with every segment's input points kept so that labels
+// reach every input point. One instance per camera stream: it remembers the
+// workspace centre and the table plane between frames.
+#pragma once
+
+#include "finst/euclidean_clustering.hpp"
+#include "finst/gaussian.hpp"
+#include "finst/preprocess.hpp"
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+namespace finst {
+
+struct FrontEndParams {
+  Workspace workspace;
+  float leaf = 0.01f;  ///< [m] voxel size (the paper: 10 mm)
+  PlaneParams plane;
+  ClusteringParams clustering;
+  void validate() const {
+    workspace.validate();
+    if (!(leaf > 0) || !std::isfinite(leaf)) throw std::invalid_argument("finst::FrontEndParams: leaf must be > 0");
+    plane.validate();
+    clustering.validate();
+  }
+};
+
+/// One candidate object of a frame (a member of O_k in the paper).
+struct Segment {
+  std::vector<int> voxels;  ///< into FrontEndFrame::voxels
+  std::vector<int> points;  ///< input point indices, ascending
+  Gaussian<double, 3> gaussian;  ///< of the voxel centroids, + leaf²/12·I
+};
+
+struct FrontEndTimings {
+  double workspace_ms = 0, voxel_ms = 0, plane_ms = 0, cluster_ms = 0, segment_ms = 0, total_ms = 0;
+};
+
+struct FrontEndFrame {
+  VoxelGrid voxels;            ///< of the cropped points
+  std::optional<Plane> table;  ///< none when no table is in view
+  bool table_reused = false;   ///< last frame's plane was refitted instead of a new RANSAC
+  std::vector<int> object_voxels;  ///< voxels above the table band
+  std::vector<Segment> segments;   ///< largest first
+  std::vector<std::uint32_t> labels;  ///< per input point: segment position + 1, 0 = background
+  FrontEndTimings timings;
+};
+
+class LocationFrontEnd {
+ public:
+  /// Throws std::invalid_argument for absurd parameters.
+  explicit LocationFrontEnd(FrontEndParams params = {}) : params_(std::move(params)) { params_.validate(); }
+
+  const FrontEndParams& params() const { return params_; }
+  /// The workspace centre in use (found from the first frame unless given).
+  const std::optional<Eigen::Vector3f>& workspace_centre() const { return centre_; }
+  /// Forgets the workspace centre found and the table plane: a new sequence.
+  void reset() {
+    centre_ = params_.workspace.centre;
+    table_.reset();
+    table_inliers_ = 0;
+  }
+
+  /// Processes one frame: any cloud whose points have x, y, z (organized or
+  /// not; NaN points are background).
+  template <typename Cloud>
+  FrontEndFrame process(const Cloud& cloud) {
+    using clock = std::chrono::steady_clock;
+    const auto ms = [](clock::time_point a, clock::time_point b) {
+      return std::chrono::duration<double, std::milli>(b - a).count();
+    };
+    const auto t0 = clock::now();
+    FrontEndFrame f;
+    f.labels.assign(cloud.size(), 0);
+    Workspace ws = params_.workspace;
+    if (!ws.is_box() && !centre_) find_centre(cloud);
+    if (!ws.is_box() && !centre_) {  // nothing finite in view yet
+      f.timings.total_ms = ms(t0, clock::now());
+      return f;
+    }
+    ws.centre = centre_;
+    const std::vector<int> kept = crop_to_workspace(cloud, ws);
+    const auto t1 = clock::now();
+    f.voxels = voxelize(cloud, kept, params_.leaf);
+    const auto t2 = clock::now();
+    const auto fit = find_plane(f.voxels.centroids, params_.plane, table_, table_inliers_);
+    if (fit) {
+      f.table = fit->plane;
+      f.table_reused = fit->refit_previous;
+      table_ = fit->plane;
+      table_inliers_ = fit->inliers.size();
+      for (std::size_t v = 0; v < f.voxels.size(); ++v)
+        if (fit->plane.distance(f.voxels.centroids[v]) > params_.plane.threshold) f.object_voxels.push_back(static_cast<int>(v));
+    } else {
+      for (std::size_t v = 0; v < f.voxels.size(); ++v) f.object_voxels.push_back(static_cast<int>(v));
+    }
+    const auto t3 = clock::now();
+    std::vector<Eigen::Vector3f> object_points(f.object_voxels.size());
+    for (std::size_t k = 0; k < f.object_voxels.size(); ++k)
+      object_points[k] = f.voxels.centroids[static_cast<std::size_t>(f.object_voxels[k])];
+    const Clusters clusters = euclidean_clusters(object_points, params_.clustering);
+    const auto t4 = clock::now();
+    const double eps = static_cast<double>(params_.leaf) * params_.leaf / 12.0;
+    for (std::size_t c = 0; c < clusters.clusters.size(); ++c) {
+      std::vector<int> voxels, points;
+      voxels.reserve(clusters.clusters[c].size());
+      for (const int k : clusters.clusters[c]) {
+        const int v = f.object_voxels[static_cast<std::size_t>(k)];
+        voxels.push_back(v);
+        for (int m = f.voxels.offsets[static_cast<std::size_t>(v)]; m < f.voxels.offsets[static_cast<std::size_t>(v) + 1]; ++m) {
+          const int i = f.voxels.members[static_cast<std::size_t>(m)];
+          points.push_back(i);
+          f.labels[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(c + 1);
+        }
+      }
+      std::sort(points.begin(), points.end());
+      auto g = detail::fit_gaussian_by<double, 3>(
+          voxels.size(), [&](std::size_t k) -> const Eigen::Vector3f& { return f.voxels.centroids[static_cast<std::size_t>(voxels[k])]; },
+          eps);
+      f.segments.push_back(Segment{std::move(voxels), std::move(points), std::move(g)});
+    }
+    const auto t5 = clock::now();
+    f.timings = {ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4), ms(t4, t5), ms(t0, t5)};
+    return f;
+  }
+
+ private:
+  // Where the optical axis meets the table, from this frame: the dominant
+  // plane of what the central cone of the view sees (within ~14° of the axis,
+  // where the camera looks at the workspace; the floor or a wall may dominate
+  // the whole image). Failing a table, the median depth along the axis.
+  template <typename Cloud>
+  void find_centre(const Cloud& cloud) {
+    std::vector<int> central;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const auto& p = cloud[i];
+      if (detail::finite_xyz(p) && p.z > 0 && std::abs(p.x) < 0.25f * p.z && std::abs(p.y) < 0.25f * p.z)
+        central.push_back(static_cast<int>(i));
+    }
+    if (central.empty()) return;
+    const VoxelGrid grid = voxelize(cloud, central, params_.leaf);
+    const auto fit = find_plane(grid.centroids, params_.plane);
+    if (fit && std::abs(fit->plane.normal.z()) > 1e-3f) {
+      const float t = -fit->plane.d / fit->plane.normal.z();
+      if (t > 0) {
+        centre_ = Eigen::Vector3f(0, 0, t);
+        return;
+      }
+    }
+    std::vector<float> depth;
+    for (const auto& c : grid.centroids) depth.push_back(c.z());
+    std::nth_element(depth.begin(), depth.begin() + static_cast<std::ptrdiff_t>(depth.size() / 2), depth.end());
+    centre_ = Eigen::Vector3f(0, 0, depth[depth.size() / 2]);
+  }
+
+  FrontEndParams params_;
+  std::optional<Eigen::Vector3f> centre_ = params_.workspace.centre;
+  std::optional<Plane> table_;
+  std::size_t table_inliers_ = 0;
+};
+
+}  // namespace finst

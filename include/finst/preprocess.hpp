@@ -1,0 +1,305 @@
+// finst — unsupervised object individuation from RGB-D sequences.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The front end's first steps (SPEC §1): workspace crop, voxel grid with the
+// map back to the input points, and the table plane. Templated on the cloud
+// type: anything with size() and operator[] giving points with x, y, z
+// (a pcl::PointCloud<PointT>, a std::vector of such points); no PCL header.
+// Non-finite points are skipped in place: the cloud is never copied.
+#pragma once
+
+#include "finst/rng.hpp"
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <vector>
+
+namespace finst {
+
+/// Where the objects can be. Default: a sphere of radius 0.5 m around a
+/// centre found from the first frame (where the optical axis meets the table);
+/// or an explicit sphere centre, or an axis-aligned box (camera frame).
+struct Workspace {
+  std::optional<Eigen::Vector3f> centre;  ///< unset: found from the first frame
+  float radius = 0.5f;                    ///< [m], the paper's half sphere of 50 cm
+  std::optional<Eigen::Vector3f> box_min, box_max;  ///< when both set: a box instead of the sphere
+
+  bool is_box() const { return box_min.has_value() && box_max.has_value(); }
+  /// Throws std::invalid_argument for a non-positive or non-finite radius or
+  /// an empty box.
+  void validate() const {
+    if (!(radius > 0) || !std::isfinite(radius)) throw std::invalid_argument("finst::Workspace: radius must be > 0");
+    if (box_min.has_value() != box_max.has_value())
+      throw std::invalid_argument("finst::Workspace: give both box_min and box_max");
+    if (is_box() && !((box_min->array() < box_max->array()).all() && box_min->allFinite() && box_max->allFinite()))
+      throw std::invalid_argument("finst::Workspace: box_min must be < box_max on every axis");
+    if (centre && !centre->allFinite()) throw std::invalid_argument("finst::Workspace: centre must be finite");
+  }
+};
+
+namespace detail {
+template <typename P>
+bool finite_xyz(const P& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+}  // namespace detail
+
+/// Indices of the finite points of `cloud` inside `ws` (whose centre must be
+/// set unless it is a box), in input order.
+template <typename Cloud>
+std::vector<int> crop_to_workspace(const Cloud& cloud, const Workspace& ws) {
+  std::vector<int> kept;
+  const std::size_t n = cloud.size();
+  if (n > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw std::invalid_argument("finst::crop_to_workspace: more than 2^31 points");
+  if (ws.is_box()) {
+    const Eigen::Vector3f lo = *ws.box_min, hi = *ws.box_max;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto& p = cloud[i];
+      if (detail::finite_xyz(p) && p.x >= lo.x() && p.x <= hi.x() && p.y >= lo.y() && p.y <= hi.y() && p.z >= lo.z() &&
+          p.z <= hi.z())
+        kept.push_back(static_cast<int>(i));
+    }
+    return kept;
+  }
+  if (!ws.centre) throw std::invalid_argument("finst::crop_to_workspace: the workspace has no centre yet");
+  const Eigen::Vector3f c = *ws.centre;
+  const float r2 = ws.radius * ws.radius;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& p = cloud[i];
+    const float dx = p.x - c.x(), dy = p.y - c.y(), dz = p.z - c.z();
+    if (dx * dx + dy * dy + dz * dz <= r2) kept.push_back(static_cast<int>(i));  // false for NaN
+  }
+  return kept;
+}
+
+/// All finite points' indices.
+template <typename Cloud>
+std::vector<int> finite_indices(const Cloud& cloud) {
+  std::vector<int> kept;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (detail::finite_xyz(cloud[i])) kept.push_back(static_cast<int>(i));
+  return kept;
+}
+
+/// A voxel grid of the selected points: one centroid per occupied voxel and,
+/// for every voxel, the input indices that fell into it (`members[offsets[v]]`
+/// … `members[offsets[v + 1] − 1]`, in input order).
+struct VoxelGrid {
+  float leaf = 0.01f;
+  std::vector<Eigen::Vector3f> centroids;
+  std::vector<Eigen::Vector3i> cells;  ///< integer voxel coordinates floor(p / leaf)
+  std::vector<int> members;
+  std::vector<int> offsets;  ///< size() + 1 entries
+  std::size_t size() const { return centroids.size(); }
+  std::size_t count(std::size_t v) const { return static_cast<std::size_t>(offsets[v + 1] - offsets[v]); }
+};
+
+/// The voxel grid of `cloud[indices]` with cubic voxels of `leaf` metres,
+/// the same grid as pcl::VoxelGrid: a point p falls into voxel
+/// floor(p·(1/leaf)) per axis (float arithmetic, as PCL), the centroid is the
+/// mean of its points, voxels ordered by (z, y, x) cell. Cell coordinates are
+/// 64-bit internally (PCL's 32-bit voxel index overflows on large extents and
+/// only warns). `indices` must point at finite points (crop_to_workspace and
+/// finite_indices give such). Throws std::invalid_argument for leaf ≤ 0 or a
+/// coordinate beyond ±2^20 leaves (±10 km at 10 mm).
+template <typename Cloud>
+VoxelGrid voxelize(const Cloud& cloud, const std::vector<int>& indices, float leaf) {
+  if (!(leaf > 0) || !std::isfinite(leaf)) throw std::invalid_argument("finst::voxelize: leaf must be > 0");
+  VoxelGrid grid;
+  grid.leaf = leaf;
+  const float inv = 1.0f / leaf;
+  constexpr std::int64_t kLimit = 1 << 20;
+  const std::size_t n = indices.size();
+  // 1. Each point's cell key, and a voxel id per distinct key through an
+  //    open-addressing hash table (capacity a power of two ≥ 2n).
+  std::size_t capacity = 16;
+  while (capacity < 2 * n) capacity <<= 1;
+  const std::uint64_t empty = ~std::uint64_t{0};
+  std::vector<std::uint64_t> table_keys(capacity, empty);
+  std::vector<int> table_ids(capacity);
+  std::vector<std::uint64_t> voxel_keys;
+  std::vector<int> point_voxel(n);
+  std::vector<Eigen::Vector3f> sums;
+  std::vector<int> counts;
+  int shift = 64;
+  for (std::size_t c = capacity; c > 1; c >>= 1) --shift;
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& p = cloud[static_cast<std::size_t>(indices[k])];
+    const float fx = std::floor(p.x * inv), fy = std::floor(p.y * inv), fz = std::floor(p.z * inv);
+    if (!(std::abs(fx) < kLimit && std::abs(fy) < kLimit && std::abs(fz) < kLimit))
+      throw std::invalid_argument("finst::voxelize: a point lies beyond 2^20 voxels from the origin");
+    const auto b = [](float v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + kLimit); };
+    const std::uint64_t key = (b(fz) << 42) | (b(fy) << 21) | b(fx);
+    std::size_t slot = static_cast<std::size_t>((key * 0x9e3779b97f4a7c15ull) >> shift);
+    while (table_keys[slot] != empty && table_keys[slot] != key) slot = (slot + 1) & (capacity - 1);
+    if (table_keys[slot] == empty) {
+      table_keys[slot] = key;
+      table_ids[slot] = static_cast<int>(voxel_keys.size());
+      voxel_keys.push_back(key);
+      sums.push_back(Eigen::Vector3f::Zero());
+      counts.push_back(0);
+    }
+    const int id = table_ids[slot];
+    point_voxel[k] = id;
+    sums[static_cast<std::size_t>(id)] += Eigen::Vector3f(p.x, p.y, p.z);
+    ++counts[static_cast<std::size_t>(id)];
+  }
+  // 2. Voxels in (z, y, x) cell order; members grouped by voxel, in input order.
+  const std::size_t m = voxel_keys.size();
+  std::vector<int> order(m);
+  for (std::size_t v = 0; v < m; ++v) order[v] = static_cast<int>(v);
+  std::sort(order.begin(), order.end(), [&](int a, int c) {
+    return voxel_keys[static_cast<std::size_t>(a)] < voxel_keys[static_cast<std::size_t>(c)];
+  });
+  std::vector<int> rank(m);
+  for (std::size_t r = 0; r < m; ++r) rank[static_cast<std::size_t>(order[r])] = static_cast<int>(r);
+  grid.centroids.resize(m);
+  grid.cells.resize(m);
+  grid.offsets.assign(m + 1, 0);
+  for (std::size_t r = 0; r < m; ++r) {
+    const std::size_t v = static_cast<std::size_t>(order[r]);
+    grid.centroids[r] = sums[v] / static_cast<float>(counts[v]);
+    const std::uint64_t key = voxel_keys[v];
+    const auto cell = [&](int at) { return static_cast<int>(static_cast<std::int64_t>((key >> at) & 0x1fffff) - kLimit); };
+    grid.cells[r] = Eigen::Vector3i(cell(0), cell(21), cell(42));
+    grid.offsets[r + 1] = grid.offsets[r] + counts[v];
+  }
+  grid.members.resize(n);
+  std::vector<int> fill(grid.offsets.begin(), grid.offsets.end() - 1);
+  for (std::size_t k = 0; k < n; ++k)
+    grid.members[static_cast<std::size_t>(fill[static_cast<std::size_t>(rank[static_cast<std::size_t>(point_voxel[k])])]++)] = indices[k];
+  return grid;
+}
+
+/// A plane n·p + d = 0 with unit normal n oriented towards the camera (the
+/// origin), so that the signed distance n·p + d is positive on the camera's
+/// side.
+struct Plane {
+  Eigen::Vector3f normal = Eigen::Vector3f::UnitZ();
+  float d = 0;
+  float distance(const Eigen::Vector3f& p) const { return normal.dot(p) + d; }
+};
+
+struct PlaneFit {
+  Plane plane;
+  std::vector<int> inliers;  ///< indices into the points given, |distance| ≤ threshold
+  bool refit_previous = false;  ///< true when last frame's plane was reused
+};
+
+struct PlaneParams {
+  float threshold = 0.01f;       ///< [m] inlier distance (the paper: 10 mm)
+  int max_iterations = 200;      ///< RANSAC hypotheses
+  std::uint64_t seed = 42;       ///< RANSAC is seeded: same input → same plane
+  /// A plane explaining less than this share of the workspace's voxels is not
+  /// a table (a slab through an object explains ~20 %; the table, most).
+  float min_inlier_fraction = 0.3f;
+  std::size_t min_inliers = 50;
+  /// Reuse last frame's plane while it explains at least this share of its
+  /// own previous inlier count.
+  float reuse_fraction = 0.7f;
+  void validate() const {
+    if (!(threshold > 0) || !std::isfinite(threshold)) throw std::invalid_argument("finst::PlaneParams: threshold must be > 0");
+    if (max_iterations < 1) throw std::invalid_argument("finst::PlaneParams: max_iterations must be >= 1");
+    if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1))
+      throw std::invalid_argument("finst::PlaneParams: min_inlier_fraction must be in [0, 1]");
+    if (!(reuse_fraction >= 0 && reuse_fraction <= 1))
+      throw std::invalid_argument("finst::PlaneParams: reuse_fraction must be in [0, 1]");
+  }
+};
+
+namespace detail {
+
+inline Plane orient_to_camera(Plane p) {
+  if (p.d < 0) p.normal = -p.normal, p.d = -p.d;
+  return p;
+}
+
+/// Least-squares plane (the smallest principal axis of the points' scatter).
+inline std::optional<Plane> fit_plane(const std::vector<Eigen::Vector3f>& pts, const std::vector<int>& which) {
+  if (which.size() < 3) return std::nullopt;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const int i : which) mean += pts[static_cast<std::size_t>(i)].cast<double>();
+  mean /= static_cast<double>(which.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const int i : which) {
+    const Eigen::Vector3d q = pts[static_cast<std::size_t>(i)].cast<double>() - mean;
+    scatter.noalias() += q * q.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(scatter);
+  const Eigen::Vector3d n = es.eigenvectors().col(0);
+  if (!n.allFinite()) return std::nullopt;
+  Plane p;
+  p.normal = n.cast<float>().normalized();
+  p.d = static_cast<float>(-n.dot(mean));
+  return orient_to_camera(p);
+}
+
+inline std::vector<int> inliers_of(const Plane& plane, const std::vector<Eigen::Vector3f>& pts, float threshold) {
+  std::vector<int> in;
+  for (std::size_t i = 0; i < pts.size(); ++i)
+    if (std::abs(plane.distance(pts[i])) <= threshold) in.push_back(static_cast<int>(i));
+  return in;
+}
+
+}  // namespace detail
+
+/// The dominant plane of `points` by seeded RANSAC, refined by least squares on
+/// its inliers (as pcl::SACSegmentation with optimised coefficients). With a
+/// `previous` plane, that plane is refitted on its current inliers instead and
+/// full RANSAC runs only when it explains fewer than reuse_fraction × its last
+/// inlier count (`previous_inliers`). Returns nothing when no plane has
+/// min_inliers and min_inlier_fraction of the points (no table in view).
+inline std::optional<PlaneFit> find_plane(const std::vector<Eigen::Vector3f>& points, const PlaneParams& params,
+                                          const std::optional<Plane>& previous = std::nullopt,
+                                          std::size_t previous_inliers = 0) {
+  params.validate();
+  const std::size_t n = points.size();
+  const std::size_t needed =
+      std::max(params.min_inliers, static_cast<std::size_t>(std::ceil(params.min_inlier_fraction * n)));
+  const auto accept = [&](const Plane& p, bool reused) -> std::optional<PlaneFit> {
+    // Refine once on the inliers, then take the refined plane's inliers.
+    std::vector<int> in = detail::inliers_of(p, points, params.threshold);
+    if (in.size() < std::max<std::size_t>(needed, 3)) return std::nullopt;
+    const auto refined = detail::fit_plane(points, in);
+    if (!refined) return std::nullopt;
+    PlaneFit fit{*refined, detail::inliers_of(*refined, points, params.threshold), reused};
+    if (fit.inliers.size() < needed) return std::nullopt;
+    return fit;
+  };
+  if (previous) {
+    const std::size_t still = detail::inliers_of(*previous, points, params.threshold).size();
+    if (static_cast<double>(still) >= params.reuse_fraction * static_cast<double>(previous_inliers)) {
+      if (auto fit = accept(*previous, true)) return fit;
+    }
+  }
+  if (n < 3) return std::nullopt;
+  Rng rng(params.seed);
+  Plane best;
+  std::size_t best_count = 0;
+  for (int it = 0; it < params.max_iterations; ++it) {
+    const auto pick = [&]() { return static_cast<std::size_t>(rng.uniform() * static_cast<double>(n)); };
+    const std::size_t a = pick(), b = pick(), c = pick();
+    if (a == b || b == c || a == c) continue;
+    const Eigen::Vector3f nrm = (points[b] - points[a]).cross(points[c] - points[a]);
+    const float len = nrm.norm();
+    if (!(len > 1e-12f)) continue;  // collinear sample
+    Plane p;
+    p.normal = nrm / len;
+    p.d = -p.normal.dot(points[a]);
+    std::size_t count = 0;
+    for (const auto& q : points) count += std::abs(p.distance(q)) <= params.threshold;
+    if (count > best_count) best_count = count, best = p;
+  }
+  if (best_count < std::max<std::size_t>(needed, 3)) return std::nullopt;
+  return accept(detail::orient_to_camera(best), false);
+}
+
+}  // namespace finst

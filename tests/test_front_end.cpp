@@ -1,0 +1,252 @@
+// Individuation by location against PCL as the oracle: the same voxel
+// centroids as pcl::VoxelGrid, the same plane as pcl::SACSegmentation (within
+// tolerance), the same clusters as pcl::EuclideanClusterExtraction — on
+// synthetic frames and on the real mOSD Kinect frames — and a defined result
+// for every degenerate cloud.
+#include "finst/io/pcd_sequence.hpp"
+#include "finst/location_front_end.hpp"
+#include "finst/sim/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <filesystem>
+#include <set>
+
+namespace {
+namespace fs = std::filesystem;
+
+fs::path shared_data() {
+  if (const char* env = std::getenv("FINST_DATA_DIR")) return env;
+  return FINST_SHARED_DATA;
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr to_pcl(const std::vector<Eigen::Vector3f>& pts) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr c(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const auto& p : pts) c->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+  return c;
+}
+
+// Runs the front end on `cloud` and checks every step against PCL.
+template <typename PointT>
+void check_against_pcl(const pcl::PointCloud<PointT>& cloud, const std::string& what) {
+  SCOPED_TRACE(what);
+  finst::LocationFrontEnd fe;
+  const finst::FrontEndFrame f = fe.process(cloud);
+  ASSERT_TRUE(fe.workspace_centre().has_value());
+
+  // 1. Voxel grid of the cropped points.
+  finst::Workspace ws = fe.params().workspace;
+  ws.centre = fe.workspace_centre();
+  const std::vector<int> kept = finst::crop_to_workspace(cloud, ws);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr cropped(new pcl::PointCloud<pcl::PointXYZ>);
+  for (const int i : kept) cropped->push_back(pcl::PointXYZ(cloud[i].x, cloud[i].y, cloud[i].z));
+  pcl::VoxelGrid<pcl::PointXYZ> vg;
+  vg.setInputCloud(cropped);
+  vg.setLeafSize(0.01f, 0.01f, 0.01f);
+  pcl::PointCloud<pcl::PointXYZ> voxels;
+  vg.filter(voxels);
+  ASSERT_EQ(voxels.size(), f.voxels.size());
+  float worst = 0;
+  for (std::size_t v = 0; v < voxels.size(); ++v)
+    worst = std::max(worst, (voxels[v].getVector3fMap() - f.voxels.centroids[v]).cwiseAbs().maxCoeff());
+  EXPECT_LT(worst, 2e-6f) << "largest centroid difference";
+  std::size_t members = 0;
+  for (std::size_t v = 0; v < f.voxels.size(); ++v) members += f.voxels.count(v);
+  EXPECT_EQ(members, kept.size());
+
+  // 2. The table plane.
+  ASSERT_TRUE(f.table.has_value());
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setDistanceThreshold(0.01);
+  seg.setMaxIterations(1000);
+  seg.setInputCloud(to_pcl(f.voxels.centroids));
+  pcl::ModelCoefficients coefficients;
+  pcl::PointIndices inliers;
+  seg.segment(inliers, coefficients);
+  ASSERT_EQ(coefficients.values.size(), 4u);
+  Eigen::Vector3f n(coefficients.values[0], coefficients.values[1], coefficients.values[2]);
+  float d = coefficients.values[3] / n.norm();
+  n.normalize();
+  if (d < 0) n = -n, d = -d;
+  EXPECT_GT(n.dot(f.table->normal), std::cos(2.0f * 3.14159265f / 180));
+  EXPECT_NEAR(d, f.table->d, 0.005f);
+
+  // 3. Clusters of the voxels above the table.
+  std::vector<Eigen::Vector3f> objects;
+  for (const int v : f.object_voxels) objects.push_back(f.voxels.centroids[static_cast<std::size_t>(v)]);
+  const auto object_cloud = to_pcl(objects);
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(object_cloud);
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+  ec.setClusterTolerance(0.02);
+  ec.setMinClusterSize(30);
+  ec.setSearchMethod(tree);
+  ec.setInputCloud(object_cloud);
+  std::vector<pcl::PointIndices> reference;
+  ec.extract(reference);
+  std::set<std::vector<int>> theirs, ours;
+  for (auto& r : reference) {
+    std::sort(r.indices.begin(), r.indices.end());
+    theirs.insert(r.indices);
+  }
+  for (const auto& s : f.segments) {
+    std::vector<int> local;  // voxel ids → positions in object_voxels
+    for (const int v : s.voxels)
+      local.push_back(static_cast<int>(std::lower_bound(f.object_voxels.begin(), f.object_voxels.end(), v) -
+                                       f.object_voxels.begin()));
+    std::sort(local.begin(), local.end());
+    ours.insert(local);
+  }
+  EXPECT_EQ(ours.size(), f.segments.size());
+  EXPECT_TRUE(ours == theirs) << "finst " << ours.size() << " clusters, PCL " << theirs.size();
+  EXPECT_GE(f.segments.size(), 1u);
+
+  // 4. Labels reach exactly the segments' input points.
+  std::size_t labelled = 0, in_segments = 0;
+  for (const auto l : f.labels) labelled += l != 0;
+  for (const auto& s : f.segments) in_segments += s.points.size();
+  EXPECT_EQ(labelled, in_segments);
+  for (std::size_t c = 0; c < f.segments.size(); ++c)
+    for (const int i : f.segments[c].points) ASSERT_EQ(f.labels[static_cast<std::size_t>(i)], c + 1);
+}
+
+TEST(FrontEnd, EqualsPclOnSyntheticFrames) {
+  for (const auto kind : {finst::sim::ScenarioKind::stacking, finst::sim::ScenarioKind::occluding}) {
+    finst::sim::ScenarioConfig c;
+    c.kind = kind;
+    c.seed = 31;
+    const finst::sim::Scenario s(c);
+    for (const int k : {0, 170, 299}) check_against_pcl(s.render_frame(k), std::string(to_string(kind)) + " " + std::to_string(k));
+  }
+}
+
+TEST(FrontEnd, EqualsPclOnRealKinectFrames) {
+  const fs::path dir = shared_data() / "mosd" / "learn";
+  if (!fs::is_directory(dir)) GTEST_SKIP() << "no mOSD frames in " << dir << " (set FINST_DATA_DIR)";
+  const finst::io::PcdSequence seq(dir);
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    const auto frame = seq.read<pcl::PointXYZRGBA>(i);
+    check_against_pcl(*frame.cloud, seq.path(i).filename().string());
+  }
+}
+
+TEST(FrontEnd, ReusesTheTablePlaneOnTheNextFrame) {
+  finst::sim::ScenarioConfig c;
+  c.seed = 32;
+  const finst::sim::Scenario s(c);
+  finst::LocationFrontEnd fe;
+  const auto first = fe.process(s.render_frame(0));
+  const auto second = fe.process(s.render_frame(1));
+  ASSERT_TRUE(first.table && second.table);
+  EXPECT_TRUE(second.table_reused);
+  EXPECT_GT(first.table->normal.dot(second.table->normal), 0.9999f);
+  fe.reset();
+  EXPECT_FALSE(fe.process(s.render_frame(2)).table_reused);
+}
+
+pcl::PointCloud<pcl::PointXYZ> organized(std::uint32_t w, std::uint32_t h, float value) {
+  pcl::PointCloud<pcl::PointXYZ> c;
+  c.resize(w * h);
+  c.width = w;
+  c.height = h;
+  for (auto& p : c) p.x = p.y = p.z = value;
+  return c;
+}
+
+TEST(FrontEnd, DegenerateCloudsGiveDefinedResults) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  {  // empty
+    finst::LocationFrontEnd fe;
+    const auto f = fe.process(pcl::PointCloud<pcl::PointXYZ>());
+    EXPECT_TRUE(f.labels.empty());
+    EXPECT_TRUE(f.segments.empty());
+  }
+  {  // organized, all NaN: one background label per point, no centre yet
+    finst::LocationFrontEnd fe;
+    const auto f = fe.process(organized(64, 48, nan));
+    EXPECT_EQ(f.labels.size(), 64u * 48);
+    EXPECT_TRUE(f.segments.empty());
+    EXPECT_FALSE(fe.workspace_centre().has_value());
+  }
+  {  // one point; then all points in one voxel
+    finst::LocationFrontEnd fe;
+    pcl::PointCloud<pcl::PointXYZ> one;
+    one.push_back(pcl::PointXYZ(0.01f, 0.02f, 1.0f));
+    EXPECT_TRUE(fe.process(one).segments.empty());
+    auto same = organized(10, 10, 0.0005f);
+    for (auto& p : same) p.z = 1.0005f;
+    const auto f = fe.process(same);
+    EXPECT_EQ(f.voxels.size(), 1u);
+    EXPECT_EQ(f.voxels.count(0), 100u);
+    EXPECT_TRUE(f.segments.empty());
+  }
+  {  // only a table: no segment
+    finst::sim::Scene scene;
+    const auto cam = finst::sim::Camera::looking_at(Eigen::Vector3d(0, -0.5, 0.9), Eigen::Vector3d(0, 0.05, 0));
+    finst::Rng rng(1);
+    finst::LocationFrontEnd fe;
+    const auto f = fe.process(finst::sim::render(scene, cam, finst::sim::DepthNoise{}, rng));
+    ASSERT_TRUE(f.table.has_value());
+    EXPECT_TRUE(f.segments.empty());
+    EXPECT_NEAR((*fe.workspace_centre() - Eigen::Vector3f(0, 0, 1.0548f)).norm(), 0, 0.02);
+  }
+  {  // no table: two separate blobs in free space become two segments
+    pcl::PointCloud<pcl::PointXYZ> blobs;
+    finst::Rng rng(3);
+    for (int b = 0; b < 2; ++b)
+      for (int i = 0; i < 3000; ++i)
+        blobs.push_back(pcl::PointXYZ(static_cast<float>(-0.1 + 0.2 * b + 0.02 * rng.normal()),
+                                      static_cast<float>(0.02 * rng.normal()), static_cast<float>(1.0 + 0.02 * rng.normal())));
+    finst::FrontEndParams p;
+    p.workspace.centre = Eigen::Vector3f(0, 0, 1);
+    finst::LocationFrontEnd fe(p);
+    const auto f = fe.process(blobs);
+    EXPECT_FALSE(f.table.has_value());
+    EXPECT_EQ(f.segments.size(), 2u);
+  }
+}
+
+TEST(FrontEnd, AbsurdParametersAreRejected) {
+  finst::FrontEndParams p;
+  p.leaf = -0.01f;
+  EXPECT_THROW(finst::LocationFrontEnd{p}, std::invalid_argument);
+  p = {};
+  p.workspace.radius = 0;
+  EXPECT_THROW(finst::LocationFrontEnd{p}, std::invalid_argument);
+  p = {};
+  p.clustering.tolerance = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_THROW(finst::LocationFrontEnd{p}, std::invalid_argument);
+  p = {};
+  p.clustering.min_size = 10;
+  p.clustering.max_size = 5;
+  EXPECT_THROW(finst::LocationFrontEnd{p}, std::invalid_argument);
+  p = {};
+  p.plane.threshold = 0;
+  EXPECT_THROW(finst::LocationFrontEnd{p}, std::invalid_argument);
+  p = {};
+  p.workspace.box_min = Eigen::Vector3f(0, 0, 0);
+  p.workspace.box_max = Eigen::Vector3f(1, -1, 1);
+  EXPECT_THROW(finst::LocationFrontEnd{p}, std::invalid_argument);
+}
+
+TEST(FrontEnd, HugeCoordinatesAreAClearError) {
+  pcl::PointCloud<pcl::PointXYZ> far;
+  for (int i = 0; i < 100; ++i) far.push_back(pcl::PointXYZ(1e6f + i, 0, 1e6f));
+  finst::FrontEndParams p;
+  p.workspace.box_min = Eigen::Vector3f(-1e7f, -1e7f, -1e7f);
+  p.workspace.box_max = Eigen::Vector3f(1e7f, 1e7f, 1e7f);
+  finst::LocationFrontEnd fe(p);
+  EXPECT_THROW(fe.process(far), std::invalid_argument);
+}
+
+}  // namespace
