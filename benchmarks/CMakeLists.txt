@@ -7,3 +7,11 @@ finst_target_warnings(finst_bench_core)
 add_executable(finst_bench_sim bench_sim.cpp)
 target_link_libraries(finst_bench_sim PRIVATE finst::finst benchmark::benchmark_main)
 finst_target_warnings(finst_bench_sim)
+
+# Against the stock PCL chain: PCL's filters and segmentation are the baseline.
+find_package(PCL 1.10 REQUIRED COMPONENTS filters sample_consensus search kdtree segmentation)
+add_executable(finst_bench_front_end bench_front_end.cpp)
+target_link_libraries(finst_bench_front_end PRIVATE finst::finst benchmark::benchmark_main
+  pcl_filters pcl_sample_consensus pcl_search pcl_kdtree pcl_segmentation)
+target_compile_definitions(finst_bench_front_end PRIVATE FINST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+finst_target_warnings(finst_bench_front_end)

@@ -60,6 +60,13 @@ void check_against_pcl(const pcl::PointCloud<PointT>& cloud, const std::string& 
   std::size_t members = 0;
   for (std::size_t v = 0; v < f.voxels.size(); ++v) members += f.voxels.count(v);
   EXPECT_EQ(members, kept.size());
+  // Every input point maps to the voxel whose cell contains it.
+  const auto per_voxel = f.voxels.members();
+  for (std::size_t v = 0; v < f.voxels.size(); v += 97)
+    for (const int i : per_voxel[v]) {
+      const Eigen::Vector3f p(cloud[i].x, cloud[i].y, cloud[i].z);
+      ASSERT_EQ((p * (1.0f / 0.01f)).array().floor().cast<int>().matrix(), f.voxels.cells[v]);
+    }
 
   // 2. The table plane.
   ASSERT_TRUE(f.table.has_value());

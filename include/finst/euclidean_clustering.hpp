@@ -55,9 +55,10 @@ inline Clusters euclidean_clusters(const std::vector<Eigen::Vector3f>& points, c
   constexpr std::int64_t kLimit = 1 << 20;
   const auto cell_of = [&](const Eigen::Vector3f& p, std::int64_t c[3]) {
     for (int k = 0; k < 3; ++k) {
-      const float f = std::floor(p[k] * inv);
+      const float f = p[k] * inv;
       if (!(std::abs(f) < kLimit)) throw std::invalid_argument("finst::euclidean_clusters: a point is too far out");
-      c[k] = static_cast<std::int64_t>(f);
+      const auto t = static_cast<std::int64_t>(f);  // floor without a libm call
+      c[k] = static_cast<float>(t) > f ? t - 1 : t;
     }
   };
   const auto key_of = [](std::int64_t x, std::int64_t y, std::int64_t z) {

@@ -39,8 +39,14 @@ struct Segment {
   Gaussian<double, 3> gaussian;  ///< of the voxel centroids, + leaf²/12·I
 };
 
+/// Milliseconds per step of one frame.
 struct FrontEndTimings {
-  double workspace_ms = 0, voxel_ms = 0, plane_ms = 0, cluster_ms = 0, segment_ms = 0, total_ms = 0;
+  double workspace_ms = 0;  ///< finding the workspace centre (first frame only)
+  double voxel_ms = 0;      ///< crop to the workspace and voxel grid, one pass
+  double plane_ms = 0;      ///< table plane and the voxels above it
+  double cluster_ms = 0;    ///< Euclidean clustering
+  double segment_ms = 0;    ///< Gaussians and the labels of every input point
+  double total_ms = 0;
 };
 
 struct FrontEndFrame {
@@ -86,9 +92,8 @@ class LocationFrontEnd {
       return f;
     }
     ws.centre = centre_;
-    const std::vector<int> kept = crop_to_workspace(cloud, ws);
     const auto t1 = clock::now();
-    f.voxels = voxelize(cloud, kept, params_.leaf);
+    f.voxels = voxelize_workspace(cloud, ws, params_.leaf, scratch_);  // crop and voxels in one pass
     const auto t2 = clock::now();
     const auto fit = find_plane(f.voxels.centroids, params_.plane, table_, table_inliers_);
     if (fit) {
@@ -108,23 +113,31 @@ class LocationFrontEnd {
     const Clusters clusters = euclidean_clusters(object_points, params_.clustering);
     const auto t4 = clock::now();
     const double eps = static_cast<double>(params_.leaf) * params_.leaf / 12.0;
+    // Segment of every voxel (0 = none), then of every input point, in one pass.
+    std::vector<std::uint32_t> voxel_segment(f.voxels.size(), 0);
+    f.segments.reserve(clusters.clusters.size());
     for (std::size_t c = 0; c < clusters.clusters.size(); ++c) {
-      std::vector<int> voxels, points;
+      std::vector<int> voxels;
       voxels.reserve(clusters.clusters[c].size());
+      std::size_t points = 0;
       for (const int k : clusters.clusters[c]) {
         const int v = f.object_voxels[static_cast<std::size_t>(k)];
         voxels.push_back(v);
-        for (int m = f.voxels.offsets[static_cast<std::size_t>(v)]; m < f.voxels.offsets[static_cast<std::size_t>(v) + 1]; ++m) {
-          const int i = f.voxels.members[static_cast<std::size_t>(m)];
-          points.push_back(i);
-          f.labels[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(c + 1);
-        }
+        voxel_segment[static_cast<std::size_t>(v)] = static_cast<std::uint32_t>(c + 1);
+        points += f.voxels.count(static_cast<std::size_t>(v));
       }
-      std::sort(points.begin(), points.end());
       auto g = detail::fit_gaussian_by<double, 3>(
           voxels.size(), [&](std::size_t k) -> const Eigen::Vector3f& { return f.voxels.centroids[static_cast<std::size_t>(voxels[k])]; },
           eps);
-      f.segments.push_back(Segment{std::move(voxels), std::move(points), std::move(g)});
+      f.segments.push_back(Segment{std::move(voxels), {}, std::move(g)});
+      f.segments.back().points.reserve(points);
+    }
+    for (std::size_t k = 0; k < f.voxels.points.size(); ++k) {
+      const std::uint32_t c = voxel_segment[static_cast<std::size_t>(f.voxels.voxel_of[k])];
+      if (c == 0) continue;
+      const int i = f.voxels.points[k];
+      f.labels[static_cast<std::size_t>(i)] = c;
+      f.segments[c - 1].points.push_back(i);  // ascending: the crop keeps input order
     }
     const auto t5 = clock::now();
     f.timings = {ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4), ms(t4, t5), ms(t0, t5)};
@@ -164,6 +177,7 @@ class LocationFrontEnd {
   std::optional<Eigen::Vector3f> centre_ = params_.workspace.centre;
   std::optional<Plane> table_;
   std::size_t table_inliers_ = 0;
+  detail::VoxelScratch scratch_;
 };
 
 }  // namespace finst

@@ -49,7 +49,50 @@ template <typename P>
 bool finite_xyz(const P& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
+
+/// floor(v) for finite |v| < 2^31, without a libm call (baseline x86-64 has
+/// no floor instruction); exactly std::floor in that range.
+inline float fast_floor(float v) {
+  const float t = static_cast<float>(static_cast<std::int64_t>(v));
+  return t > v ? t - 1.0f : t;
+}
+
+/// Reusable buffers of voxelize(): keep one per stream so that a frame's voxel
+/// grid allocates no hash table.
+struct VoxelScratch {
+  struct Slot {
+    std::uint64_t key;
+    int id;
+  };
+  std::vector<Slot> table;  ///< all keys ~0 (empty) between calls
+  std::vector<std::size_t> used;
+  std::vector<std::uint64_t> keys;
+  std::vector<std::uint64_t> voxel_keys;
+  std::vector<int> point_voxel;
+  std::vector<Eigen::Vector3f> sums;
+  std::vector<int> counts;
+};
 }  // namespace detail
+
+/// A voxel grid of the selected points: one centroid per occupied voxel and,
+/// for every voxelized input point, the voxel it fell into — the map that
+/// takes a voxel's label back to every input point.
+struct VoxelGrid {
+  float leaf = 0.01f;
+  std::vector<Eigen::Vector3f> centroids;
+  std::vector<Eigen::Vector3i> cells;  ///< integer voxel coordinates floor(p / leaf)
+  std::vector<int> counts;             ///< points per voxel
+  std::vector<int> points;             ///< the input indices voxelized, as given
+  std::vector<int> voxel_of;           ///< per entry of `points`: its voxel
+  std::size_t size() const { return centroids.size(); }
+  std::size_t count(std::size_t v) const { return static_cast<std::size_t>(counts[v]); }
+  /// Per voxel, its input indices in input order (built on demand).
+  std::vector<std::vector<int>> members() const {
+    std::vector<std::vector<int>> m(size());
+    for (std::size_t k = 0; k < points.size(); ++k) m[static_cast<std::size_t>(voxel_of[k])].push_back(points[k]);
+    return m;
+  }
+};
 
 /// Indices of the finite points of `cloud` inside `ws` (whose centre must be
 /// set unless it is a box), in input order.
@@ -89,94 +132,173 @@ std::vector<int> finite_indices(const Cloud& cloud) {
   return kept;
 }
 
-/// A voxel grid of the selected points: one centroid per occupied voxel and,
-/// for every voxel, the input indices that fell into it (`members[offsets[v]]`
-/// … `members[offsets[v + 1] − 1]`, in input order).
-struct VoxelGrid {
-  float leaf = 0.01f;
-  std::vector<Eigen::Vector3f> centroids;
-  std::vector<Eigen::Vector3i> cells;  ///< integer voxel coordinates floor(p / leaf)
-  std::vector<int> members;
-  std::vector<int> offsets;  ///< size() + 1 entries
-  std::size_t size() const { return centroids.size(); }
-  std::size_t count(std::size_t v) const { return static_cast<std::size_t>(offsets[v + 1] - offsets[v]); }
-};
+
+namespace detail {
+
+/// The voxel grid of the points `cloud[i]` for which `select(i)` holds, i in
+/// [0, n) visited in order; the core of voxelize() and voxelize_workspace().
+/// One pass over the points: each point's cell key, its voxel through the
+/// last two keys seen (noise makes neighbouring points alternate between two
+/// voxels) or an open-addressing hash table of (key, id) slots kept empty
+/// between calls, at most half full, grown by doubling.
+template <typename Cloud, typename Select>
+VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, float leaf, VoxelScratch& s) {
+  if (!(leaf > 0) || !std::isfinite(leaf)) throw std::invalid_argument("finst::voxelize: leaf must be > 0");
+  VoxelGrid grid;
+  grid.leaf = leaf;
+  const float inv = 1.0f / leaf;
+  constexpr float kLimit = 1 << 20;
+  const std::uint64_t empty = ~std::uint64_t{0};
+  std::size_t capacity = std::max<std::size_t>(s.table.size(), 1 << 12);
+  const auto rebuild = [&](std::size_t cap) {
+    for (const std::size_t slot : s.used) s.table[slot].key = empty;
+    s.table.assign(cap, {empty, 0});
+    s.used.clear();
+  };
+  if (s.table.size() != capacity) rebuild(capacity);
+  int shift = 64;
+  for (std::size_t c = capacity; c > 1; c >>= 1) --shift;
+  const auto insert = [&](std::uint64_t key, int id_if_new) -> int {
+    std::size_t slot = static_cast<std::size_t>((key * 0x9e3779b97f4a7c15ull) >> shift);
+    while (s.table[slot].key != empty && s.table[slot].key != key) slot = (slot + 1) & (capacity - 1);
+    if (s.table[slot].key == empty) {
+      s.table[slot] = {key, id_if_new};
+      s.used.push_back(slot);
+    }
+    return s.table[slot].id;
+  };
+  s.voxel_keys.clear();
+  s.sums.clear();
+  s.counts.clear();
+  s.point_voxel.clear();
+  grid.points.clear();
+  std::uint64_t key0 = empty, key1 = empty;
+  int id0 = -1, id1 = -1;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!select(i)) continue;
+    const auto& p = cloud[i];
+    const float fx = p.x * inv, fy = p.y * inv, fz = p.z * inv;
+    if (!(std::abs(fx) < kLimit && std::abs(fy) < kLimit && std::abs(fz) < kLimit)) {
+      for (const std::size_t slot : s.used) s.table[slot].key = empty;
+      s.used.clear();
+      throw std::invalid_argument("finst::voxelize: a point lies beyond 2^20 voxels from the origin");
+    }
+    const auto b = [](float v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(fast_floor(v)) + (1 << 20)); };
+    const std::uint64_t key = (b(fz) << 42) | (b(fy) << 21) | b(fx);
+    int id;
+    if (key == key0) {
+      id = id0;
+    } else if (key == key1) {
+      id = id1;
+      std::swap(key0, key1), std::swap(id0, id1);
+    } else {
+      const int fresh = static_cast<int>(s.voxel_keys.size());
+      id = insert(key, fresh);
+      if (id == fresh) {
+        s.voxel_keys.push_back(key);
+        s.sums.push_back(Eigen::Vector3f::Zero());
+        s.counts.push_back(0);
+        if (2 * s.voxel_keys.size() > capacity) {  // grow and re-insert
+          capacity *= 2;
+          --shift;
+          rebuild(capacity);
+          for (std::size_t v = 0; v < s.voxel_keys.size(); ++v) insert(s.voxel_keys[v], static_cast<int>(v));
+        }
+      }
+      key1 = key0, id1 = id0;
+      key0 = key, id0 = id;
+    }
+    s.sums[static_cast<std::size_t>(id)] += Eigen::Vector3f(p.x, p.y, p.z);
+    ++s.counts[static_cast<std::size_t>(id)];
+    s.point_voxel.push_back(id);
+    grid.points.push_back(static_cast<int>(i));
+  }
+  for (const std::size_t slot : s.used) s.table[slot].key = empty;
+  s.used.clear();
+  // Voxels in (z, y, x) cell order, as pcl::VoxelGrid orders them.
+  const std::size_t m = s.voxel_keys.size();
+  std::vector<std::pair<std::uint64_t, int>> order(m);
+  for (std::size_t v = 0; v < m; ++v) order[v] = {s.voxel_keys[v], static_cast<int>(v)};
+  std::sort(order.begin(), order.end());
+  std::vector<int> rank(m);
+  grid.centroids.resize(m);
+  grid.cells.resize(m);
+  grid.counts.resize(m);
+  for (std::size_t r = 0; r < m; ++r) {
+    const std::size_t v = static_cast<std::size_t>(order[r].second);
+    rank[v] = static_cast<int>(r);
+    grid.centroids[r] = s.sums[v] / static_cast<float>(s.counts[v]);
+    grid.counts[r] = s.counts[v];
+    const std::uint64_t key = order[r].first;
+    const auto cell = [&](int at) { return static_cast<int>(static_cast<std::int64_t>((key >> at) & 0x1fffff) - (1 << 20)); };
+    grid.cells[r] = Eigen::Vector3i(cell(0), cell(21), cell(42));
+  }
+  grid.voxel_of.resize(s.point_voxel.size());
+  for (std::size_t k = 0; k < s.point_voxel.size(); ++k) grid.voxel_of[k] = rank[static_cast<std::size_t>(s.point_voxel[k])];
+  return grid;
+}
+
+}  // namespace detail
 
 /// The voxel grid of `cloud[indices]` with cubic voxels of `leaf` metres,
 /// the same grid as pcl::VoxelGrid: a point p falls into voxel
 /// floor(p·(1/leaf)) per axis (float arithmetic, as PCL), the centroid is the
 /// mean of its points, voxels ordered by (z, y, x) cell. Cell coordinates are
 /// 64-bit internally (PCL's 32-bit voxel index overflows on large extents and
-/// only warns). `indices` must point at finite points (crop_to_workspace and
-/// finite_indices give such). Throws std::invalid_argument for leaf ≤ 0 or a
+/// only warns). `indices` must point at finite points, ascending (as
+/// crop_to_workspace and finite_indices give them). `scratch` keeps the hash
+/// table between calls. Throws std::invalid_argument for leaf ≤ 0 or a
 /// coordinate beyond ±2^20 leaves (±10 km at 10 mm).
 template <typename Cloud>
+VoxelGrid voxelize(const Cloud& cloud, const std::vector<int>& indices, float leaf, detail::VoxelScratch& scratch) {
+  for (std::size_t k = 0; k < indices.size(); ++k)
+    if (indices[k] < 0 || static_cast<std::size_t>(indices[k]) >= cloud.size() || (k > 0 && indices[k] <= indices[k - 1]))
+      throw std::invalid_argument("finst::voxelize: indices must be ascending, unique and inside the cloud");
+  std::size_t next = 0;
+  const std::size_t end = indices.empty() ? 0 : static_cast<std::size_t>(indices.back()) + 1;
+  return detail::voxelize_selected(
+      cloud, end,
+      [&](std::size_t i) {
+        if (next < indices.size() && static_cast<std::size_t>(indices[next]) == i) return ++next, true;
+        return false;
+      },
+      leaf, scratch);
+}
+
+/// The same with temporary buffers.
+template <typename Cloud>
 VoxelGrid voxelize(const Cloud& cloud, const std::vector<int>& indices, float leaf) {
-  if (!(leaf > 0) || !std::isfinite(leaf)) throw std::invalid_argument("finst::voxelize: leaf must be > 0");
-  VoxelGrid grid;
-  grid.leaf = leaf;
-  const float inv = 1.0f / leaf;
-  constexpr std::int64_t kLimit = 1 << 20;
-  const std::size_t n = indices.size();
-  // 1. Each point's cell key, and a voxel id per distinct key through an
-  //    open-addressing hash table (capacity a power of two ≥ 2n).
-  std::size_t capacity = 16;
-  while (capacity < 2 * n) capacity <<= 1;
-  const std::uint64_t empty = ~std::uint64_t{0};
-  std::vector<std::uint64_t> table_keys(capacity, empty);
-  std::vector<int> table_ids(capacity);
-  std::vector<std::uint64_t> voxel_keys;
-  std::vector<int> point_voxel(n);
-  std::vector<Eigen::Vector3f> sums;
-  std::vector<int> counts;
-  int shift = 64;
-  for (std::size_t c = capacity; c > 1; c >>= 1) --shift;
-  for (std::size_t k = 0; k < n; ++k) {
-    const auto& p = cloud[static_cast<std::size_t>(indices[k])];
-    const float fx = std::floor(p.x * inv), fy = std::floor(p.y * inv), fz = std::floor(p.z * inv);
-    if (!(std::abs(fx) < kLimit && std::abs(fy) < kLimit && std::abs(fz) < kLimit))
-      throw std::invalid_argument("finst::voxelize: a point lies beyond 2^20 voxels from the origin");
-    const auto b = [](float v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + kLimit); };
-    const std::uint64_t key = (b(fz) << 42) | (b(fy) << 21) | b(fx);
-    std::size_t slot = static_cast<std::size_t>((key * 0x9e3779b97f4a7c15ull) >> shift);
-    while (table_keys[slot] != empty && table_keys[slot] != key) slot = (slot + 1) & (capacity - 1);
-    if (table_keys[slot] == empty) {
-      table_keys[slot] = key;
-      table_ids[slot] = static_cast<int>(voxel_keys.size());
-      voxel_keys.push_back(key);
-      sums.push_back(Eigen::Vector3f::Zero());
-      counts.push_back(0);
-    }
-    const int id = table_ids[slot];
-    point_voxel[k] = id;
-    sums[static_cast<std::size_t>(id)] += Eigen::Vector3f(p.x, p.y, p.z);
-    ++counts[static_cast<std::size_t>(id)];
+  detail::VoxelScratch scratch;
+  return voxelize(cloud, indices, leaf, scratch);
+}
+
+/// Crop and voxel grid in one pass: voxelize(cloud, crop_to_workspace(cloud, ws), leaf).
+template <typename Cloud>
+VoxelGrid voxelize_workspace(const Cloud& cloud, const Workspace& ws, float leaf, detail::VoxelScratch& scratch) {
+  if (cloud.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
+    throw std::invalid_argument("finst::voxelize_workspace: more than 2^31 points");
+  if (ws.is_box()) {
+    const Eigen::Vector3f lo = *ws.box_min, hi = *ws.box_max;
+    return detail::voxelize_selected(
+        cloud, cloud.size(),
+        [&](std::size_t i) {
+          const auto& p = cloud[i];
+          return detail::finite_xyz(p) && p.x >= lo.x() && p.x <= hi.x() && p.y >= lo.y() && p.y <= hi.y() &&
+                 p.z >= lo.z() && p.z <= hi.z();
+        },
+        leaf, scratch);
   }
-  // 2. Voxels in (z, y, x) cell order; members grouped by voxel, in input order.
-  const std::size_t m = voxel_keys.size();
-  std::vector<int> order(m);
-  for (std::size_t v = 0; v < m; ++v) order[v] = static_cast<int>(v);
-  std::sort(order.begin(), order.end(), [&](int a, int c) {
-    return voxel_keys[static_cast<std::size_t>(a)] < voxel_keys[static_cast<std::size_t>(c)];
-  });
-  std::vector<int> rank(m);
-  for (std::size_t r = 0; r < m; ++r) rank[static_cast<std::size_t>(order[r])] = static_cast<int>(r);
-  grid.centroids.resize(m);
-  grid.cells.resize(m);
-  grid.offsets.assign(m + 1, 0);
-  for (std::size_t r = 0; r < m; ++r) {
-    const std::size_t v = static_cast<std::size_t>(order[r]);
-    grid.centroids[r] = sums[v] / static_cast<float>(counts[v]);
-    const std::uint64_t key = voxel_keys[v];
-    const auto cell = [&](int at) { return static_cast<int>(static_cast<std::int64_t>((key >> at) & 0x1fffff) - kLimit); };
-    grid.cells[r] = Eigen::Vector3i(cell(0), cell(21), cell(42));
-    grid.offsets[r + 1] = grid.offsets[r] + counts[v];
-  }
-  grid.members.resize(n);
-  std::vector<int> fill(grid.offsets.begin(), grid.offsets.end() - 1);
-  for (std::size_t k = 0; k < n; ++k)
-    grid.members[static_cast<std::size_t>(fill[static_cast<std::size_t>(rank[static_cast<std::size_t>(point_voxel[k])])]++)] = indices[k];
-  return grid;
+  if (!ws.centre) throw std::invalid_argument("finst::voxelize_workspace: the workspace has no centre yet");
+  const Eigen::Vector3f c = *ws.centre;
+  const float r2 = ws.radius * ws.radius;
+  return detail::voxelize_selected(
+      cloud, cloud.size(),
+      [&](std::size_t i) {
+        const auto& p = cloud[i];
+        const float dx = p.x - c.x(), dy = p.y - c.y(), dz = p.z - c.z();
+        return dx * dx + dy * dy + dz * dz <= r2;  // false for NaN
+      },
+      leaf, scratch);
 }
 
 /// A plane n·p + d = 0 with unit normal n oriented towards the camera (the
@@ -284,7 +406,10 @@ inline std::optional<PlaneFit> find_plane(const std::vector<Eigen::Vector3f>& po
   Rng rng(params.seed);
   Plane best;
   std::size_t best_count = 0;
-  for (int it = 0; it < params.max_iterations; ++it) {
+  // Adaptive stopping (as PCL's RANSAC): enough hypotheses that one of them
+  // is all-inlier with probability 0.99, given the best inlier ratio so far.
+  double needed_iterations = params.max_iterations;
+  for (int it = 0; it < params.max_iterations && it < needed_iterations; ++it) {
     const auto pick = [&]() { return static_cast<std::size_t>(rng.uniform() * static_cast<double>(n)); };
     const std::size_t a = pick(), b = pick(), c = pick();
     if (a == b || b == c || a == c) continue;
@@ -296,7 +421,12 @@ inline std::optional<PlaneFit> find_plane(const std::vector<Eigen::Vector3f>& po
     p.d = -p.normal.dot(points[a]);
     std::size_t count = 0;
     for (const auto& q : points) count += std::abs(p.distance(q)) <= params.threshold;
-    if (count > best_count) best_count = count, best = p;
+    if (count > best_count) {
+      best_count = count, best = p;
+      const double w = static_cast<double>(count) / static_cast<double>(n);
+      const double miss = 1.0 - w * w * w;
+      needed_iterations = miss <= 0 ? 0 : std::log(0.01) / std::log(std::max(miss, 1e-12));
+    }
   }
   if (best_count < std::max<std::size_t>(needed, 3)) return std::nullopt;
   return accept(detail::orient_to_camera(best), false);

@@ -1,0 +1,304 @@
+// Individuation by location: finst's front end against the stock PCL chain
+// (crop → pcl::VoxelGrid → pcl::SACSegmentation → pcl::EuclideanClusterExtraction
+// with a k-d tree), per stage and in total, on the same 640×480 frames in one
+// run: synthetic frames of the stacking scenario and, when the shared data is
+// there, the 45 real mOSD Kinect frames.
+//   build/release/benchmarks/finst_bench_front_end
+// Counters: clusters = mean clusters per frame; identical = 1 when finst's
+// clusters equal PCL's as sets on every frame of the set.
+#include "finst/io/pcd_sequence.hpp"
+#include "finst/location_front_end.hpp"
+#include "finst/sim/scenario.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <pcl/filters/voxel_grid.h>
+#include <pcl/sample_consensus/method_types.h>
+#include <pcl/sample_consensus/model_types.h>
+#include <pcl/search/kdtree.h>
+#include <pcl/segmentation/extract_clusters.h>
+#include <pcl/segmentation/sac_segmentation.h>
+
+#include <filesystem>
+#include <set>
+
+namespace {
+namespace fs = std::filesystem;
+using Cloud = pcl::PointCloud<pcl::PointXYZRGBA>;
+
+struct Dataset {
+  std::vector<Cloud::Ptr> frames;
+  std::vector<Eigen::Vector3f> centres;  // each frame's workspace centre, found once
+};
+
+Dataset load(const std::string& name) {
+  Dataset d;
+  if (name == "synthetic") {
+    finst::sim::ScenarioConfig c;
+    c.seed = 3;
+    const finst::sim::Scenario s(c);
+    for (int k = 100; k < 300; k += 20) {
+      const auto f = s.render_frame(k);
+      Cloud::Ptr cloud(new Cloud);
+      pcl::copyPointCloud(f, *cloud);
+      d.frames.push_back(cloud);
+    }
+  } else {
+    fs::path dir = fs::path(FINST_SHARED_DATA) / "mosd" / "learn";
+    if (const char* env = std::getenv("FINST_DATA_DIR")) dir = fs::path(env) / "mosd" / "learn";
+    if (!fs::is_directory(dir)) return d;
+    const finst::io::PcdSequence seq(dir);
+    for (std::size_t i = 0; i < seq.size(); ++i) d.frames.push_back(seq.read<pcl::PointXYZRGBA>(i).cloud);
+  }
+  for (const auto& f : d.frames) {
+    finst::LocationFrontEnd fe;
+    fe.process(*f);
+    d.centres.push_back(fe.workspace_centre().value_or(Eigen::Vector3f(0, 0, 1)));
+  }
+  return d;
+}
+
+const Dataset& dataset(int which) {
+  static const Dataset synthetic = load("synthetic");
+  static const Dataset mosd = load("mosd");
+  return which == 0 ? synthetic : mosd;
+}
+
+const char* dataset_name(int which) { return which == 0 ? "synthetic stacking" : "mOSD learn"; }
+
+finst::FrontEndParams params_for(const Eigen::Vector3f& centre) {
+  finst::FrontEndParams p;
+  p.workspace.centre = centre;
+  return p;
+}
+
+// ---- the stock PCL chain, stage by stage
+pcl::PointCloud<pcl::PointXYZ>::Ptr pcl_crop(const Cloud& in, const Eigen::Vector3f& c, float r) {
+  pcl::PointCloud<pcl::PointXYZ>::Ptr out(new pcl::PointCloud<pcl::PointXYZ>);
+  out->reserve(in.size());
+  for (const auto& p : in) {
+    const Eigen::Vector3f q = p.getVector3fMap();
+    if ((q - c).squaredNorm() <= r * r) out->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+  }
+  return out;
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr pcl_voxels(const pcl::PointCloud<pcl::PointXYZ>::Ptr& in) {
+  pcl::VoxelGrid<pcl::PointXYZ> vg;
+  vg.setInputCloud(in);
+  vg.setLeafSize(0.01f, 0.01f, 0.01f);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr out(new pcl::PointCloud<pcl::PointXYZ>);
+  vg.filter(*out);
+  return out;
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr pcl_remove_table(const pcl::PointCloud<pcl::PointXYZ>::Ptr& in) {
+  pcl::SACSegmentation<pcl::PointXYZ> seg;
+  seg.setOptimizeCoefficients(true);
+  seg.setModelType(pcl::SACMODEL_PLANE);
+  seg.setMethodType(pcl::SAC_RANSAC);
+  seg.setDistanceThreshold(0.01);
+  seg.setMaxIterations(200);
+  seg.setInputCloud(in);
+  pcl::ModelCoefficients m;
+  pcl::PointIndices inliers;
+  seg.segment(inliers, m);
+  pcl::PointCloud<pcl::PointXYZ>::Ptr out(new pcl::PointCloud<pcl::PointXYZ>);
+  if (m.values.size() != 4) return in;
+  Eigen::Vector4f plane(m.values[0], m.values[1], m.values[2], m.values[3]);
+  plane /= plane.head<3>().norm();
+  if (plane[3] < 0) plane = -plane;  // the camera's side is positive
+  for (const auto& p : *in)
+    if (plane.head<3>().dot(p.getVector3fMap()) + plane[3] > 0.01f) out->push_back(p);
+  return out;
+}
+
+std::vector<pcl::PointIndices> pcl_clusters(const pcl::PointCloud<pcl::PointXYZ>::Ptr& in) {
+  pcl::search::KdTree<pcl::PointXYZ>::Ptr tree(new pcl::search::KdTree<pcl::PointXYZ>);
+  tree->setInputCloud(in);
+  pcl::EuclideanClusterExtraction<pcl::PointXYZ> ec;
+  ec.setClusterTolerance(0.02);
+  ec.setMinClusterSize(30);
+  ec.setSearchMethod(tree);
+  ec.setInputCloud(in);
+  std::vector<pcl::PointIndices> out;
+  ec.extract(out);
+  return out;
+}
+
+bool skip_if_empty(benchmark::State& state, const Dataset& d) {
+  if (!d.frames.empty()) return false;
+  state.SkipWithError("no frames (the mOSD data is not in ../shared/data; set FINST_DATA_DIR)");
+  return true;
+}
+
+// Whole chain, cold: every frame on its own, as a fresh stream whose
+// workspace centre is known (so the plane is found by RANSAC every time).
+void BM_Pcl_Chain(benchmark::State& state) {
+  const Dataset& d = dataset(static_cast<int>(state.range(0)));
+  if (skip_if_empty(state, d)) return;
+  std::size_t k = 0, clusters = 0;
+  for (auto _ : state) {
+    const auto c = pcl_clusters(pcl_remove_table(pcl_voxels(pcl_crop(*d.frames[k], d.centres[k], 0.5f))));
+    clusters += c.size();
+    k = (k + 1) % d.frames.size();
+  }
+  state.counters["clusters"] = static_cast<double>(clusters) / static_cast<double>(state.iterations());
+  state.SetLabel(dataset_name(static_cast<int>(state.range(0))));
+}
+
+void BM_Finst_FrontEnd(benchmark::State& state) {
+  const Dataset& d = dataset(static_cast<int>(state.range(0)));
+  if (skip_if_empty(state, d)) return;
+  std::size_t k = 0, clusters = 0;
+  for (auto _ : state) {
+    finst::LocationFrontEnd fe(params_for(d.centres[k]));
+    clusters += fe.process(*d.frames[k]).segments.size();
+    k = (k + 1) % d.frames.size();
+  }
+  // Same clusters as PCL on every frame?
+  bool identical = true;
+  for (std::size_t i = 0; i < d.frames.size(); ++i) {
+    finst::LocationFrontEnd fe(params_for(d.centres[i]));
+    const auto f = fe.process(*d.frames[i]);
+    std::vector<Eigen::Vector3f> objects;
+    for (const int v : f.object_voxels) objects.push_back(f.voxels.centroids[static_cast<std::size_t>(v)]);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    for (const auto& p : objects) cloud->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
+    std::set<std::vector<int>> theirs, ours;
+    for (auto& c : pcl_clusters(cloud)) {
+      std::sort(c.indices.begin(), c.indices.end());
+      theirs.insert(c.indices);
+    }
+    for (const auto& s : f.segments) {
+      std::vector<int> local;
+      for (const int v : s.voxels)
+        local.push_back(static_cast<int>(std::lower_bound(f.object_voxels.begin(), f.object_voxels.end(), v) - f.object_voxels.begin()));
+      std::sort(local.begin(), local.end());
+      ours.insert(local);
+    }
+    identical = identical && ours == theirs;
+  }
+  state.counters["clusters"] = static_cast<double>(clusters) / static_cast<double>(state.iterations());
+  state.counters["identical"] = identical ? 1 : 0;
+  state.SetLabel(dataset_name(static_cast<int>(state.range(0))));
+}
+
+// finst in a stream: consecutive synthetic frames, the table plane reused.
+void BM_Finst_FrontEnd_Stream(benchmark::State& state) {
+  finst::sim::ScenarioConfig c;
+  c.seed = 3;
+  const finst::sim::Scenario s(c);
+  std::vector<pcl::PointCloud<pcl::PointXYZRGBL>> frames;
+  for (int k = 120; k < 150; ++k) frames.push_back(s.render_frame(k));
+  finst::LocationFrontEnd fe;
+  fe.process(frames[0]);
+  std::size_t k = 0;
+  double ws = 0, vox = 0, plane = 0, cl = 0, seg = 0;
+  for (auto _ : state) {
+    const auto f = fe.process(frames[k]);
+    ws += f.timings.workspace_ms, vox += f.timings.voxel_ms, plane += f.timings.plane_ms;
+    cl += f.timings.cluster_ms, seg += f.timings.segment_ms;
+    k = (k + 1) % frames.size();
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["centre_ms"] = ws / n;
+  state.counters["crop_voxel_ms"] = vox / n;
+  state.counters["plane_ms"] = plane / n;
+  state.counters["cluster_ms"] = cl / n;
+  state.counters["segment_ms"] = seg / n;
+}
+
+// ---- stage by stage, on the same inputs
+void BM_Stage_Crop(benchmark::State& state) {
+  const Dataset& d = dataset(static_cast<int>(state.range(1)));
+  if (skip_if_empty(state, d)) return;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    if (state.range(0) == 0) {
+      benchmark::DoNotOptimize(pcl_crop(*d.frames[k], d.centres[k], 0.5f));
+    } else {
+      finst::Workspace ws;
+      ws.centre = d.centres[k];
+      benchmark::DoNotOptimize(finst::crop_to_workspace(*d.frames[k], ws));
+    }
+    k = (k + 1) % d.frames.size();
+  }
+  state.SetLabel(std::string(state.range(0) == 0 ? "pcl " : "finst ") + dataset_name(static_cast<int>(state.range(1))));
+}
+
+void BM_Stage_Voxel(benchmark::State& state) {
+  const Dataset& d = dataset(static_cast<int>(state.range(1)));
+  if (skip_if_empty(state, d)) return;
+  std::vector<pcl::PointCloud<pcl::PointXYZ>::Ptr> cropped;
+  std::vector<std::vector<int>> kept;
+  for (std::size_t i = 0; i < d.frames.size(); ++i) {
+    cropped.push_back(pcl_crop(*d.frames[i], d.centres[i], 0.5f));
+    finst::Workspace ws;
+    ws.centre = d.centres[i];
+    kept.push_back(finst::crop_to_workspace(*d.frames[i], ws));
+  }
+  std::size_t k = 0;
+  for (auto _ : state) {
+    if (state.range(0) == 0)
+      benchmark::DoNotOptimize(pcl_voxels(cropped[k]));
+    else
+      benchmark::DoNotOptimize(finst::voxelize(*d.frames[k], kept[k], 0.01f));
+    k = (k + 1) % d.frames.size();
+  }
+  state.SetLabel(std::string(state.range(0) == 0 ? "pcl " : "finst ") + dataset_name(static_cast<int>(state.range(1))));
+}
+
+void BM_Stage_Plane(benchmark::State& state) {
+  const Dataset& d = dataset(static_cast<int>(state.range(1)));
+  if (skip_if_empty(state, d)) return;
+  std::vector<pcl::PointCloud<pcl::PointXYZ>::Ptr> voxels;
+  std::vector<std::vector<Eigen::Vector3f>> centroids;
+  for (std::size_t i = 0; i < d.frames.size(); ++i) {
+    voxels.push_back(pcl_voxels(pcl_crop(*d.frames[i], d.centres[i], 0.5f)));
+    centroids.emplace_back();
+    for (const auto& p : *voxels.back()) centroids.back().push_back(p.getVector3fMap());
+  }
+  std::size_t k = 0;
+  finst::PlaneParams params;
+  for (auto _ : state) {
+    if (state.range(0) == 0)
+      benchmark::DoNotOptimize(pcl_remove_table(voxels[k]));
+    else
+      benchmark::DoNotOptimize(finst::find_plane(centroids[k], params));
+    k = (k + 1) % d.frames.size();
+  }
+  state.SetLabel(std::string(state.range(0) == 0 ? "pcl " : "finst ") + dataset_name(static_cast<int>(state.range(1))));
+}
+
+void BM_Stage_Cluster(benchmark::State& state) {
+  const Dataset& d = dataset(static_cast<int>(state.range(1)));
+  if (skip_if_empty(state, d)) return;
+  std::vector<pcl::PointCloud<pcl::PointXYZ>::Ptr> objects;
+  std::vector<std::vector<Eigen::Vector3f>> points;
+  for (std::size_t i = 0; i < d.frames.size(); ++i) {
+    objects.push_back(pcl_remove_table(pcl_voxels(pcl_crop(*d.frames[i], d.centres[i], 0.5f))));
+    points.emplace_back();
+    for (const auto& p : *objects.back()) points.back().push_back(p.getVector3fMap());
+  }
+  std::size_t k = 0;
+  finst::ClusteringParams params;
+  for (auto _ : state) {
+    if (state.range(0) == 0)
+      benchmark::DoNotOptimize(pcl_clusters(objects[k]));
+    else
+      benchmark::DoNotOptimize(finst::euclidean_clusters(points[k], params));
+    k = (k + 1) % d.frames.size();
+  }
+  state.SetLabel(std::string(state.range(0) == 0 ? "pcl " : "finst ") + dataset_name(static_cast<int>(state.range(1))));
+}
+
+BENCHMARK(BM_Pcl_Chain)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Finst_FrontEnd)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Finst_FrontEnd_Stream)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stage_Crop)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stage_Voxel)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stage_Plane)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stage_Cluster)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+
+}  // namespace
