@@ -1,3 +1,7 @@
 add_executable(finst_fig5 fig5_distances.cpp)
 target_link_libraries(finst_fig5 PRIVATE finst::finst)
 finst_target_warnings(finst_fig5)
+
+add_executable(finst_mosd_segmentation mosd_segmentation.cpp)
+target_link_libraries(finst_mosd_segmentation PRIVATE finst::finst)
+finst_target_warnings(finst_mosd_segmentation)
