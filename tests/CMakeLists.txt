@@ -3,12 +3,13 @@ include(GoogleTest)
 
 # Few executables on purpose: each PCL-including translation unit is costly.
 # finst_core_tests: Eigen-only modules. finst_pcl_tests: PCL adaptors and I/O.
-add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp test_pmota.cpp)
+add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp test_pmota.cpp test_imft.cpp)
 target_link_libraries(finst_core_tests PRIVATE finst::finst GTest::gtest_main)
 finst_target_warnings(finst_core_tests)
 gtest_discover_tests(finst_core_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(finst_pcl_tests test_pcl_adaptors.cpp test_io.cpp test_sim.cpp test_front_end.cpp)
+add_executable(finst_pcl_tests test_pcl_adaptors.cpp test_io.cpp test_sim.cpp test_front_end.cpp
+  test_pipeline.cpp)
 # PCL's own filters and segmentation serve as the oracle of the front end.
 find_package(PCL 1.10 REQUIRED COMPONENTS filters sample_consensus search kdtree segmentation)
 target_link_libraries(finst_pcl_tests PRIVATE finst::finst GTest::gtest_main

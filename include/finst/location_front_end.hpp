@@ -19,18 +19,81 @@
 
 namespace finst {
 
+/// The table band: removing every point within the plane threshold also
+/// removes the lowest centimetre of every object standing on the table. Band
+/// points next to a segment (within the clustering tolerance of one of its
+/// voxels) are given back to it when they stand clearly above the table
+/// (`height_margin`), or lie over the segment's footprint on the table (the
+/// convex hull of its voxels projected on the plane, grown by
+/// `footprint_margin`) — the bottom of its side faces. The table just in front
+/// of a face lies outside the footprint: with a margin of 3 mm a strip of it
+/// was taken (measured), with 0 almost none.
+struct BandRecovery {
+  bool enabled = true;
+  float height_margin = 0.005f;     ///< [m] ~2.5σ of the depth noise at 1 m
+  float footprint_margin = 0.0f;  ///< [m]
+  void validate() const {
+    if (!(height_margin >= 0) || !std::isfinite(height_margin))
+      throw std::invalid_argument("finst::BandRecovery: height_margin must be finite and >= 0");
+    if (!(footprint_margin >= 0) || !std::isfinite(footprint_margin))
+      throw std::invalid_argument("finst::BandRecovery: footprint_margin must be finite and >= 0");
+  }
+};
+
 struct FrontEndParams {
   Workspace workspace;
   float leaf = 0.01f;  ///< [m] voxel size (the paper: 10 mm)
   PlaneParams plane;
   ClusteringParams clustering;
+  BandRecovery band;
   void validate() const {
     workspace.validate();
     if (!(leaf > 0) || !std::isfinite(leaf)) throw std::invalid_argument("finst::FrontEndParams: leaf must be > 0");
     plane.validate();
     clustering.validate();
+    band.validate();
   }
 };
+
+namespace detail {
+
+/// 2-D convex hull (Andrew's monotone chain), counter-clockwise.
+inline std::vector<Eigen::Vector2f> convex_hull(std::vector<Eigen::Vector2f> p) {
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  if (p.size() < 3) return p;
+  const auto cross = [](const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2f> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
+/// Signed distance from q to the boundary of a counter-clockwise convex
+/// polygon: positive inside. A hull of fewer than 3 points has no inside.
+inline float inside_distance(const std::vector<Eigen::Vector2f>& hull, const Eigen::Vector2f& q) {
+  if (hull.size() < 3) return -std::numeric_limits<float>::infinity();
+  float d = std::numeric_limits<float>::infinity();
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2f a = hull[i], b = hull[(i + 1) % hull.size()];
+    const Eigen::Vector2f e = (b - a).normalized();
+    d = std::min(d, e.x() * (q.y() - a.y()) - e.y() * (q.x() - a.x()));
+  }
+  return d;
+}
+
+}  // namespace detail
 
 /// One candidate object of a frame (a member of O_k in the paper).
 struct Segment {
@@ -139,12 +202,93 @@ class LocationFrontEnd {
       f.labels[static_cast<std::size_t>(i)] = c;
       f.segments[c - 1].points.push_back(i);  // ascending: the crop keeps input order
     }
+    if (params_.band.enabled && f.table && !f.segments.empty()) recover_band(cloud, f, voxel_segment);
     const auto t5 = clock::now();
     f.timings = {ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4), ms(t4, t5), ms(t0, t5)};
     return f;
   }
 
  private:
+  // Gives the table-band points beside a segment back to it (BandRecovery).
+  template <typename Cloud>
+  void recover_band(const Cloud& cloud, FrontEndFrame& f, const std::vector<std::uint32_t>& voxel_segment) const {
+    const Plane& plane = *f.table;
+    const float threshold = params_.plane.threshold;
+    // Segment voxels by cell; band voxels (above the plane, within the
+    // threshold) with a segment voxel among their 26 neighbours.
+    const auto key = [](const Eigen::Vector3i& c) {
+      const auto b = [](int v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + (1 << 20)) & 0x1fffff; };
+      return (b(c.z()) << 42) | (b(c.y()) << 21) | b(c.x());
+    };
+    std::vector<std::pair<std::uint64_t, int>> segment_cells;
+    for (std::size_t v = 0; v < f.voxels.size(); ++v)
+      if (voxel_segment[v] != 0) segment_cells.emplace_back(key(f.voxels.cells[v]), static_cast<int>(v));
+    std::sort(segment_cells.begin(), segment_cells.end());
+    const auto segment_voxel_at = [&](const Eigen::Vector3i& c) {
+      const auto it = std::lower_bound(segment_cells.begin(), segment_cells.end(), std::make_pair(key(c), -1));
+      return it != segment_cells.end() && it->first == key(c) ? it->second : -1;
+    };
+    std::vector<char> candidate(f.voxels.size(), 0);
+    bool any = false;
+    for (std::size_t v = 0; v < f.voxels.size(); ++v) {
+      if (voxel_segment[v] != 0) continue;
+      const float d = plane.distance(f.voxels.centroids[v]);
+      if (d < -threshold || d > threshold) continue;
+      for (int dz = -1; dz <= 1 && !candidate[v]; ++dz)
+        for (int dy = -1; dy <= 1 && !candidate[v]; ++dy)
+          for (int dx = -1; dx <= 1 && !candidate[v]; ++dx)
+            if (segment_voxel_at(f.voxels.cells[v] + Eigen::Vector3i(dx, dy, dz)) >= 0) candidate[v] = 1;
+      any = any || candidate[v];
+    }
+    if (!any) return;
+    // Footprints: each segment's voxels projected onto the table, as a hull.
+    Eigen::Vector3f e1 = plane.normal.unitOrthogonal(), e2 = plane.normal.cross(e1);
+    std::vector<std::vector<Eigen::Vector2f>> hulls(f.segments.size());
+    for (std::size_t c = 0; c < f.segments.size(); ++c) {
+      std::vector<Eigen::Vector2f> pts;
+      for (const int v : f.segments[c].voxels) {
+        const Eigen::Vector3f& q = f.voxels.centroids[static_cast<std::size_t>(v)];
+        pts.emplace_back(e1.dot(q), e2.dot(q));
+      }
+      hulls[c] = detail::convex_hull(std::move(pts));
+    }
+    const float tol2 = params_.clustering.tolerance * params_.clustering.tolerance;
+    const int reach = static_cast<int>(std::ceil(params_.clustering.tolerance / params_.leaf));
+    bool added = false;
+    for (std::size_t k = 0; k < f.voxels.points.size(); ++k) {
+      const std::size_t v = static_cast<std::size_t>(f.voxels.voxel_of[k]);
+      if (!candidate[v]) continue;
+      const int i = f.voxels.points[k];
+      const auto& p = cloud[static_cast<std::size_t>(i)];
+      const Eigen::Vector3f q(p.x, p.y, p.z);
+      const float height = plane.distance(q);
+      if (height <= 0) continue;  // on or under the table
+      // The nearest segment voxel within the clustering tolerance.
+      float best = tol2;
+      int best_voxel = -1;
+      const Eigen::Vector3i cell = f.voxels.cells[v];
+      for (int dz = -reach; dz <= reach; ++dz)
+        for (int dy = -reach; dy <= reach; ++dy)
+          for (int dx = -reach; dx <= reach; ++dx) {
+            const int u = segment_voxel_at(cell + Eigen::Vector3i(dx, dy, dz));
+            if (u < 0) continue;
+            const float d2 = (f.voxels.centroids[static_cast<std::size_t>(u)] - q).squaredNorm();
+            if (d2 < best) best = d2, best_voxel = u;
+          }
+      if (best_voxel < 0) continue;
+      const std::uint32_t c = voxel_segment[static_cast<std::size_t>(best_voxel)];
+      // Clearly above the table, or over the segment's footprint.
+      const bool above = height > params_.band.height_margin;
+      if (!above && detail::inside_distance(hulls[c - 1], Eigen::Vector2f(e1.dot(q), e2.dot(q))) < -params_.band.footprint_margin)
+        continue;
+      f.labels[static_cast<std::size_t>(i)] = c;
+      f.segments[c - 1].points.push_back(i);
+      added = true;
+    }
+    if (added)
+      for (auto& s : f.segments) std::sort(s.points.begin(), s.points.end());
+  }
+
   // Where the optical axis meets the table, from this frame: the dominant
   // plane of what the central cone of the view sees (within ~14° of the axis,
   // where the camera looks at the workspace; the floor or a wall may dominate

@@ -14,6 +14,7 @@ namespace finst::cli {
 using Runner = std::function<int()>;
 
 Runner add_sim(CLI::App& app);
+Runner add_run(CLI::App& app);
 Runner add_eval(CLI::App& app);
 Runner add_render(CLI::App& app);
 

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   };
   add("sim", "Render a labelled synthetic manipulation sequence (stacking, unstacking, occluding)",
       finst::cli::add_sim);
+  add("run", "Individuate every frame of a PCD folder: labelled frames, tracks.csv, run.json", finst::cli::add_run);
   add("eval", "Score a labelled result sequence against the truth (PMOTA, eq 11)", finst::cli::add_eval);
   add("render", "Draw PNG images of a labelled sequence", finst::cli::add_render);
   try {

@@ -1,0 +1,21 @@
+// finst — IndividuatorConfig to and from JSON (finst run --config, run.json).
+// SPDX-License-Identifier: BSD-3-Clause
+#pragma once
+
+#include "finst/individuator.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace finst::cli {
+
+/// Every parameter, with its current value.
+nlohmann::json config_to_json(const IndividuatorConfig& config);
+
+/// Reads a JSON object of the same shape as config_to_json's; absent keys keep
+/// their defaults, unknown keys are an error (a typo must not pass silently).
+/// Throws io::Error naming the file and the key; the result is validated.
+IndividuatorConfig read_config_file(const std::string& path);
+
+}  // namespace finst::cli

@@ -1,0 +1,121 @@
+// finst run — individuate every frame of a PCD folder.
+// SPDX-License-Identifier: BSD-3-Clause
+#include "commands.hpp"
+
+#include "config_json.hpp"
+#include "finst/individuator.hpp"
+#include "finst/io/output_folder.hpp"
+#include "finst/io/pcd_sequence.hpp"
+#include "finst/io/sequence_info.hpp"
+#include "finst/version.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+namespace finst::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Stats {
+  std::vector<double> values;
+  nlohmann::json summary() const {
+    if (values.empty()) return {{"mean", nullptr}, {"p50", nullptr}, {"p99", nullptr}};
+    std::vector<double> v = values;
+    std::sort(v.begin(), v.end());
+    double sum = 0;
+    for (const double x : v) sum += x;
+    const auto pct = [&](double p) { return v[std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5))]; };
+    return {{"mean", sum / static_cast<double>(v.size())}, {"p50", pct(0.5)}, {"p99", pct(0.99)}};
+  }
+};
+
+}  // namespace
+
+Runner add_run(CLI::App& app) {
+  struct Options {
+    std::string input, output, method = "location", config;
+  };
+  auto o = std::make_shared<Options>();
+  app.add_option("--input", o->input, "Folder of PCD frames (any point type with x y z)")->required();
+  app.add_option("--output", o->output, "Folder for the labelled frames, tracks.csv and run.json (never the input)")
+      ->required();
+  app.add_option("--method", o->method, "Individuation method")
+      ->check(CLI::IsMember({"location"}))
+      ->capture_default_str();
+  app.add_option("--config", o->config, "JSON file with parameters (see docs/parameters.md); defaults otherwise");
+  return [o] {
+    IndividuatorConfig config;
+    if (!o->config.empty()) config = read_config_file(o->config);
+    config.method = parse_method(o->method);
+    const io::PcdSequence seq(o->input);
+    // A workspace given by the sequence (and not by the config) is used.
+    const io::SequenceInfo info = io::read_sequence_info(o->input);
+    if (info.workspace && !config.front_end.workspace.centre && !config.front_end.workspace.is_box()) {
+      const auto& w = *info.workspace;
+      if (w.box_min && w.box_max) {
+        config.front_end.workspace.box_min = Eigen::Vector3f((*w.box_min)[0], (*w.box_min)[1], (*w.box_min)[2]).cast<float>();
+        config.front_end.workspace.box_max = Eigen::Vector3f((*w.box_max)[0], (*w.box_max)[1], (*w.box_max)[2]).cast<float>();
+      } else if (w.centre) {
+        config.front_end.workspace.centre =
+            Eigen::Vector3d((*w.centre)[0], (*w.centre)[1], (*w.centre)[2]).cast<float>();
+        config.front_end.workspace.radius = static_cast<float>(w.radius);
+      }
+    }
+    Individuator<pcl::PointXYZRGBA> individuator(config);
+    io::prepare_output_folder(o->output, {o->input});
+    const fs::path out(o->output);
+    std::ofstream tracks(out / "tracks.csv");
+    tracks << "frame,track_id,points,mean_x,mean_y,mean_z,state\n";
+    Stats total, front_end, tracking, crop_voxel, plane, cluster;
+    Progress progress("finst run");
+    std::size_t objects = 0;
+    for (std::size_t k = 0; k < seq.size(); ++k) {
+      const auto frame = seq.read<pcl::PointXYZRGBA>(k);
+      const FrameResult r = individuator.process(frame.cloud);
+      io::write_labelled(out / seq.path(k).filename(), io::make_labelled(*frame.cloud, r.labels));
+      for (const auto& obj : r.objects) {
+        char line[256];
+        const auto& m = obj.gaussian.mean();
+        std::snprintf(line, sizeof line, "%zu,%u,%zu,%.6f,%.6f,%.6f,%s\n", k, obj.id, obj.points.size(), m.x(), m.y(),
+                      m.z(), to_string(obj.state));
+        tracks << line;
+      }
+      for (const auto id : r.occluded) tracks << k << ',' << id << ",0,,,,occluded\n";
+      objects += r.objects.size();
+      total.values.push_back(r.timings.total_ms);
+      front_end.values.push_back(r.timings.front_end_ms);
+      tracking.values.push_back(r.timings.tracking_ms);
+      crop_voxel.values.push_back(r.timings.front_end.voxel_ms);
+      plane.values.push_back(r.timings.front_end.plane_ms);
+      cluster.values.push_back(r.timings.front_end.cluster_ms);
+      progress.update(static_cast<int>(k + 1), static_cast<int>(seq.size()));
+    }
+    progress.finish();
+    if (!tracks) throw io::Error((out / "tracks.csv").string() + ": cannot write");
+    const nlohmann::json run = {{"finst_version", finst::version()},
+                                {"input", o->input},
+                                {"frames", seq.size()},
+                                {"method", to_string(config.method)},
+                                {"parameters", config_to_json(config)},
+                                {"timing_ms",
+                                 {{"total", total.summary()},
+                                  {"front_end", front_end.summary()},
+                                  {"crop_and_voxel_grid", crop_voxel.summary()},
+                                  {"table_plane", plane.summary()},
+                                  {"clustering", cluster.summary()},
+                                  {"tracking", tracking.summary()}}}};
+    std::ofstream(out / "run.json") << run.dump(2) << '\n';
+    std::printf("finst run: %zu frames of %s, %zu objects in all, %.2f ms per frame (mean); labelled frames, "
+                "tracks.csv and run.json in %s\n",
+                seq.size(), o->input.c_str(), objects, run["timing_ms"]["total"]["mean"].get<double>(),
+                o->output.c_str());
+    return 0;
+  };
+}
+
+}  // namespace finst::cli

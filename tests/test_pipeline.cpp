@@ -1,0 +1,87 @@
+// The Individuator end to end on rendered sequences, scored by PMOTA against
+// the renderer's truth.
+#include "finst/eval/pmota.hpp"
+#include "finst/individuator.hpp"
+#include "finst/sim/scenario.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using finst::sim::Primitive;
+using V3 = Eigen::Vector3d;
+
+// Three objects sliding on the table in lanes of their own: they never touch
+// nor hide each other.
+pcl::PointCloud<pcl::PointXYZRGBL> sliding_frame(int k, finst::sim::Renderer& renderer) {
+  finst::sim::Scene scene;
+  const double s = 0.002 * k;
+  scene.primitives.push_back(Primitive::box(V3(-0.2 + s, 0.0, 0.03), Eigen::Matrix3d::Identity(), V3(0.06, 0.05, 0.06), 1, {200, 40, 40}));
+  scene.primitives.push_back(Primitive::cylinder(V3(0.2 - s, -0.05, 0.045), Eigen::Matrix3d::Identity(), 0.03, 0.09, 2, {40, 200, 40}));
+  scene.primitives.push_back(Primitive::box(V3(0.0, 0.15 + 0.5 * s, 0.025),
+                                            Eigen::AngleAxisd(0.02 * k, V3::UnitZ()).toRotationMatrix(), V3(0.08, 0.04, 0.05),
+                                            3, {40, 40, 200}));
+  const auto cam = finst::sim::Camera::looking_at(V3(0, -0.5, 0.9), V3(0, 0.05, 0));
+  finst::Rng rng(1000 + static_cast<std::uint64_t>(k));
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  renderer.render(scene, cam, finst::sim::DepthNoise{}, rng, cloud);
+  return cloud;
+}
+
+TEST(Pipeline, ObjectsThatNeverTouchAreTrackedPerfectly) {
+  finst::IndividuatorConfig config;
+  config.method = finst::Method::location_only;
+  finst::Individuator<pcl::PointXYZRGBL> individuator(config);
+  finst::eval::PmotaAccumulator acc;
+  finst::sim::Renderer renderer;
+  for (int k = 0; k < 60; ++k) {
+    const auto cloud = sliding_frame(k, renderer);
+    std::vector<std::uint32_t> truth(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) truth[i] = cloud[i].label;
+    const finst::FrameResult r = individuator.process(cloud);
+    ASSERT_EQ(r.labels.size(), cloud.size());
+    EXPECT_EQ(r.objects.size(), 3u) << "frame " << k;
+    acc.add_frame(truth, r.labels);
+  }
+  const auto s = acc.summary();
+  // Measured 0.989: every error is a point of an object's lowest few
+  // millimetres, which depth noise makes indistinguishable from the table
+  // (misses), or table just in front of a face (false positives).
+  EXPECT_GE(s.pmota_mean, 0.985);
+  EXPECT_EQ(s.totals.id_switches, 0u);
+  EXPECT_EQ(s.totals.mismatches, 0u);
+}
+
+TEST(Pipeline, LabelsCoverEveryInputPointAndResetRestarts) {
+  finst::Individuator<pcl::PointXYZRGBL> individuator;
+  finst::sim::Renderer renderer;
+  auto cloud = sliding_frame(0, renderer);
+  pcl::PointCloud<pcl::PointXYZRGBL>::ConstPtr ptr(new pcl::PointCloud<pcl::PointXYZRGBL>(cloud));
+  const auto first = individuator.process(ptr);
+  EXPECT_EQ(first.labels.size(), 640u * 480u);
+  for (const auto& o : first.objects) {
+    EXPECT_EQ(o.state, finst::ObjectState::new_object);
+    for (const int i : o.points) ASSERT_EQ(first.labels[static_cast<std::size_t>(i)], o.id);
+  }
+  const auto second = individuator.process(ptr);
+  for (const auto& o : second.objects) EXPECT_EQ(o.state, finst::ObjectState::tracked);
+  individuator.reset();
+  const auto again = individuator.process(ptr);
+  std::uint32_t smallest = ~0u;
+  for (const auto& o : again.objects) smallest = std::min(smallest, o.id);
+  EXPECT_EQ(smallest, 1u);
+}
+
+TEST(Pipeline, BadInputIsAClearError) {
+  finst::Individuator<pcl::PointXYZ> individuator;
+  EXPECT_THROW(individuator.process(pcl::PointCloud<pcl::PointXYZ>::ConstPtr()), std::invalid_argument);
+  EXPECT_TRUE(individuator.process(pcl::PointCloud<pcl::PointXYZ>()).labels.empty());
+  finst::IndividuatorConfig bad;
+  bad.tracker.window = 0;
+  EXPECT_THROW(finst::Individuator<pcl::PointXYZ>{bad}, std::invalid_argument);
+  bad = {};
+  bad.front_end.leaf = -1;
+  EXPECT_THROW(finst::Individuator<pcl::PointXYZ>{bad}, std::invalid_argument);
+}
+
+}  // namespace
