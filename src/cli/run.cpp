@@ -38,7 +38,7 @@ struct Stats {
 
 Runner add_run(CLI::App& app) {
   struct Options {
-    std::string input, output, method = "location", config;
+    std::string input, output, method = "location", config, encoding = "binary_compressed";
   };
   auto o = std::make_shared<Options>();
   app.add_option("--input", o->input, "Folder of PCD frames (any point type with x y z)")->required();
@@ -48,6 +48,9 @@ Runner add_run(CLI::App& app) {
       ->check(CLI::IsMember({"location"}))
       ->capture_default_str();
   app.add_option("--config", o->config, "JSON file with parameters (see docs/parameters.md); defaults otherwise");
+  app.add_option("--encoding", o->encoding, "PCD encoding of the labelled frames")
+      ->check(CLI::IsMember({"binary", "binary_compressed"}))
+      ->capture_default_str();
   return [o] {
     IndividuatorConfig config;
     if (!o->config.empty()) config = read_config_file(o->config);
@@ -77,7 +80,8 @@ Runner add_run(CLI::App& app) {
     for (std::size_t k = 0; k < seq.size(); ++k) {
       const auto frame = seq.read<pcl::PointXYZRGBA>(k);
       const FrameResult r = individuator.process(frame.cloud);
-      io::write_labelled(out / seq.path(k).filename(), io::make_labelled(*frame.cloud, r.labels));
+      io::write_labelled(out / seq.path(k).filename(), io::make_labelled(*frame.cloud, r.labels),
+                         o->encoding == "binary_compressed");
       for (const auto& obj : r.objects) {
         char line[256];
         const auto& m = obj.gaussian.mean();

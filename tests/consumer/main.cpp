@@ -1,7 +1,10 @@
 // Uses the installed finst and checks values against closed forms.
 #include <finst/distances.hpp>
 #include <finst/gaussian.hpp>
+#include <finst/individuator.hpp>
 #include <finst/version.hpp>
+
+#include <pcl/point_types.h>
 
 #include <cmath>
 #include <cstdio>
@@ -28,7 +31,31 @@ int main() {
   const bool ok = std::abs(kl - expected_kl) < 1e-12 && std::abs(finst::symmetric_kl(a, b) - expected_kl - expected_back) < 1e-12 &&
                   std::abs(nl2 - expected_nl2) < 1e-12 && std::abs(fit.covariance()(1, 1) - expected_var) < 1e-15 &&
                   l2 == 0.0;
+  // The pipeline: two boxes' worth of points standing apart on a plane.
+  finst::IndividuatorConfig config;
+  config.method = finst::Method::location_only;
+  config.front_end.workspace.centre = Eigen::Vector3f(0, 0, 1);
+  finst::Individuator<pcl::PointXYZRGB> individuator(config);
+  pcl::PointCloud<pcl::PointXYZRGB>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZRGB>);
+  for (int i = 0; i < 100; ++i)
+    for (int j = 0; j < 100; ++j) {  // the table, 1 m away, 4 mm spacing
+      pcl::PointXYZRGB p;
+      p.x = -0.2f + 0.004f * i, p.y = -0.2f + 0.004f * j, p.z = 1.0f;
+      cloud->push_back(p);
+    }
+  for (const float cx : {-0.1f, 0.1f})  // two 6 cm cubes, top faces towards the camera
+    for (int i = 0; i < 15; ++i)
+      for (int j = 0; j < 15; ++j)
+        for (int k = 0; k < 15; ++k) {
+          pcl::PointXYZRGB p;
+          p.x = cx + 0.004f * i, p.y = 0.004f * j, p.z = 0.94f + 0.004f * k;
+          cloud->push_back(p);
+        }
+  const finst::FrameResult r = individuator.process(cloud);
+  const bool pipeline_ok = r.labels.size() == cloud->size() && r.objects.size() == 2 && r.objects[0].id != r.objects[1].id;
+  std::printf("finst %s: Individuator: %zu labels for %zu points, %zu objects\n", finst::version(), r.labels.size(),
+              cloud->size(), r.objects.size());
   std::printf("finst %s: kl %.12f (expected %.12f), normalized_l2 %.12f (expected %.12f) -> %s\n", finst::version(), kl,
               expected_kl, nl2, expected_nl2, ok ? "ok" : "WRONG");
-  return ok ? 0 : 1;
+  return ok && pipeline_ok ? 0 : 1;
 }
