@@ -15,3 +15,7 @@ target_link_libraries(finst_bench_front_end PRIVATE finst::finst benchmark::benc
   pcl_filters pcl_sample_consensus pcl_search pcl_kdtree pcl_segmentation)
 target_compile_definitions(finst_bench_front_end PRIVATE FINST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
 finst_target_warnings(finst_bench_front_end)
+
+add_executable(finst_bench_pipeline bench_pipeline.cpp)
+target_link_libraries(finst_bench_pipeline PRIVATE finst::finst benchmark::benchmark_main)
+finst_target_warnings(finst_bench_pipeline)

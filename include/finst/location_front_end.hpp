@@ -228,18 +228,32 @@ class LocationFrontEnd {
       const auto it = std::lower_bound(segment_cells.begin(), segment_cells.end(), std::make_pair(key(c), -1));
       return it != segment_cells.end() && it->first == key(c) ? it->second : -1;
     };
-    std::vector<char> candidate(f.voxels.size(), 0);
+    // For every band voxel beside a segment, the segment voxels within reach
+    // of the clustering tolerance (looked up once per voxel, not per point).
+    const int reach = static_cast<int>(std::ceil(params_.clustering.tolerance / params_.leaf));
+    std::vector<int> near_start(f.voxels.size() + 1, 0);
+    std::vector<int> near;
     bool any = false;
     for (std::size_t v = 0; v < f.voxels.size(); ++v) {
+      near_start[v] = static_cast<int>(near.size());
       if (voxel_segment[v] != 0) continue;
       const float d = plane.distance(f.voxels.centroids[v]);
       if (d < -threshold || d > threshold) continue;
-      for (int dz = -1; dz <= 1 && !candidate[v]; ++dz)
-        for (int dy = -1; dy <= 1 && !candidate[v]; ++dy)
-          for (int dx = -1; dx <= 1 && !candidate[v]; ++dx)
-            if (segment_voxel_at(f.voxels.cells[v] + Eigen::Vector3i(dx, dy, dz)) >= 0) candidate[v] = 1;
-      any = any || candidate[v];
+      bool beside = false;
+      for (int dz = -1; dz <= 1 && !beside; ++dz)
+        for (int dy = -1; dy <= 1 && !beside; ++dy)
+          for (int dx = -1; dx <= 1 && !beside; ++dx)
+            beside = segment_voxel_at(f.voxels.cells[v] + Eigen::Vector3i(dx, dy, dz)) >= 0;
+      if (!beside) continue;
+      any = true;
+      for (int dz = -reach; dz <= reach; ++dz)
+        for (int dy = -reach; dy <= reach; ++dy)
+          for (int dx = -reach; dx <= reach; ++dx) {
+            const int u = segment_voxel_at(f.voxels.cells[v] + Eigen::Vector3i(dx, dy, dz));
+            if (u >= 0) near.push_back(u);
+          }
     }
+    near_start[f.voxels.size()] = static_cast<int>(near.size());
     if (!any) return;
     // Footprints: each segment's voxels projected onto the table, as a hull.
     Eigen::Vector3f e1 = plane.normal.unitOrthogonal(), e2 = plane.normal.cross(e1);
@@ -253,11 +267,10 @@ class LocationFrontEnd {
       hulls[c] = detail::convex_hull(std::move(pts));
     }
     const float tol2 = params_.clustering.tolerance * params_.clustering.tolerance;
-    const int reach = static_cast<int>(std::ceil(params_.clustering.tolerance / params_.leaf));
     bool added = false;
     for (std::size_t k = 0; k < f.voxels.points.size(); ++k) {
       const std::size_t v = static_cast<std::size_t>(f.voxels.voxel_of[k]);
-      if (!candidate[v]) continue;
+      if (near_start[v] == near_start[v + 1]) continue;
       const int i = f.voxels.points[k];
       const auto& p = cloud[static_cast<std::size_t>(i)];
       const Eigen::Vector3f q(p.x, p.y, p.z);
@@ -266,15 +279,11 @@ class LocationFrontEnd {
       // The nearest segment voxel within the clustering tolerance.
       float best = tol2;
       int best_voxel = -1;
-      const Eigen::Vector3i cell = f.voxels.cells[v];
-      for (int dz = -reach; dz <= reach; ++dz)
-        for (int dy = -reach; dy <= reach; ++dy)
-          for (int dx = -reach; dx <= reach; ++dx) {
-            const int u = segment_voxel_at(cell + Eigen::Vector3i(dx, dy, dz));
-            if (u < 0) continue;
-            const float d2 = (f.voxels.centroids[static_cast<std::size_t>(u)] - q).squaredNorm();
-            if (d2 < best) best = d2, best_voxel = u;
-          }
+      for (int m = near_start[v]; m < near_start[v + 1]; ++m) {
+        const int u = near[static_cast<std::size_t>(m)];
+        const float d2 = (f.voxels.centroids[static_cast<std::size_t>(u)] - q).squaredNorm();
+        if (d2 < best) best = d2, best_voxel = u;
+      }
       if (best_voxel < 0) continue;
       const std::uint32_t c = voxel_segment[static_cast<std::size_t>(best_voxel)];
       // Clearly above the table, or over the segment's footprint.

@@ -1,0 +1,51 @@
+// The whole pipeline per 640×480 frame, in a stream: the location-only method
+// (front end + IMFT) on consecutive frames of the synthetic stacking
+// scenario, with the stock PCL front-end chain's share as the baseline
+// measured in finst_bench_front_end.
+//   build/release/benchmarks/finst_bench_pipeline
+// Counters: mean, p50 and p99 of the per-frame latency, and per stage.
+#include "finst/individuator.hpp"
+#include "finst/sim/scenario.hpp"
+
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+
+namespace {
+
+void BM_LocationOnly_Stream(benchmark::State& state) {
+  finst::sim::ScenarioConfig c;
+  c.seed = 3;
+  const finst::sim::Scenario s(c);
+  std::vector<pcl::PointCloud<pcl::PointXYZRGBL>> frames;
+  for (int k = 90; k < 210; k += 2) frames.push_back(s.render_frame(k));  // the hand at work: contacts
+  finst::IndividuatorConfig config;
+  config.method = finst::Method::location_only;
+  finst::Individuator<pcl::PointXYZRGBL> individuator(config);
+  std::vector<double> total, front_end, tracking;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    const auto r = individuator.process(frames[k]);
+    total.push_back(r.timings.total_ms);
+    front_end.push_back(r.timings.front_end_ms);
+    tracking.push_back(r.timings.tracking_ms);
+    k = (k + 1) % frames.size();
+  }
+  const auto stat = [](std::vector<double> v, double q) {
+    std::sort(v.begin(), v.end());
+    return v[std::min(v.size() - 1, static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5))];
+  };
+  const auto mean = [](const std::vector<double>& v) {
+    double m = 0;
+    for (const double x : v) m += x;
+    return m / static_cast<double>(v.size());
+  };
+  state.counters["mean_ms"] = mean(total);
+  state.counters["p50_ms"] = stat(total, 0.5);
+  state.counters["p99_ms"] = stat(total, 0.99);
+  state.counters["front_end_ms"] = mean(front_end);
+  state.counters["tracking_ms"] = mean(tracking);
+}
+BENCHMARK(BM_LocationOnly_Stream)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+}  // namespace
