@@ -1,5 +1,6 @@
 // The renderer against geometry computed independently, its noise model
 // against statistics, and the scenarios against what they promise.
+#include "finst/footprint.hpp"
 #include "finst/io/pcd_sequence.hpp"
 #include "finst/sim/scenario.hpp"
 
@@ -56,37 +57,6 @@ TEST(Render, DepthUnderTheTopFaceCentreIsExact) {
   EXPECT_NEAR((cam.pose * V3(p.x, p.y, p.z)).z(), size.z(), 1e-6);  // back in the world: on the top face
 }
 
-// Is point q inside the convex polygon `hull` (counter-clockwise)? Returns
-// the signed distance to the nearest edge (positive inside).
-double inside_convex(const std::vector<Eigen::Vector2d>& hull, const Eigen::Vector2d& q) {
-  double d = 1e9;
-  for (std::size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2d a = hull[i], b = hull[(i + 1) % hull.size()];
-    const Eigen::Vector2d e = (b - a).normalized();
-    d = std::min(d, e.x() * (q.y() - a.y()) - e.y() * (q.x() - a.x()));
-  }
-  return d;
-}
-
-std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) { return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y()); });
-  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
 TEST(Render, SilhouetteIsTheProjectedBox) {
   const Camera& cam = oblique_camera();
   const V3 size(0.1, 0.05, 0.07), centre(-0.04, 0.08, 0.035);
@@ -95,16 +65,16 @@ TEST(Render, SilhouetteIsTheProjectedBox) {
   scene.primitives.push_back(Primitive::box(centre, r, size, 3, {0, 200, 0}));
   Rng rng(1);
   const auto cloud = finst::sim::render(scene, cam, no_noise(), rng);
-  std::vector<Eigen::Vector2d> corners;
+  std::vector<Eigen::Vector2f> corners;
   for (int i = 0; i < 8; ++i) {
     const V3 s((i & 1) ? 0.5 : -0.5, (i & 2) ? 0.5 : -0.5, (i & 4) ? 0.5 : -0.5);
-    corners.push_back(project(cam, centre + r * s.cwiseProduct(size)));
+    corners.push_back(project(cam, centre + r * s.cwiseProduct(size)).cast<float>());
   }
-  const auto hull = convex_hull(corners);
+  const auto hull = finst::convex_hull(corners);
   std::size_t inside = 0, wrong = 0;
   for (int v = 0; v < cam.height; ++v)
     for (int u = 0; u < cam.width; ++u) {
-      const double d = inside_convex(hull, Eigen::Vector2d(u, v));
+      const double d = finst::inside_distance(hull, Eigen::Vector2f(static_cast<float>(u), static_cast<float>(v)));
       const bool labelled = cloud.at(u, v).label == 3;
       if (std::abs(d) < 0.01) continue;  // a pixel centre on the outline itself
       inside += d > 0;

@@ -9,6 +9,7 @@
 #pragma once
 
 #include "finst/euclidean_clustering.hpp"
+#include "finst/footprint.hpp"
 #include "finst/gaussian.hpp"
 #include "finst/preprocess.hpp"
 
@@ -55,45 +56,7 @@ struct FrontEndParams {
   }
 };
 
-namespace detail {
 
-/// 2-D convex hull (Andrew's monotone chain), counter-clockwise.
-inline std::vector<Eigen::Vector2f> convex_hull(std::vector<Eigen::Vector2f> p) {
-  std::sort(p.begin(), p.end(), [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  if (p.size() < 3) return p;
-  const auto cross = [](const Eigen::Vector2f& o, const Eigen::Vector2f& a, const Eigen::Vector2f& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  std::vector<Eigen::Vector2f> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
-/// Signed distance from q to the boundary of a counter-clockwise convex
-/// polygon: positive inside. A hull of fewer than 3 points has no inside.
-inline float inside_distance(const std::vector<Eigen::Vector2f>& hull, const Eigen::Vector2f& q) {
-  if (hull.size() < 3) return -std::numeric_limits<float>::infinity();
-  float d = std::numeric_limits<float>::infinity();
-  for (std::size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2f a = hull[i], b = hull[(i + 1) % hull.size()];
-    const Eigen::Vector2f e = (b - a).normalized();
-    d = std::min(d, e.x() * (q.y() - a.y()) - e.y() * (q.x() - a.x()));
-  }
-  return d;
-}
-
-}  // namespace detail
 
 /// One candidate object of a frame (a member of O_k in the paper).
 struct Segment {
@@ -264,7 +227,7 @@ class LocationFrontEnd {
         const Eigen::Vector3f& q = f.voxels.centroids[static_cast<std::size_t>(v)];
         pts.emplace_back(e1.dot(q), e2.dot(q));
       }
-      hulls[c] = detail::convex_hull(std::move(pts));
+      hulls[c] = convex_hull(std::move(pts));
     }
     const float tol2 = params_.clustering.tolerance * params_.clustering.tolerance;
     bool added = false;
@@ -288,7 +251,7 @@ class LocationFrontEnd {
       const std::uint32_t c = voxel_segment[static_cast<std::size_t>(best_voxel)];
       // Clearly above the table, or over the segment's footprint.
       const bool above = height > params_.band.height_margin;
-      if (!above && detail::inside_distance(hulls[c - 1], Eigen::Vector2f(e1.dot(q), e2.dot(q))) < -params_.band.footprint_margin)
+      if (!above && inside_distance(hulls[c - 1], Eigen::Vector2f(e1.dot(q), e2.dot(q))) < -params_.band.footprint_margin)
         continue;
       f.labels[static_cast<std::size_t>(i)] = c;
       f.segments[c - 1].points.push_back(i);
