@@ -13,7 +13,8 @@ add_executable(finst_pcl_tests test_pcl_adaptors.cpp test_io.cpp test_sim.cpp te
   test_pipeline.cpp)
 # PCL's own filters and segmentation serve as the oracle of the front end.
 find_package(PCL 1.10 REQUIRED COMPONENTS filters sample_consensus search kdtree segmentation)
-target_link_libraries(finst_pcl_tests PRIVATE finst::finst GTest::gtest_main
+find_package(Threads REQUIRED)
+target_link_libraries(finst_pcl_tests PRIVATE finst::finst GTest::gtest_main Threads::Threads
   pcl_filters pcl_sample_consensus pcl_search pcl_kdtree pcl_segmentation)
 finst_target_warnings(finst_pcl_tests)
 # Real frames for oracle tests (SPEC §9); the tests skip when it is absent.

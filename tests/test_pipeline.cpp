@@ -85,3 +85,32 @@ TEST(Pipeline, BadInputIsAClearError) {
 }
 
 }  // namespace
+
+#include <thread>
+
+namespace {
+
+// Four streams, each its own Individuator: run in parallel threads, then one
+// after another; every label of every frame must be the same.
+TEST(Pipeline, ParallelStreamsEqualSequentialRuns) {
+  std::vector<std::vector<pcl::PointCloud<pcl::PointXYZRGBL>>> streams(4);
+  finst::sim::Renderer renderer;
+  for (int s = 0; s < 4; ++s)
+    for (int k = 0; k < 12; ++k) streams[static_cast<std::size_t>(s)].push_back(sliding_frame(5 * s + k, renderer));
+  const auto run = [&](std::size_t s) {
+    finst::Individuator<pcl::PointXYZRGBL> individuator;
+    std::vector<std::vector<std::uint32_t>> labels;
+    for (const auto& frame : streams[s]) labels.push_back(individuator.process(frame).labels);
+    return labels;
+  };
+  std::vector<std::vector<std::vector<std::uint32_t>>> parallel(4), sequential(4);
+  {
+    std::vector<std::thread> threads;
+    for (std::size_t s = 0; s < 4; ++s) threads.emplace_back([&, s] { parallel[s] = run(s); });
+    for (auto& t : threads) t.join();
+  }
+  for (std::size_t s = 0; s < 4; ++s) sequential[s] = run(s);
+  for (std::size_t s = 0; s < 4; ++s) EXPECT_TRUE(parallel[s] == sequential[s]) << "stream " << s;
+}
+
+}  // namespace
