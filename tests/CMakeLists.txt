@@ -47,3 +47,8 @@ add_test(NAME finst_consumer_without_c
     -B "${CMAKE_CURRENT_BINARY_DIR}/consumer_cxx_only" "-DCMAKE_PREFIX_PATH=${FINST_STAGING}")
 set_tests_properties(finst_consumer_without_c PROPERTIES FIXTURES_REQUIRED finst_staged
   PASS_REGULAR_EXPRESSION "finst needs the C language enabled")
+
+# The command line as a user meets it (exit codes, messages, sim → run → eval).
+add_test(NAME finst_cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh" $<TARGET_FILE:finst_cli>
+  "${CMAKE_CURRENT_BINARY_DIR}/cli_scratch")
+set_tests_properties(finst_cli PROPERTIES TIMEOUT 600)

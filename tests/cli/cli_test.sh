@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# The finst command line as a user meets it: help, exit codes (0 ok, 1 bad
+# input, 2 usage), messages naming the file, and sim → run → eval chained
+# without glue. Usage: cli_test.sh <finst binary> <scratch folder>
+set -u
+finst=$1
+dir=$2
+rm -rf "$dir" && mkdir -p "$dir"
+failures=0
+passes=0
+ok() { echo "ok: $1"; passes=$((passes + 1)); }
+check() {  # check <description> <expected code> <stderr/stdout pattern or ""> -- command...
+  local what=$1 want=$2 pattern=$3
+  shift 4
+  local out code
+  out=$("$@" 2>&1)
+  code=$?
+  if [ "$code" -ne "$want" ]; then
+    echo "FAIL: $what: exit $code, expected $want"; echo "$out" | head -5; failures=$((failures + 1)); return
+  fi
+  if [ -n "$pattern" ] && ! grep -q -- "$pattern" <<<"$out"; then
+    echo "FAIL: $what: output lacks '$pattern'"; echo "$out" | head -5; failures=$((failures + 1)); return
+  fi
+  ok "$what"
+}
+
+check "help lists the subcommands" 0 "render" -- "$finst" --help
+check "each subcommand has help" 0 "--scenario" -- "$finst" sim --help
+check "no subcommand is a usage error" 2 "" -- "$finst"
+check "an unknown flag is a usage error" 2 "bogus" -- "$finst" run --input "$dir" --output "$dir/o" --bogus
+check "a missing required option is a usage error" 2 "output" -- "$finst" run --input "$dir"
+check "a missing input folder is bad input, named" 1 "$dir/nowhere: no such folder" -- \
+  "$finst" run --input "$dir/nowhere" --output "$dir/out0"
+mkdir -p "$dir/empty"
+check "a folder without PCD files is bad input" 1 "no .pcd files" -- "$finst" run --input "$dir/empty" --output "$dir/out1"
+check "a short synthetic sequence" 0 "30 frames" -- \
+  "$finst" sim --scenario occluding --seed 5 --frames 30 --no-noise --out "$dir/seq"
+before=$(ls -la "$dir/seq" | md5sum)
+check "output inside the input is refused" 1 "input folder" -- "$finst" run --input "$dir/seq" --output "$dir/seq/result"
+check "output equal to the input is refused" 1 "input folder" -- "$finst" run --input "$dir/seq" --output "$dir/seq"
+after=$(ls -la "$dir/seq" | md5sum)
+[ "$before" = "$after" ] && ok "the input folder is untouched" || { echo "FAIL: the input folder changed"; failures=$((failures + 1)); }
+check "run on the sequence" 0 "tracks.csv" -- "$finst" run --input "$dir/seq" --output "$dir/result"
+[ -f "$dir/result/tracks.csv" ] && [ -f "$dir/result/run.json" ] && [ "$(ls "$dir/result"/*.pcd | wc -l)" -eq 30 ] \
+  && ok "30 labelled frames, tracks.csv, run.json" || { echo "FAIL: run outputs missing"; failures=$((failures + 1)); }
+check "truth against itself scores 1" 0 "PMOTA mean 1.0000" -- \
+  "$finst" eval --truth "$dir/seq" --result "$dir/seq" --json "$dir/self.json"
+grep -q '"pmota_mean": 1.0' "$dir/self.json" && ok "metrics.json" || { echo "FAIL: metrics.json"; failures=$((failures + 1)); }
+check "eval of the run" 0 "PMOTA mean" -- "$finst" eval --truth "$dir/seq" --result "$dir/result" --ignore-hand
+check "a bad config key is named" 1 "front_end.leef" -- bash -c \
+  "echo '{\"front_end\": {\"leef\": 0.02}}' > '$dir/bad.json'; '$finst' run --input '$dir/seq' --output '$dir/r2' --config '$dir/bad.json'"
+check "an absurd parameter is refused" 1 "window" -- bash -c \
+  "echo '{\"tracker\": {\"window\": 0}}' > '$dir/zero.json'; '$finst' run --input '$dir/seq' --output '$dir/r3' --config '$dir/zero.json'"
+check "a truncated frame is named" 1 "frame_00003.pcd" -- bash -c \
+  "mkdir -p '$dir/cut' && cp '$dir/seq'/frame_0000[0-4].pcd '$dir/cut/' && truncate -s 5000 '$dir/cut/frame_00003.pcd' && '$finst' run --input '$dir/cut' --output '$dir/r4'"
+
+echo "$passes passed, $failures failed"
+[ "$failures" -eq 0 ]
