@@ -115,10 +115,12 @@ class Individuator {
     for (const auto& s : f.segments) observations.push_back(s.gaussian);
     const auto assignment = tracker_.update(observations);
     FrameResult r;
-    r.labels.assign(cloud.size(), 0);
+    // The front end's labels are segment positions + 1: map them to track IDs in place.
+    r.labels = std::move(f.labels);
+    for (auto& l : r.labels)
+      if (l != 0) l = assignment.ids[l - 1];
     for (std::size_t k = 0; k < f.segments.size(); ++k) {
       const std::uint32_t id = assignment.ids[k];
-      for (const int i : f.segments[k].points) r.labels[static_cast<std::size_t>(i)] = id;
       const LinkKind kind = assignment.kinds[k];
       r.objects.push_back(TrackedObject{id, std::move(f.segments[k].gaussian), std::move(f.segments[k].points),
                                         kind == LinkKind::new_track   ? ObjectState::new_object
