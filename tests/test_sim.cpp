@@ -287,3 +287,21 @@ TEST(Simulate, WritesFramesTruthAndInfoByteIdentically) {
 }
 
 }  // namespace
+
+namespace {
+TEST(Scenario, ApartObjectsNeverTouchAndTheHandStaysOutOfView) {
+  for (const std::uint64_t seed : {16u, 17u}) {
+    const finst::sim::Scenario s(config(finst::sim::ScenarioKind::apart, seed, 60));
+    finst::sim::Renderer renderer;
+    pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+    for (int k = 0; k < 60; k += 3) {
+      s.render_frame(k, renderer, cloud);
+      const auto a = finst::sim::analyse_frame(cloud);
+      EXPECT_TRUE(a.contacts.empty()) << "seed " << seed << " frame " << k;
+      EXPECT_FALSE(a.visible.count(s.hand_label()));
+      EXPECT_EQ(a.visible.size(), s.objects().size());
+    }
+    EXPECT_GT((s.pose_at(0, 59).base - s.pose_at(0, 0).base).norm(), 0.035);  // they do move
+  }
+}
+}  // namespace

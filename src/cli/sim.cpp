@@ -19,8 +19,8 @@ Runner add_sim(CLI::App& app) {
     std::string out;
   };
   auto o = std::make_shared<Options>();
-  app.add_option("--scenario", o->scenario, "stacking | unstacking | occluding")
-      ->check(CLI::IsMember({"stacking", "unstacking", "occluding"}))
+  app.add_option("--scenario", o->scenario, "stacking | unstacking | occluding | apart (no contact)")
+      ->check(CLI::IsMember({"stacking", "unstacking", "occluding", "apart"}))
       ->capture_default_str();
   app.add_option("--seed", o->seed, "Seed: object sizes, colours, positions and timing")->capture_default_str();
   app.add_option("--frames", o->frames, "Number of frames at 30 Hz")->check(CLI::Range(30, 100000))->capture_default_str();

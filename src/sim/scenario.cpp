@@ -99,7 +99,8 @@ ScenarioKind parse_scenario_kind(const std::string& name) {
   if (name == "stacking") return ScenarioKind::stacking;
   if (name == "unstacking") return ScenarioKind::unstacking;
   if (name == "occluding") return ScenarioKind::occluding;
-  throw std::invalid_argument("unknown scenario '" + name + "' (stacking, unstacking or occluding)");
+  if (name == "apart") return ScenarioKind::apart;
+  throw std::invalid_argument("unknown scenario '" + name + "' (stacking, unstacking, occluding or apart)");
 }
 
 const char* to_string(ScenarioKind kind) {
@@ -107,6 +108,7 @@ const char* to_string(ScenarioKind kind) {
     case ScenarioKind::stacking: return "stacking";
     case ScenarioKind::unstacking: return "unstacking";
     case ScenarioKind::occluding: return "occluding";
+    case ScenarioKind::apart: return "apart";
   }
   return "?";
 }
@@ -224,6 +226,37 @@ Scenario::Scenario(const ScenarioConfig& config) : config_(config) {
     }
     key(0.97, {entry_x, pile.y(), 0.32}, 0, 0, 0, 0.03);
     key(1.00, {entry_x, pile.y(), 0.32}, 0, 0, 0, 0.03);
+  } else if (config.kind == ScenarioKind::apart) {
+    // Objects slide 4–8 cm and turn up to 0.5 rad over the sequence, in
+    // directions drawn so that their footprints stay ≥ 6 cm apart at every
+    // moment; the hand stays out of view.
+    for (int attempt = 0;; ++attempt) {
+      if (attempt == 200) throw std::invalid_argument("finst::sim::Scenario: cannot keep that many objects apart; use fewer");
+      objects_.clear(), initial_.clear(), drift_.clear(), taken.clear();
+      bool ok = true;
+      for (int i = 0; i < config.objects && ok; ++i) {
+        ObjectSpec o = random_object(rng, label(), 0.04, 0.09, 0.03, 0.08);
+        try {
+          add(o, place(rng, o, taken, 0.10, x0, x1, y0, y1), rng.uniform(-kPi, kPi), "sliding");
+        } catch (const std::invalid_argument&) {
+          ok = false;  // no room left: draw the whole set again
+          break;
+        }
+        const double dir = rng.uniform(-kPi, kPi), len = rng.uniform(0.04, 0.08);
+        drift_.push_back({Eigen::Vector3d(len * std::cos(dir), len * std::sin(dir), 0), rng.uniform(-0.5, 0.5)});
+      }
+      for (int step = 0; step <= 20 && ok; ++step)
+        for (std::size_t a = 0; a < objects_.size() && ok; ++a)
+          for (std::size_t b = a + 1; b < objects_.size() && ok; ++b) {
+            const Eigen::Vector3d pa = initial_[a].base + step / 20.0 * drift_[a].base;
+            const Eigen::Vector3d pb = initial_[b].base + step / 20.0 * drift_[b].base;
+            ok = (pa - pb).head<2>().norm() >= footprint_radius(objects_[a]) + footprint_radius(objects_[b]) + 0.06 &&
+                 pa.x() > x0 && pa.x() < x1 && pa.y() > y0 && pa.y() < y1;
+          }
+      if (ok) break;
+    }
+    key(0.0, {entry_x + 0.5, 0, 0.4}, 0, 0, 0, 0.03);
+    key(1.0, {entry_x + 0.5, 0, 0.4}, 0, 0, 0, 0.03);
   } else {
     // The hand passes over the objects: it hovers over a small one, hiding it
     // completely, then lays a finger across a long one, cutting it in two.
@@ -290,6 +323,11 @@ Scenario::HandKey Scenario::hand_at(double frame) const {
 
 ObjectPose Scenario::pose_at(std::size_t object, int frame) const {
   ObjectPose pose = initial_.at(object);
+  if (!drift_.empty()) {
+    const double s = static_cast<double>(frame) / std::max(config_.frames - 1, 1);
+    pose.base += s * drift_[object].base;
+    pose.yaw += s * drift_[object].yaw;
+  }
   for (const Carry& c : carries_) {
     if (c.object != object || frame <= c.start) continue;
     const HandKey grab = hand_at(c.start);

@@ -18,9 +18,11 @@
 
 namespace finst::sim {
 
-enum class ScenarioKind { stacking, unstacking, occluding };
+/// apart: objects slide and turn on the table on their own, never touching,
+/// the hand out of view — the no-contact control case.
+enum class ScenarioKind { stacking, unstacking, occluding, apart };
 
-/// "stacking" / "unstacking" / "occluding"; throws std::invalid_argument otherwise.
+/// "stacking" / "unstacking" / "occluding" / "apart"; throws std::invalid_argument otherwise.
 ScenarioKind parse_scenario_kind(const std::string& name);
 const char* to_string(ScenarioKind kind);
 
@@ -39,7 +41,7 @@ struct ObjectSpec {
   Shape shape = Shape::box;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< box: x y z extents; cylinder: diameter, diameter, height
   Colour colour{0, 0, 0};
-  std::string role;  ///< what the script does with it: "carried", "base", "pile", "hidden", "split", "bystander"
+  std::string role;  ///< what the script does with it: "carried", "base", "pile", "hidden", "split", "bystander", "sliding"
 };
 
 /// A rigid pose of an object: the centre of its base on the table side.
@@ -91,6 +93,7 @@ class Scenario {
   Scene base_scene_;
   std::vector<ObjectSpec> objects_;
   std::vector<ObjectPose> initial_;
+  std::vector<ObjectPose> drift_;  ///< per object: displacement and turn over the whole sequence (apart)
   std::vector<HandKey> keys_;
   std::vector<Carry> carries_;
 };
