@@ -66,9 +66,12 @@ const Dataset& dataset(int which) {
 
 const char* dataset_name(int which) { return which == 0 ? "synthetic stacking" : "mOSD learn"; }
 
-finst::FrontEndParams params_for(const Eigen::Vector3f& centre) {
+// The same work as the PCL chain: the table-band recovery (which PCL's chain
+// does not do) is measured apart, by BM_Finst_FrontEnd_WithBand.
+finst::FrontEndParams params_for(const Eigen::Vector3f& centre, bool band = false) {
   finst::FrontEndParams p;
   p.workspace.centre = centre;
+  p.band.enabled = band;
   return p;
 }
 
@@ -184,6 +187,18 @@ void BM_Finst_FrontEnd(benchmark::State& state) {
   state.SetLabel(dataset_name(static_cast<int>(state.range(0))));
 }
 
+void BM_Finst_FrontEnd_WithBand(benchmark::State& state) {
+  const Dataset& d = dataset(static_cast<int>(state.range(0)));
+  if (skip_if_empty(state, d)) return;
+  std::size_t k = 0;
+  for (auto _ : state) {
+    finst::LocationFrontEnd fe(params_for(d.centres[k], true));
+    benchmark::DoNotOptimize(fe.process(*d.frames[k]).segments.size());
+    k = (k + 1) % d.frames.size();
+  }
+  state.SetLabel(dataset_name(static_cast<int>(state.range(0))));
+}
+
 // finst in a stream: consecutive synthetic frames, the table plane reused.
 void BM_Finst_FrontEnd_Stream(benchmark::State& state) {
   finst::sim::ScenarioConfig c;
@@ -295,6 +310,7 @@ void BM_Stage_Cluster(benchmark::State& state) {
 
 BENCHMARK(BM_Pcl_Chain)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Finst_FrontEnd)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Finst_FrontEnd_WithBand)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Finst_FrontEnd_Stream)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Crop)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Voxel)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);

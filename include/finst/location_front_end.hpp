@@ -13,6 +13,8 @@
 #include "finst/gaussian.hpp"
 #include "finst/preprocess.hpp"
 
+#include <Eigen/Geometry>
+
 #include <chrono>
 #include <cstdint>
 #include <optional>
@@ -197,11 +199,23 @@ class LocationFrontEnd {
     std::vector<int> near_start(f.voxels.size() + 1, 0);
     std::vector<int> near;
     bool any = false;
+    // Boxes around the segments, grown by the reach: most table voxels are
+    // far from every segment and are rejected by them at once.
+    std::vector<Eigen::AlignedBox3f> boxes(f.segments.size());
+    const float grow = params_.clustering.tolerance + params_.leaf;
+    for (std::size_t c = 0; c < f.segments.size(); ++c) {
+      for (const int v : f.segments[c].voxels) boxes[c].extend(f.voxels.centroids[static_cast<std::size_t>(v)]);
+      boxes[c].min().array() -= grow;
+      boxes[c].max().array() += grow;
+    }
     for (std::size_t v = 0; v < f.voxels.size(); ++v) {
       near_start[v] = static_cast<int>(near.size());
       if (voxel_segment[v] != 0) continue;
       const float d = plane.distance(f.voxels.centroids[v]);
       if (d < -threshold || d > threshold) continue;
+      bool in_a_box = false;
+      for (const auto& b : boxes) in_a_box = in_a_box || b.contains(f.voxels.centroids[v]);
+      if (!in_a_box) continue;
       bool beside = false;
       for (int dz = -1; dz <= 1 && !beside; ++dz)
         for (int dy = -1; dy <= 1 && !beside; ++dy)
