@@ -288,8 +288,14 @@ PcdBlob parse_pcd(const fs::path& path) {
     std::uint64_t at = 0;
     for (const auto& f : blob.fields) {
       const std::uint32_t fb = f.size * f.count;
-      for (std::uint64_t i = 0; i < n; ++i, at += fb)
-        std::memcpy(blob.data.data() + i * blob.point_step + f.offset, soa.data() + at, fb);
+      std::uint8_t* out = blob.data.data() + f.offset;
+      const std::uint8_t* in = soa.data() + at;
+      if (fb == 4) {  // the usual case, with a fixed-size copy the compiler inlines
+        for (std::uint64_t i = 0; i < n; ++i) std::memcpy(out + i * blob.point_step, in + 4 * i, 4);
+      } else {
+        for (std::uint64_t i = 0; i < n; ++i) std::memcpy(out + i * blob.point_step, in + fb * i, fb);
+      }
+      at += fb * n;
     }
   }
   return blob;

@@ -79,13 +79,23 @@ Frame<PointT> read_frame(const fs::path& path) {
   frame.has_truth = label != nullptr;
   if (label) frame.truth.resize(n);
 
+  // The common layout (float32 x y z, uint32 label) is copied directly; any
+  // other number type goes through read_value.
+  const bool float_xyz = fx.type == 'F' && fx.size == 4 && fy.type == 'F' && fy.size == 4 && fz.type == 'F' && fz.size == 4;
+  const bool u32_label = label && label->type == 'U' && label->size == 4;
   bool dense = true;
   for (std::size_t i = 0; i < n; ++i) {
     const std::uint8_t* base = blob.data.data() + i * blob.point_step;
     PointT& p = cloud[i];
-    p.x = static_cast<float>(detail::read_value(base, fx));
-    p.y = static_cast<float>(detail::read_value(base, fy));
-    p.z = static_cast<float>(detail::read_value(base, fz));
+    if (float_xyz) {
+      std::memcpy(&p.x, base + fx.offset, 4);
+      std::memcpy(&p.y, base + fy.offset, 4);
+      std::memcpy(&p.z, base + fz.offset, 4);
+    } else {
+      p.x = static_cast<float>(detail::read_value(base, fx));
+      p.y = static_cast<float>(detail::read_value(base, fy));
+      p.z = static_cast<float>(detail::read_value(base, fz));
+    }
     dense = dense && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
     if constexpr (pcl::traits::has_color_v<PointT>) {
       if (colour) {
@@ -95,7 +105,10 @@ Frame<PointT> read_frame(const fs::path& path) {
         if (colour->name == "rgb") p.a = 255;
       }
     }
-    if (label) {
+    if (u32_label) {
+      std::memcpy(&frame.truth[i], base + label->offset, 4);
+      if constexpr (pcl::traits::has_label_v<PointT>) p.label = frame.truth[i];
+    } else if (label) {
       const double v = detail::read_value(base, *label);
       if (!(v >= 0) || v > std::numeric_limits<std::uint32_t>::max()) {
         std::ostringstream msg;
