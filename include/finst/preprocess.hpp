@@ -66,7 +66,6 @@ struct VoxelScratch {
   };
   std::vector<Slot> table;  ///< all keys ~0 (empty) between calls
   std::vector<std::size_t> used;
-  std::vector<std::uint64_t> keys;
   std::vector<std::uint64_t> voxel_keys;
   std::vector<int> point_voxel;
   std::vector<Eigen::Vector3f> sums;
