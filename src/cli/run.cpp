@@ -21,6 +21,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
+Eigen::Vector3f to_vector3f(const std::array<double, 3>& a) {
+  return Eigen::Vector3d(a[0], a[1], a[2]).cast<float>();
+}
+
 struct Stats {
   std::vector<double> values;
   nlohmann::json summary() const {
@@ -61,11 +65,10 @@ Runner add_run(CLI::App& app) {
     if (info.workspace && !config.front_end.workspace.centre && !config.front_end.workspace.is_box()) {
       const auto& w = *info.workspace;
       if (w.box_min && w.box_max) {
-        config.front_end.workspace.box_min = Eigen::Vector3f((*w.box_min)[0], (*w.box_min)[1], (*w.box_min)[2]).cast<float>();
-        config.front_end.workspace.box_max = Eigen::Vector3f((*w.box_max)[0], (*w.box_max)[1], (*w.box_max)[2]).cast<float>();
+        config.front_end.workspace.box_min = to_vector3f(*w.box_min);
+        config.front_end.workspace.box_max = to_vector3f(*w.box_max);
       } else if (w.centre) {
-        config.front_end.workspace.centre =
-            Eigen::Vector3d((*w.centre)[0], (*w.centre)[1], (*w.centre)[2]).cast<float>();
+        config.front_end.workspace.centre = to_vector3f(*w.centre);
         config.front_end.workspace.radius = static_cast<float>(w.radius);
       }
     }
