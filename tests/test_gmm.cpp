@@ -2,6 +2,7 @@
 // known components, registration against known rigid motions, eq 10 labels
 // against the points' true objects.
 #include "finst/gmm.hpp"
+#include "finst/gaussian_sum_filter.hpp"
 #include "finst/gmm_registration.hpp"
 #include "finst/rng.hpp"
 
@@ -264,6 +265,64 @@ TEST(GmmRegistration, FewPointsAndOneComponentMoveOnlyTheTranslation) {
   finst::RegistrationParams bad;
   bad.outlier_weight = 1.0;
   EXPECT_THROW(finst::register_gmms({&g}, {RigidPose<double>{}}, pts.size(), at(pts), bad), std::invalid_argument);
+}
+
+// ---- Gaussian sum filter ----
+
+/// Error [deg] of the GSF's MAP pose after one step on an L-shaped object
+/// (a 10×3 cm bar with a 3×4 cm foot at one end, 4 cm tall, noise-free) turned
+/// by `yaw` degrees about the table normal, with at most `h` hypotheses and a
+/// local registration (no annealing).
+double gsf_yaw_error(double yaw, int h, int* spawned = nullptr) {
+  finst::Rng rng(31);
+  const V3 centre(0.02, -0.01, 0.02);
+  const auto l_shape = [&]() {
+    Points p = box_surface(centre, V3(0.10, 0.03, 0.04), 0.004, rng, {0, 1, 2, 3, 5});
+    for (const auto& q : box_surface(centre + V3(0.035, 0.035, 0), V3(0.03, 0.04, 0.04), 0.004, rng, {0, 1, 3, 5})) p.push_back(q);
+    return p;
+  };
+  const Points model_points = l_shape();
+  RigidPose<double> turn;
+  turn.rotation = Eigen::AngleAxisd(yaw * kDeg, V3::UnitZ()).toRotationMatrix();
+  turn.translation = centre - turn.rotation * centre;
+  const Points scene = moved(l_shape(), turn);
+  finst::ModelTrack track = finst::start_model_track(finst::fit_gmm(model_points), model_points.size(), at(model_points));
+  finst::GsfParams params;
+  params.max_hypotheses = h;
+  finst::RegistrationParams reg;
+  reg.sensor_noise = reg.initial_noise = 0.001;  // noise-free points, no annealing
+  const auto step = finst::gsf_step({&track}, scene.size(), at(scene), V3::UnitZ(), params, reg);
+  if (spawned) *spawned = step.spawned[0];
+  return finst::rotation_error(step.poses[0], turn) / kDeg;
+}
+
+TEST(GaussianSumFilter, SmallTurnNeedsOneHypothesis) {
+  int spawned = -1;
+  EXPECT_LT(gsf_yaw_error(8, 1), 1.0);
+  EXPECT_LT(gsf_yaw_error(8, 5, &spawned), 1.0);
+  EXPECT_EQ(spawned, 0);  // confident: nothing spawned
+}
+
+TEST(GaussianSumFilter, RecoversATurnThatTrapsSingleHypothesisRegistration) {
+  // Turned 100° between two frames: a single hypothesis started at the
+  // prediction (no turn) falls into a wrong optimum (measured 110° off); the
+  // filter notices that the model explains too few points, spawns yaw
+  // perturbations and keeps the one that explains them.
+  const double single = gsf_yaw_error(100, 1);
+  int spawned = 0;
+  const double filtered = gsf_yaw_error(100, 5, &spawned);
+  EXPECT_GT(single, 10.0);
+  EXPECT_GT(spawned, 0);
+  EXPECT_LT(filtered, 1.0);
+}
+
+TEST(GaussianSumFilter, RejectsAbsurdParameters) {
+  finst::GsfParams p;
+  p.max_hypotheses = 0;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = {};
+  p.process_rotation = -1;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
 }
 
 }  // namespace
