@@ -3,7 +3,7 @@ include(GoogleTest)
 
 # Few executables on purpose: each PCL-including translation unit is costly.
 # finst_core_tests: Eigen-only modules. finst_pcl_tests: PCL adaptors and I/O.
-add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp test_pmota.cpp test_imft.cpp test_gmm.cpp
+add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp test_pmota.cpp test_imft.cpp test_gmm.cpp test_ambiguity.cpp
   test_footprint.cpp)
 target_link_libraries(finst_core_tests PRIVATE finst::finst GTest::gtest_main)
 finst_target_warnings(finst_core_tests)

@@ -1,0 +1,194 @@
+// finst — unsupervised object individuation from RGB-D sequences.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The ambiguity graph (the paper's eq 7–9, Fig. 4–8; SPEC §3): nodes are the
+// previous frame's true objects and this frame's candidates; arcs run between
+// the two sets in both directions, an arc from parent i to child j meaning "j
+// is (a part of) i", with cost dKL(O_j ‖ O_i) (eq 8; smaller is stronger).
+// The first cut erases both arcs of a pair whose gate exceeds alpha (eq 9);
+// the greedy second cut (Fig. 8) removes arcs until no child has two parents
+// (constraint 2) and no node is both parent and child (constraint 3). The
+// classification then names every candidate clear (matched or new), part of
+// a falsely separated object, or falsely merged. Small dense matrices;
+// independent of PCL.
+#pragma once
+
+#include "finst/distances.hpp"
+#include "finst/gaussian.hpp"
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace finst {
+
+/// The gate of the first cut.
+enum class AmbiguityGate {
+  normalized_l2,  ///< normalized_l2 (SPEC §2), in [0, 2]; eq 9 compares its half with alpha
+  mean_gate,      ///< 1 − exp(−½ δᵀ(Σi+Σj)⁻¹δ), shape-free, in [0, 1)
+};
+
+struct AmbiguityParams {
+  AmbiguityGate gate = AmbiguityGate::normalized_l2;
+  double alpha = 0.9;  ///< eq 9: arcs with gate/2 > alpha are erased (mean_gate: gate > alpha)
+  void validate() const {
+    if (!(alpha > 0 && alpha < 1)) throw std::invalid_argument("finst::AmbiguityParams: alpha must be in (0, 1)");
+  }
+};
+
+/// Arcs of the graph as two dense cost matrices; +∞ marks no arc.
+/// down(p, c): parent p (previous object) → child c (candidate);
+/// up(c, p): parent c (candidate) → child p (previous object).
+/// Node ids for ties: previous objects 0..P−1, candidates P..P+C−1.
+struct AmbiguityArcs {
+  Eigen::MatrixXd down;  ///< P × C
+  Eigen::MatrixXd up;    ///< C × P
+  Eigen::Index previous() const { return down.rows(); }
+  Eigen::Index current() const { return down.cols(); }
+  static double none() { return std::numeric_limits<double>::infinity(); }
+};
+
+/// Eq 8 costs and the first cut (eq 9) between the previous objects and the candidates.
+template <typename Scalar>
+AmbiguityArcs build_ambiguity_arcs(const std::vector<Gaussian<Scalar, 3>>& previous, const std::vector<Gaussian<Scalar, 3>>& current,
+                                   const AmbiguityParams& params = {}) {
+  params.validate();
+  const auto p = static_cast<Eigen::Index>(previous.size()), c = static_cast<Eigen::Index>(current.size());
+  AmbiguityArcs arcs{Eigen::MatrixXd::Constant(p, c, AmbiguityArcs::none()), Eigen::MatrixXd::Constant(c, p, AmbiguityArcs::none())};
+  for (Eigen::Index i = 0; i < p; ++i)
+    for (Eigen::Index j = 0; j < c; ++j) {
+      const auto& a = previous[static_cast<std::size_t>(i)];
+      const auto& b = current[static_cast<std::size_t>(j)];
+      const double gate = params.gate == AmbiguityGate::normalized_l2 ? double(normalized_l2(a, b)) / 2.0 : double(mean_gate(a, b));
+      if (gate > params.alpha) continue;  // the first cut erases both arcs of the pair
+      arcs.down(i, j) = double(kl_divergence(b, a));  // child b given parent a
+      arcs.up(j, i) = double(kl_divergence(a, b));    // child a given parent b
+    }
+  return arcs;
+}
+
+/// The greedy second cut (SPEC §3, Fig. 8): while a node breaks constraint 2
+/// (in-degree > 1) or 3 (in- and out-degree ≥ 1), fix the cheapest arc
+/// touching such a node that is not fixed yet — ties to lower tail, then
+/// head id — and delete every arc that conflicts with it (the other arcs into
+/// its child, the arcs out of its child, the arcs into its parent). Fixed
+/// arcs stay. Ends in at most as many steps as there are arcs.
+inline AmbiguityArcs second_cut(AmbiguityArcs arcs) {
+  const Eigen::Index p = arcs.previous(), c = arcs.current(), n = p + c;
+  if (arcs.up.rows() != c || arcs.up.cols() != p) throw std::invalid_argument("finst::second_cut: arc matrices of mismatched sizes");
+  const double inf = AmbiguityArcs::none();
+  // Unified view: cost(tail, head) over node ids.
+  const auto cost = [&](Eigen::Index t, Eigen::Index h) -> double& { return t < p ? arcs.down(t, h - p) : arcs.up(t - p, h); };
+  const auto exists = [&](Eigen::Index t, Eigen::Index h) {
+    return (t < p) != (h < p) && cost(t, h) < inf;
+  };
+  std::vector<char> fixed(static_cast<std::size_t>(n * n), 0);
+  std::vector<int> in(static_cast<std::size_t>(n)), out(static_cast<std::size_t>(n));
+  for (;;) {
+    std::fill(in.begin(), in.end(), 0), std::fill(out.begin(), out.end(), 0);
+    for (Eigen::Index t = 0; t < n; ++t)
+      for (Eigen::Index h = 0; h < n; ++h)
+        if (exists(t, h)) ++out[static_cast<std::size_t>(t)], ++in[static_cast<std::size_t>(h)];
+    const auto problematic = [&](Eigen::Index v) {
+      const auto k = static_cast<std::size_t>(v);
+      return in[k] > 1 || (in[k] >= 1 && out[k] >= 1);
+    };
+    Eigen::Index bt = -1, bh = -1;
+    double best = inf;
+    for (Eigen::Index t = 0; t < n; ++t)
+      for (Eigen::Index h = 0; h < n; ++h) {
+        if (!exists(t, h) || fixed[static_cast<std::size_t>(t * n + h)]) continue;
+        if (!problematic(t) && !problematic(h)) continue;
+        if (cost(t, h) < best) best = cost(t, h), bt = t, bh = h;  // scan order breaks ties by tail, then head
+      }
+    if (bt < 0) break;
+    fixed[static_cast<std::size_t>(bt * n + bh)] = 1;
+    for (Eigen::Index v = 0; v < n; ++v) {
+      if (v != bt && exists(v, bh)) cost(v, bh) = inf;  // other arcs into the child
+      if (exists(bh, v)) cost(bh, v) = inf;              // arcs out of the child
+      if (exists(v, bt)) cost(v, bt) = inf;              // arcs into the parent
+    }
+  }
+  return arcs;
+}
+
+/// What the graph says of a candidate (eq 7).
+enum class CandidateKind {
+  matched,         ///< clear: one arc, with a previous object that has no other
+  new_object,      ///< clear: no arc
+  separated_part,  ///< child of a previous object that has ≥ 2 children (falsely separated)
+  merged,          ///< parent of ≥ 2 previous objects (falsely merged)
+};
+
+inline const char* to_string(CandidateKind k) {
+  switch (k) {
+    case CandidateKind::matched: return "matched";
+    case CandidateKind::new_object: return "new";
+    case CandidateKind::separated_part: return "separated";
+    case CandidateKind::merged: return "merged";
+  }
+  return "?";
+}
+
+struct Ambiguity {
+  struct Candidate {
+    CandidateKind kind = CandidateKind::new_object;
+    int parent = -1;          ///< matched / separated_part: the previous object
+    std::vector<int> parts;   ///< merged: the previous objects it holds
+  };
+  std::vector<Candidate> candidates;          ///< per candidate
+  std::vector<std::vector<int>> separated;    ///< per previous object: its children if ≥ 2, else empty
+  std::vector<bool> unobserved;               ///< per previous object: no arc left
+  AmbiguityArcs arcs;                          ///< after the second cut
+  double cost = 0;                             ///< sum of the remaining arcs' costs
+};
+
+/// Classifies the result of the second cut (eq 7).
+inline Ambiguity classify(const AmbiguityArcs& arcs) {
+  const Eigen::Index p = arcs.previous(), c = arcs.current();
+  const double inf = AmbiguityArcs::none();
+  Ambiguity a;
+  a.arcs = arcs;
+  a.candidates.resize(static_cast<std::size_t>(c));
+  a.separated.resize(static_cast<std::size_t>(p));
+  a.unobserved.assign(static_cast<std::size_t>(p), true);
+  std::vector<std::vector<int>> children(static_cast<std::size_t>(p));
+  for (Eigen::Index i = 0; i < p; ++i)
+    for (Eigen::Index j = 0; j < c; ++j) {
+      if (arcs.down(i, j) < inf) children[static_cast<std::size_t>(i)].push_back(static_cast<int>(j)), a.cost += arcs.down(i, j);
+      if (arcs.up(j, i) < inf) a.candidates[static_cast<std::size_t>(j)].parts.push_back(static_cast<int>(i)), a.cost += arcs.up(j, i);
+      if (arcs.down(i, j) < inf || arcs.up(j, i) < inf) a.unobserved[static_cast<std::size_t>(i)] = false;
+    }
+  for (Eigen::Index i = 0; i < p; ++i) {
+    const auto& ch = children[static_cast<std::size_t>(i)];
+    if (ch.size() >= 2) a.separated[static_cast<std::size_t>(i)] = ch;
+    for (const int j : ch) {
+      auto& cand = a.candidates[static_cast<std::size_t>(j)];
+      cand.parent = static_cast<int>(i);
+      cand.kind = ch.size() >= 2 ? CandidateKind::separated_part : CandidateKind::matched;
+    }
+  }
+  for (auto& cand : a.candidates) {
+    if (cand.parts.size() >= 2) {
+      cand.kind = CandidateKind::merged;
+    } else if (cand.parts.size() == 1) {
+      cand.kind = CandidateKind::matched;
+      cand.parent = cand.parts.front();
+      cand.parts.clear();
+    }
+  }
+  return a;
+}
+
+/// The whole ambiguity test: arcs, first cut, second cut, classification.
+template <typename Scalar>
+Ambiguity ambiguity_test(const std::vector<Gaussian<Scalar, 3>>& previous, const std::vector<Gaussian<Scalar, 3>>& current,
+                         const AmbiguityParams& params = {}) {
+  return classify(second_cut(build_ambiguity_arcs(previous, current, params)));
+}
+
+}  // namespace finst

@@ -1,0 +1,180 @@
+// Tests of ambiguity_graph.hpp: the paper's Fig. 4 example built from
+// Gaussians, the multiple-solution case of Fig. 7, and random graphs against
+// a brute-force minimum-cost solution.
+#include "finst/ambiguity_graph.hpp"
+#include "finst/rng.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <vector>
+
+namespace {
+
+using G = finst::Gaussian<double, 3>;
+using V3 = Eigen::Vector3d;
+using finst::AmbiguityArcs;
+using finst::CandidateKind;
+
+G blob(const V3& mean, const V3& sigma) { return G(mean, Eigen::Matrix3d(sigma.cwiseAbs2().asDiagonal()), 100); }
+
+TEST(AmbiguityGraph, Fig4Classification) {
+  // Previous true objects: O1 alone, O2 a long box, O3 and O4 side by side.
+  const std::vector<G> previous{blob({0, 0, 0.8}, {0.02, 0.02, 0.02}), blob({0.3, 0, 0.8}, {0.05, 0.02, 0.02}),
+                                blob({0, 0.3, 0.8}, {0.02, 0.02, 0.02}), blob({0.06, 0.3, 0.8}, {0.02, 0.02, 0.02})};
+  // Candidates: O1 moved a little; O2 split into two halves by an occluder;
+  // O3 and O4 merged by contact; a new object O5.
+  const std::vector<G> current{blob({0.005, 0.003, 0.8}, {0.02, 0.02, 0.02}), blob({0.27, 0, 0.8}, {0.025, 0.02, 0.02}),
+                               blob({0.33, 0, 0.8}, {0.025, 0.02, 0.02}), finst::merge(previous[2], previous[3]),
+                               blob({0.5, 0.5, 0.8}, {0.03, 0.03, 0.03})};
+  const auto a = finst::ambiguity_test(previous, current);
+  ASSERT_EQ(a.candidates.size(), 5u);
+  EXPECT_EQ(a.candidates[0].kind, CandidateKind::matched);
+  EXPECT_EQ(a.candidates[0].parent, 0);
+  EXPECT_EQ(a.candidates[1].kind, CandidateKind::separated_part);
+  EXPECT_EQ(a.candidates[1].parent, 1);
+  EXPECT_EQ(a.candidates[2].kind, CandidateKind::separated_part);
+  EXPECT_EQ(a.candidates[2].parent, 1);
+  EXPECT_EQ(a.candidates[3].kind, CandidateKind::merged);
+  EXPECT_EQ(a.candidates[3].parts, (std::vector<int>{2, 3}));
+  EXPECT_EQ(a.candidates[4].kind, CandidateKind::new_object);
+  EXPECT_EQ(a.separated[1], (std::vector<int>{1, 2}));
+  for (int p = 0; p < 4; ++p) EXPECT_FALSE(a.unobserved[p]);
+  // Without the previous O1, nothing else changes; with O1 gone from the
+  // candidates, it is unobserved.
+  const auto b = finst::ambiguity_test(previous, std::vector<G>(current.begin() + 1, current.end()));
+  EXPECT_TRUE(b.unobserved[0]);
+  EXPECT_EQ(b.candidates[2].kind, CandidateKind::merged);
+}
+
+/// A graph from explicit arc costs (inf = none).
+AmbiguityArcs arcs_of(int p, int c, std::vector<std::tuple<int, int, double>> down, std::vector<std::tuple<int, int, double>> up) {
+  AmbiguityArcs a{Eigen::MatrixXd::Constant(p, c, AmbiguityArcs::none()), Eigen::MatrixXd::Constant(c, p, AmbiguityArcs::none())};
+  for (auto [i, j, w] : down) a.down(i, j) = w;
+  for (auto [j, i, w] : up) a.up(j, i) = w;
+  return a;
+}
+
+TEST(AmbiguityGraph, Fig7PicksTheMinimumCostSolution) {
+  // Previous A; candidates x, y. A → x (1), A → y (2), x → A (0.5): A is both
+  // parent and child. The solutions are {A→x, A→y} (cost 3: A separated) and
+  // {x→A} (cost 0.5: x matched, y new); the second is the minimum.
+  const auto a = finst::classify(finst::second_cut(arcs_of(1, 2, {{0, 0, 1.0}, {0, 1, 2.0}}, {{0, 0, 0.5}})));
+  EXPECT_DOUBLE_EQ(a.cost, 0.5);
+  EXPECT_EQ(a.candidates[0].kind, CandidateKind::matched);
+  EXPECT_EQ(a.candidates[1].kind, CandidateKind::new_object);
+  // With the reverse arc dearer, A stays separated.
+  const auto b = finst::classify(finst::second_cut(arcs_of(1, 2, {{0, 0, 1.0}, {0, 1, 2.0}}, {{0, 0, 5.0}})));
+  EXPECT_EQ(b.candidates[0].kind, CandidateKind::separated_part);
+  EXPECT_EQ(b.candidates[1].kind, CandidateKind::separated_part);
+  EXPECT_DOUBLE_EQ(b.cost, 3.0);
+}
+
+// ---- random graphs against brute force ----
+
+struct Arc {
+  int tail, head;  // node ids: previous 0..P−1, candidates P..
+  double cost;
+};
+
+std::vector<Arc> list_arcs(const AmbiguityArcs& a) {
+  std::vector<Arc> out;
+  const int p = static_cast<int>(a.previous()), c = static_cast<int>(a.current());
+  for (int i = 0; i < p; ++i)
+    for (int j = 0; j < c; ++j) {
+      if (a.down(i, j) < AmbiguityArcs::none()) out.push_back({i, p + j, a.down(i, j)});
+      if (a.up(j, i) < AmbiguityArcs::none()) out.push_back({p + j, i, a.up(j, i)});
+    }
+  return out;
+}
+
+/// Constraints 2 and 3 on a subset of arcs.
+bool valid(const std::vector<Arc>& arcs, unsigned mask, int n) {
+  std::vector<int> in(static_cast<std::size_t>(n)), out(static_cast<std::size_t>(n));
+  for (std::size_t k = 0; k < arcs.size(); ++k)
+    if (mask >> k & 1u) ++out[static_cast<std::size_t>(arcs[k].tail)], ++in[static_cast<std::size_t>(arcs[k].head)];
+  for (int v = 0; v < n; ++v)
+    if (in[static_cast<std::size_t>(v)] > 1 || (in[static_cast<std::size_t>(v)] >= 1 && out[static_cast<std::size_t>(v)] >= 1)) return false;
+  return true;
+}
+
+/// Maximal valid subsets are the solutions (the paper: a solution deletes the false arcs).
+bool maximal(const std::vector<Arc>& arcs, unsigned mask, int n) {
+  for (std::size_t k = 0; k < arcs.size(); ++k)
+    if (!(mask >> k & 1u) && valid(arcs, mask | (1u << k), n)) return false;
+  return true;
+}
+
+double cost_of(const std::vector<Arc>& arcs, unsigned mask) {
+  double s = 0;
+  for (std::size_t k = 0; k < arcs.size(); ++k)
+    if (mask >> k & 1u) s += arcs[k].cost;
+  return s;
+}
+
+TEST(AmbiguityGraph, RandomGraphsAgainstBruteForce) {
+  finst::Rng rng(2014);
+  int optimal = 0, trials = 0, greedy_not_worse_than_random = 0;
+  double greedy_total = 0, random_total = 0;
+  while (trials < 400) {
+    const int p = rng.integer(1, 4), c = rng.integer(1, 4);
+    AmbiguityArcs a{Eigen::MatrixXd::Constant(p, c, AmbiguityArcs::none()), Eigen::MatrixXd::Constant(c, p, AmbiguityArcs::none())};
+    for (int i = 0; i < p; ++i)
+      for (int j = 0; j < c; ++j)
+        if (rng.chance(0.5)) a.down(i, j) = rng.uniform(0, 10), a.up(j, i) = rng.uniform(0, 10);  // the first cut is symmetric
+    const std::vector<Arc> all = list_arcs(a);
+    if (all.size() > 16) continue;
+    ++trials;
+    const int n = p + c;
+    const auto cut = finst::second_cut(a);
+    // The greedy result keeps a subset of the arcs, satisfies constraints 2 and 3, and is maximal.
+    unsigned gmask = 0;
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      const auto& arc = all[k];
+      const double w = arc.tail < p ? cut.down(arc.tail, arc.head - p) : cut.up(arc.tail - p, arc.head);
+      if (w < AmbiguityArcs::none()) {
+        EXPECT_EQ(w, arc.cost);
+        gmask |= 1u << k;
+      }
+    }
+    ASSERT_TRUE(valid(all, gmask, n));
+    ASSERT_TRUE(maximal(all, gmask, n));
+    double best = AmbiguityArcs::none();
+    for (unsigned m = 0; m < (1u << all.size()); ++m)
+      if (valid(all, m, n) && maximal(all, m, n)) best = std::min(best, cost_of(all, m));
+    const double g = cost_of(all, gmask);
+    EXPECT_GE(g, best - 1e-12);
+    if (g <= best + 1e-12) ++optimal;
+    // Keeping arcs at random: visit them in a random order, keep each that keeps the set valid.
+    std::vector<std::size_t> order(all.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    for (std::size_t k = order.size(); k > 1; --k) std::swap(order[k - 1], order[static_cast<std::size_t>(rng.integer(0, static_cast<int>(k) - 1))]);
+    unsigned rmask = 0;
+    for (const std::size_t k : order)
+      if (valid(all, rmask | (1u << k), n)) rmask |= 1u << k;
+    greedy_total += g, random_total += cost_of(all, rmask);
+    greedy_not_worse_than_random += g <= cost_of(all, rmask) + 1e-12;
+  }
+  std::printf("greedy second cut optimal in %d of %d random graphs; mean cost greedy %.3f, random %.3f; greedy <= random in %d\n",
+              optimal, trials, greedy_total / trials, random_total / trials, greedy_not_worse_than_random);
+  EXPECT_LE(greedy_total, random_total);
+  EXPECT_GE(optimal, trials / 2);
+}
+
+TEST(AmbiguityGraph, EmptyAndDegenerate) {
+  const std::vector<G> none;
+  const std::vector<G> one{blob({0, 0, 1}, {0.02, 0.02, 0.02})};
+  const auto a = finst::ambiguity_test(none, one);
+  ASSERT_EQ(a.candidates.size(), 1u);
+  EXPECT_EQ(a.candidates[0].kind, CandidateKind::new_object);
+  const auto b = finst::ambiguity_test(one, none);
+  ASSERT_EQ(b.unobserved.size(), 1u);
+  EXPECT_TRUE(b.unobserved[0]);
+  const auto c = finst::ambiguity_test(one, one);
+  EXPECT_EQ(c.candidates[0].kind, CandidateKind::matched);
+  finst::AmbiguityParams bad;
+  bad.alpha = 1.5;
+  EXPECT_THROW(finst::ambiguity_test(one, one, bad), std::invalid_argument);
+}
+
+}  // namespace
