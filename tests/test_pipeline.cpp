@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+
 namespace {
 
 using finst::sim::Primitive;
@@ -50,6 +53,54 @@ TEST(Pipeline, ObjectsThatNeverTouchAreTrackedPerfectly) {
   EXPECT_GE(s.pmota_mean, 0.985);
   EXPECT_EQ(s.totals.id_switches, 0u);
   EXPECT_EQ(s.totals.mismatches, 0u);
+}
+
+// A box pushed against another one (no hand): from frame 16 on they touch
+// and the front end sees one segment.
+pcl::PointCloud<pcl::PointXYZRGBL> contact_frame(int k, finst::sim::Renderer& renderer) {
+  finst::sim::Scene scene;
+  const double x = std::min(-0.15 + 0.005 * k, -0.07);
+  scene.primitives.push_back(Primitive::box(V3(x, 0.0, 0.03), Eigen::Matrix3d::Identity(), V3(0.06, 0.06, 0.06), 1, {200, 40, 40}));
+  scene.primitives.push_back(Primitive::box(V3(0.0, 0.0, 0.04), Eigen::Matrix3d::Identity(),
+                                            V3(0.08, 0.10, 0.08), 2, {40, 40, 200}));
+  const auto cam = finst::sim::Camera::looking_at(V3(0, -0.5, 0.9), V3(0, 0.05, 0));
+  finst::Rng rng(2000 + static_cast<std::uint64_t>(k));
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  renderer.render(scene, cam, finst::sim::DepthNoise{}, rng, cloud);
+  return cloud;
+}
+
+double contact_pmota(finst::Method method, int* two_objects_in_contact) {
+  finst::IndividuatorConfig config;
+  config.method = method;
+  finst::Individuator<pcl::PointXYZRGBL> individuator(config);
+  finst::eval::PmotaAccumulator acc;
+  finst::sim::Renderer renderer;
+  *two_objects_in_contact = 0;
+  for (int k = 0; k < 40; ++k) {
+    const auto cloud = contact_frame(k, renderer);
+    std::vector<std::uint32_t> truth(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) truth[i] = cloud[i].label;
+    const finst::FrameResult r = individuator.process(cloud);
+    if (k >= 18 && r.objects.size() == 2) ++*two_objects_in_contact;
+    acc.add_frame(truth, r.labels);
+  }
+  return acc.summary().pmota_mean;
+}
+
+TEST(Pipeline, RectificationSplitsTouchingBoxes) {
+  int location_two = 0, proposed_two = 0, feature_two = 0;
+  const double location = contact_pmota(finst::Method::location_only, &location_two);
+  const double proposed = contact_pmota(finst::Method::proposed, &proposed_two);
+  const double feature = contact_pmota(finst::Method::feature_only, &feature_two);
+  std::printf("contact PMOTA: location %.3f (two objects in %d/22 contact frames), proposed %.3f (%d/22), feature %.3f (%d/22)\n",
+              location, location_two, proposed, proposed_two, feature, feature_two);
+  // Measured: location 0.789, 3/24 from frame 16; proposed 0.984, 24/24; feature 0.955, 24/24.
+  EXPECT_LE(location_two, 3);   // the front end merges them
+  EXPECT_GE(proposed_two, 20);  // the graph sees the merge, the features split it
+  EXPECT_GE(feature_two, 20);
+  EXPECT_GT(proposed, location + 0.1);
+  EXPECT_GT(proposed, 0.95);
 }
 
 TEST(Pipeline, LabelsCoverEveryInputPointAndResetRestarts) {

@@ -33,8 +33,11 @@ enum class AmbiguityGate {
 };
 
 struct AmbiguityParams {
-  AmbiguityGate gate = AmbiguityGate::normalized_l2;
-  double alpha = 0.9;  ///< eq 9: arcs with gate/2 > alpha are erased (mean_gate: gate > alpha)
+  /// The default from a sweep on the stacking scenario, seed 3 (docs/results.md):
+  /// with normalized_l2 a small object beside the middle of a merged segment
+  /// is cut away from it and the merge is never seen.
+  AmbiguityGate gate = AmbiguityGate::mean_gate;
+  double alpha = 0.99;  ///< eq 9: arcs with gate/2 > alpha are erased (mean_gate: gate > alpha; 0.99 ≈ 3 Mahalanobis units)
   void validate() const {
     if (!(alpha > 0 && alpha < 1)) throw std::invalid_argument("finst::AmbiguityParams: alpha must be in (0, 1)");
   }

@@ -10,10 +10,14 @@
 
 #include "finst/imft.hpp"
 #include "finst/location_front_end.hpp"
+#include "finst/rectification.hpp"
 
 #include <pcl/point_cloud.h>
 
+#include <algorithm>
 #include <chrono>
+#include <limits>
+#include <optional>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -21,32 +25,41 @@
 
 namespace finst {
 
-/// Which individuation strategy runs. Only what works is listed.
+/// Which individuation strategy runs.
 enum class Method {
+  proposed,       ///< location + ambiguity graph + rectification by feature (the paper's method)
   location_only,  ///< Euclidean clustering + IMFT (the paper's individuation-by-location baseline)
+  feature_only,   ///< every object registered and every voxel labelled by eq 10, every frame (the paper's baseline)
 };
 
 inline const char* to_string(Method m) {
   switch (m) {
+    case Method::proposed: return "proposed";
     case Method::location_only: return "location";
+    case Method::feature_only: return "feature";
   }
   return "?";
 }
 
-/// "location" (or "location_only"); throws std::invalid_argument otherwise.
+/// "proposed", "location" (or "location_only"), "feature" (or "feature_only");
+/// throws std::invalid_argument otherwise.
 inline Method parse_method(const std::string& name) {
+  if (name == "proposed") return Method::proposed;
   if (name == "location" || name == "location_only") return Method::location_only;
-  throw std::invalid_argument("unknown method '" + name + "' (available: location)");
+  if (name == "feature" || name == "feature_only") return Method::feature_only;
+  throw std::invalid_argument("unknown method '" + name + "' (available: proposed, location, feature)");
 }
 
 /// Every tunable of every stage, with the paper's defaults (docs/parameters.md).
 struct IndividuatorConfig {
-  Method method = Method::location_only;
-  FrontEndParams front_end;  ///< workspace, voxel leaf, table plane, clustering
-  ImftParams tracker;        ///< window, weights
+  Method method = Method::proposed;
+  FrontEndParams front_end;            ///< workspace, voxel leaf, table plane, clustering
+  RectificationParams rectification;  ///< ambiguity graph, GMMs, registration, pose filter
+  ImftParams tracker;                  ///< window, weights
   /// Throws std::invalid_argument naming the absurd value.
   void validate() const {
     front_end.validate();
+    rectification.validate();
     tracker.validate();
   }
 };
@@ -63,15 +76,32 @@ inline const char* to_string(ObjectState s) {
   return "?";
 }
 
+/// How rectification made an object this frame.
+enum class Rectified {
+  none,    ///< a candidate as the front end found it
+  merged,  ///< the parts of a falsely separated object, merged
+  split,   ///< cut out of a falsely merged segment by its features
+};
+
+inline const char* to_string(Rectified r) {
+  switch (r) {
+    case Rectified::none: return "none";
+    case Rectified::merged: return "merged";
+    case Rectified::split: return "split";
+  }
+  return "?";
+}
+
 struct TrackedObject {
   std::uint32_t id = 0;            ///< the track ID, ≥ 1, never reused in a sequence
   Gaussian<double, 3> gaussian;    ///< of the object's voxels
   std::vector<int> points;         ///< input point indices, ascending
   ObjectState state = ObjectState::new_object;
+  Rectified rectified = Rectified::none;
 };
 
 struct StageTimings {
-  double front_end_ms = 0, tracking_ms = 0, total_ms = 0;
+  double front_end_ms = 0, rectification_ms = 0, tracking_ms = 0, total_ms = 0;
   FrontEndTimings front_end;  ///< the front end's steps
 };
 
@@ -110,43 +140,265 @@ class Individuator {
     const auto t0 = clock::now();
     FrontEndFrame f = front_end_.process(cloud);
     const auto t1 = clock::now();
+    std::vector<Object> objects;
+    if (config_.method != Method::location_only) {
+      cloud_ = &cloud;
+      voxel_of_point_.assign(cloud.size(), -1);
+      for (std::size_t k = 0; k < f.voxels.points.size(); ++k) voxel_of_point_[static_cast<std::size_t>(f.voxels.points[k])] = f.voxels.voxel_of[k];
+    }
+    switch (config_.method) {
+      case Method::location_only: objects = as_candidates(f); break;
+      case Method::proposed: objects = rectify(f); break;
+      case Method::feature_only: objects = by_feature(f); break;
+    }
+    const auto t2 = clock::now();
     std::vector<Gaussian<double, 3>> observations;
-    observations.reserve(f.segments.size());
-    for (const auto& s : f.segments) observations.push_back(s.gaussian);
+    observations.reserve(objects.size());
+    for (const auto& o : objects) observations.push_back(o.gaussian);
     const auto assignment = tracker_.update(observations);
     FrameResult r;
-    // The front end's labels are segment positions + 1: map them to track IDs in place.
-    r.labels = std::move(f.labels);
-    for (auto& l : r.labels)
-      if (l != 0) l = assignment.ids[l - 1];
-    for (std::size_t k = 0; k < f.segments.size(); ++k) {
+    r.labels.assign(cloud.size(), 0);
+    for (std::size_t k = 0; k < objects.size(); ++k) {
       const std::uint32_t id = assignment.ids[k];
       const LinkKind kind = assignment.kinds[k];
-      r.objects.push_back(TrackedObject{id, std::move(f.segments[k].gaussian), std::move(f.segments[k].points),
+      for (const int i : objects[k].points) r.labels[static_cast<std::size_t>(i)] = id;
+      r.objects.push_back(TrackedObject{id, objects[k].gaussian, std::move(objects[k].points),
                                         kind == LinkKind::new_track   ? ObjectState::new_object
                                         : kind == LinkKind::extension ? ObjectState::tracked
-                                                                      : ObjectState::reappeared});
+                                                                      : ObjectState::reappeared,
+                                        objects[k].rectified});
     }
     r.occluded = assignment.unseen;
-    const auto t2 = clock::now();
+    if (config_.method != Method::location_only) {
+      previous_.clear();
+      for (std::size_t k = 0; k < objects.size(); ++k)
+        previous_.push_back(Previous{objects[k].gaussian, std::move(objects[k].memory)});
+    }
+    std::sort(r.objects.begin(), r.objects.end(), [](const TrackedObject& a, const TrackedObject& b) {
+      return a.points.size() != b.points.size() ? a.points.size() > b.points.size() : a.id < b.id;
+    });
+    const auto t3 = clock::now();
     r.timings.front_end_ms = ms(t0, t1);
-    r.timings.tracking_ms = ms(t1, t2);
-    r.timings.total_ms = ms(t0, t2);
+    r.timings.rectification_ms = ms(t1, t2);
+    r.timings.tracking_ms = ms(t2, t3);
+    r.timings.total_ms = ms(t0, t3);
     r.timings.front_end = f.timings;
     return r;
   }
 
   /// Starts a new sequence: forgets the workspace centre found, the table,
-  /// the tracks; IDs start again at 1.
+  /// the tracks and the object models; IDs start again at 1.
   void reset() {
     front_end_.reset();
     tracker_.reset();
+    previous_.clear();
   }
 
  private:
+  // An object of this frame before its track ID is known.
+  struct Object {
+    Gaussian<double, 3> gaussian;
+    std::vector<int> points;  // input indices, ascending
+    Rectified rectified = Rectified::none;
+    FeatureMemory memory;
+  };
+  // A true object of the last frame (O*_{k−1}).
+  struct Previous {
+    Gaussian<double, 3> gaussian;
+    FeatureMemory memory;
+  };
+
+  std::vector<Eigen::Vector3f> centroids_of(const FrontEndFrame& f, const std::vector<int>& voxels) const {
+    std::vector<Eigen::Vector3f> out;
+    out.reserve(voxels.size());
+    for (const int v : voxels) out.push_back(f.voxels.centroids[static_cast<std::size_t>(v)]);
+    return out;
+  }
+  double eps() const { return static_cast<double>(config_.front_end.leaf) * config_.front_end.leaf / 12.0; }
+  Gaussian<double, 3> gaussian_of(const std::vector<Eigen::Vector3f>& pts) const {
+    return detail::fit_gaussian_by<double, 3>(pts.size(), [&](std::size_t k) -> const Eigen::Vector3f& { return pts[k]; }, eps());
+  }
+  Object clear_object(const FrontEndFrame& f, Segment& s, Rectified how, FeatureMemory memory) const {
+    memory.observe_clear(centroids_of(f, s.voxels));
+    return Object{std::move(s.gaussian), std::move(s.points), how, std::move(memory)};
+  }
+
+  // Location only: the candidates as they are.
+  std::vector<Object> as_candidates(FrontEndFrame& f) const {
+    std::vector<Object> out;
+    for (auto& s : f.segments) out.push_back(Object{std::move(s.gaussian), std::move(s.points), Rectified::none, {}});
+    return out;
+  }
+
+  // Splits the voxels `voxels` (and the input points `points` they and the
+  // table band hold) among the objects `memories` by their features; outlier
+  // voxels form new candidates. Appends the objects made to `out`.
+  void split(FrontEndFrame& f, const std::vector<int>& voxels, const std::vector<int>& points, std::vector<FeatureMemory*> memories,
+             std::vector<Object>& out) {
+    const auto pts = centroids_of(f, voxels);
+    const Eigen::Vector3d up = f.table ? Eigen::Vector3d(f.table->normal.cast<double>()) : Eigen::Vector3d(Eigen::Vector3d::UnitZ());
+    const std::vector<int> label = individuate_by_feature(
+        memories, pts.size(), [&](std::size_t k) -> const Eigen::Vector3f& { return pts[k]; }, up, config_.rectification);
+    // Voxel → part (memories' position), or part count + outlier cluster.
+    const std::size_t parts = memories.size();
+    std::vector<int> part_of_voxel(f.voxels.size(), -1);
+    std::vector<std::vector<Eigen::Vector3f>> part_pts(parts);
+    std::vector<Eigen::Vector3f> outlier_pts;
+    std::vector<int> outlier_voxels;
+    for (std::size_t k = 0; k < voxels.size(); ++k) {
+      if (label[k] >= 0) {
+        part_of_voxel[static_cast<std::size_t>(voxels[k])] = label[k];
+        part_pts[static_cast<std::size_t>(label[k])].push_back(pts[k]);
+      } else {
+        outlier_pts.push_back(pts[k]);
+        outlier_voxels.push_back(voxels[k]);
+      }
+    }
+    ClusteringParams cp = config_.front_end.clustering;
+    cp.min_size = static_cast<std::size_t>(config_.rectification.min_new_voxels);
+    const Clusters extra = euclidean_clusters(outlier_pts, cp);
+    std::vector<std::vector<Eigen::Vector3f>> new_pts(extra.clusters.size());
+    for (std::size_t c = 0; c < extra.clusters.size(); ++c)
+      for (const int k : extra.clusters[c]) {
+        part_of_voxel[static_cast<std::size_t>(outlier_voxels[static_cast<std::size_t>(k)])] = static_cast<int>(parts + c);
+        new_pts[c].push_back(outlier_pts[static_cast<std::size_t>(k)]);
+      }
+    const std::size_t total = parts + extra.clusters.size();
+    std::vector<std::optional<Gaussian<double, 3>>> g(total);
+    for (std::size_t q = 0; q < parts; ++q)
+      if (!part_pts[q].empty()) g[q] = gaussian_of(part_pts[q]);
+    for (std::size_t c = 0; c < new_pts.size(); ++c) g[parts + c] = gaussian_of(new_pts[c]);
+    // Every input point: its voxel's part; band points (their voxel is none of
+    // the segment's) to the part whose Gaussian is densest there.
+    std::vector<std::vector<int>> part_points(total);
+    for (const int i : points) {
+      const int v = voxel_of_point_[static_cast<std::size_t>(i)];
+      int q = v >= 0 ? part_of_voxel[static_cast<std::size_t>(v)] : -1;
+      const bool in_segment = v >= 0 && std::binary_search(sorted_voxels_.begin(), sorted_voxels_.end(), v);
+      if (q < 0 && !in_segment && v >= 0) {
+        const auto& pt = (*cloud_)[static_cast<std::size_t>(i)];
+        const Eigen::Vector3d x(pt.x, pt.y, pt.z);
+        double best = -std::numeric_limits<double>::infinity();
+        for (std::size_t p = 0; p < total; ++p)
+          if (g[p]) {
+            const double l = log_density(*g[p], x);
+            if (l > best) best = l, q = static_cast<int>(p);
+          }
+      }
+      if (q >= 0) part_points[static_cast<std::size_t>(q)].push_back(i);
+    }
+    for (std::size_t q = 0; q < total; ++q) {
+      if (!g[q] || part_points[q].empty()) continue;  // occluded here
+      if (q < parts) {
+        out.push_back(Object{std::move(*g[q]), std::move(part_points[q]), Rectified::split, std::move(*memories[q])});
+      } else {
+        FeatureMemory m;
+        m.observe_clear(new_pts[q - parts]);
+        out.push_back(Object{std::move(*g[q]), std::move(part_points[q]), Rectified::none, std::move(m)});
+      }
+    }
+  }
+
+  // The proposed method: ambiguity graph against the last frame's true
+  // objects, then merge the falsely separated, split the falsely merged.
+  std::vector<Object> rectify(FrontEndFrame& f) {
+    std::vector<Gaussian<double, 3>> before, now;
+    for (const auto& p : previous_) before.push_back(p.gaussian);
+    for (const auto& s : f.segments) now.push_back(s.gaussian);
+    const Ambiguity a = ambiguity_test(before, now, config_.rectification.graph);
+    std::vector<Object> out;
+    std::vector<bool> used_previous(previous_.size(), false);
+    for (std::size_t c = 0; c < f.segments.size(); ++c) {
+      const auto& cand = a.candidates[c];
+      switch (cand.kind) {
+        case CandidateKind::new_object: out.push_back(clear_object(f, f.segments[c], Rectified::none, {})); break;
+        case CandidateKind::matched:
+          out.push_back(clear_object(f, f.segments[c], Rectified::none, std::move(previous_[static_cast<std::size_t>(cand.parent)].memory)));
+          break;
+        case CandidateKind::separated_part: break;  // below, once per parent
+        case CandidateKind::merged: {
+          std::vector<FeatureMemory*> memories;
+          for (const int p : cand.parts) memories.push_back(&previous_[static_cast<std::size_t>(p)].memory);
+          sorted_voxels_ = f.segments[c].voxels;
+          std::sort(sorted_voxels_.begin(), sorted_voxels_.end());
+          split(f, f.segments[c].voxels, f.segments[c].points, std::move(memories), out);
+          break;
+        }
+      }
+    }
+    // Falsely separated: one object of all its children, with the parent's memory.
+    for (std::size_t p = 0; p < a.separated.size(); ++p) {
+      const auto& children = a.separated[p];
+      if (children.empty()) continue;
+      std::vector<int> points;
+      std::vector<Eigen::Vector3f> pts;
+      for (const int c : children) {
+        const auto& s = f.segments[static_cast<std::size_t>(c)];
+        points.insert(points.end(), s.points.begin(), s.points.end());
+        const auto cp = centroids_of(f, s.voxels);
+        pts.insert(pts.end(), cp.begin(), cp.end());
+      }
+      std::sort(points.begin(), points.end());
+      // The parts of an occluded object are not a clear view of it: its model stays.
+      out.push_back(Object{gaussian_of(pts), std::move(points), Rectified::merged, std::move(previous_[p].memory)});
+    }
+    return out;
+  }
+
+  // The feature-only method: every known object registered into all object
+  // voxels and every voxel labelled by eq 10; clustering only seeds new
+  // objects from the voxels no model explains; models refreshed each frame.
+  std::vector<Object> by_feature(FrontEndFrame& f) {
+    std::vector<Object> out;
+    if (previous_.empty()) {
+      out = as_candidates(f);
+      for (std::size_t k = 0; k < out.size(); ++k) out[k].memory.observe_clear(centroids_of(f, f.segments[k].voxels));
+      return out;
+    }
+    std::vector<FeatureMemory*> memories;
+    for (auto& p : previous_) memories.push_back(&p.memory);
+    std::vector<int> points;
+    for (const auto& s : f.segments) points.insert(points.end(), s.points.begin(), s.points.end());
+    std::sort(points.begin(), points.end());
+    sorted_voxels_ = f.object_voxels;
+    std::sort(sorted_voxels_.begin(), sorted_voxels_.end());
+    split(f, f.object_voxels, points, memories, out);
+    // Refresh every model from the voxels it was given (the model follows the object).
+    for (auto& o : out) {
+      if (!o.memory.track) continue;
+      std::vector<Eigen::Vector3f> pts;
+      // The object's voxels: those of its points (one entry per voxel).
+      for (const int i : o.points) {
+        const int v = voxel_of_point_[static_cast<std::size_t>(i)];
+        if (v >= 0) pts.push_back(f.voxels.centroids[static_cast<std::size_t>(v)]);
+      }
+      std::sort(pts.begin(), pts.end(), [](const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+        return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+      });
+      pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+      if (pts.size() < 3) continue;
+      ModelTrack& t = *o.memory.track;
+      const auto at = [&](std::size_t k) -> const Eigen::Vector3f& { return pts[k]; };
+      GmmParams gp = config_.rectification.gmm;
+      gp.max_iterations = 5;
+      const RigidPose<double> pose = t.map().pose;
+      t.model = refresh_gmm_by(t.model.transformed(pose.rotation, pose.translation), pts.size(), at, gp);
+      t.hypotheses = {PoseHypothesis{}};
+      t.reference_support = static_cast<double>(pts.size());
+      o.memory.clear_points = std::move(pts);
+    }
+    return out;
+  }
+
   IndividuatorConfig config_;
   LocationFrontEnd front_end_;
   Imft<double> tracker_;
+  std::vector<Previous> previous_;
+  // This frame's cloud, the voxel of each of its points (−1: none), and the
+  // sorted voxels of the segment split() works on.
+  const Cloud* cloud_ = nullptr;
+  std::vector<int> voxel_of_point_;
+  std::vector<int> sorted_voxels_;
 };
 
 }  // namespace finst

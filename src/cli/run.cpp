@@ -42,14 +42,14 @@ struct Stats {
 
 Runner add_run(CLI::App& app) {
   struct Options {
-    std::string input, output, method = "location", config, encoding = "binary_compressed";
+    std::string input, output, method = "proposed", config, encoding = "binary_compressed";
   };
   auto o = std::make_shared<Options>();
   app.add_option("--input", o->input, "Folder of PCD frames (any point type with x y z)")->required();
   app.add_option("--output", o->output, "Folder for the labelled frames, tracks.csv and run.json (never the input)")
       ->required();
-  app.add_option("--method", o->method, "Individuation method")
-      ->check(CLI::IsMember({"location"}))
+  app.add_option("--method", o->method, "Individuation method: proposed (default), location or feature")
+      ->check(CLI::IsMember({"proposed", "location", "feature"}))
       ->capture_default_str();
   app.add_option("--config", o->config, "JSON file with parameters (see docs/parameters.md); defaults otherwise");
   app.add_option("--encoding", o->encoding, "PCD encoding of the labelled frames")
@@ -76,7 +76,7 @@ Runner add_run(CLI::App& app) {
     io::prepare_output_folder(o->output, {o->input});
     const fs::path out(o->output);
     std::ofstream tracks(out / "tracks.csv");
-    tracks << "frame,track_id,points,mean_x,mean_y,mean_z,state\n";
+    tracks << "frame,track_id,points,mean_x,mean_y,mean_z,state,rectified\n";
     Stats total, front_end, tracking, crop_voxel, plane, cluster;
     Progress progress("finst run");
     std::size_t objects = 0;
@@ -88,11 +88,11 @@ Runner add_run(CLI::App& app) {
       for (const auto& obj : r.objects) {
         char line[256];
         const auto& m = obj.gaussian.mean();
-        std::snprintf(line, sizeof line, "%zu,%u,%zu,%.6f,%.6f,%.6f,%s\n", k, obj.id, obj.points.size(), m.x(), m.y(),
-                      m.z(), to_string(obj.state));
+        std::snprintf(line, sizeof line, "%zu,%u,%zu,%.6f,%.6f,%.6f,%s,%s\n", k, obj.id, obj.points.size(), m.x(), m.y(),
+                      m.z(), to_string(obj.state), to_string(obj.rectified));
         tracks << line;
       }
-      for (const auto id : r.occluded) tracks << k << ',' << id << ",0,,,,occluded\n";
+      for (const auto id : r.occluded) tracks << k << ',' << id << ",0,,,,occluded,none\n";
       objects += r.objects.size();
       total.values.push_back(r.timings.total_ms);
       front_end.values.push_back(r.timings.front_end_ms);

@@ -1,0 +1,92 @@
+// finst — unsupervised object individuation from RGB-D sequences.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Rectification (the paper's section III-B; SPEC §4): individuation by
+// feature of the points of one segment. The objects it holds — each with its
+// GMM, fitted lazily from the voxels of the last frame where it was a clear
+// individual, and its pose filter — are registered jointly into the segment
+// by the Gaussian sum filter; every voxel goes to the object of highest eq 10
+// likelihood; voxels the outlier class wins are left for new candidates; an
+// object that explains almost nothing is occluded, not invented. The same
+// step over all objects and all voxels of a frame is the feature-only method.
+// Independent of PCL.
+#pragma once
+
+#include "finst/ambiguity_graph.hpp"
+#include "finst/gaussian_sum_filter.hpp"
+#include "finst/gmm.hpp"
+#include "finst/gmm_registration.hpp"
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <stdexcept>
+#include <vector>
+
+namespace finst {
+
+struct RectificationParams {
+  AmbiguityParams graph;             ///< first cut of the ambiguity graph
+  GmmParams gmm;                     ///< object models (K from the object's size)
+  RegistrationParams registration;  ///< robust GMM registration
+  GsfParams gsf;                     ///< pose filter
+  int min_part_voxels = 5;   ///< an object given fewer voxels of the segment is occluded there
+  int min_new_voxels = 10;   ///< outlier voxels form a new candidate from this many (per cluster)
+  void validate() const {
+    graph.validate();
+    gmm.validate();
+    registration.validate();
+    gsf.validate();
+    if (min_part_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_part_voxels must be >= 1");
+    if (min_new_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_new_voxels must be >= 1");
+  }
+};
+
+/// What an object carries from frame to frame for individuation by feature.
+struct FeatureMemory {
+  std::vector<Eigen::Vector3f> clear_points;  ///< its voxels the last time it was a clear individual
+  std::optional<ModelTrack> track;            ///< its GMM and pose filter, once needed
+
+  /// The object was a clear individual with these voxels: the next model is fitted from them.
+  void observe_clear(std::vector<Eigen::Vector3f> points) {
+    clear_points = std::move(points);
+    track.reset();
+  }
+  /// The model track, fitted now from the clear voxels if there is none yet.
+  ModelTrack& model(const RectificationParams& params) {
+    if (!track) {
+      if (clear_points.empty()) throw std::logic_error("finst::FeatureMemory: no points to fit a model");
+      const auto at = [this](std::size_t k) -> const Eigen::Vector3f& { return clear_points[k]; };
+      track = start_model_track(fit_gmm_by<double, 3>(clear_points.size(), at, params.gmm), clear_points.size(), at,
+                                params.registration);
+    }
+    return *track;
+  }
+};
+
+/// Individuation by feature of `n` voxels `point(k)` among the objects
+/// `memories`: one GSF step, then eq 10. Returns per voxel the object's
+/// position in `memories`, or −1 for the outlier class. `up` is the table
+/// normal.
+template <typename PointAt>
+std::vector<int> individuate_by_feature(const std::vector<FeatureMemory*>& memories, std::size_t n, PointAt&& point, const Eigen::Vector3d& up,
+                                        const RectificationParams& params) {
+  std::vector<ModelTrack*> tracks;
+  std::vector<const Gmm<double, 3>*> models;
+  for (auto* m : memories) {
+    tracks.push_back(&m->model(params));
+    models.push_back(&tracks.back()->model);
+  }
+  if (tracks.empty() || n == 0) return std::vector<int>(n, -1);
+  const GsfStep step = gsf_step(tracks, n, point, up, params.gsf, params.registration);
+  std::vector<int> label = label_points(models, step.poses, n, point, params.registration);
+  // An object given too few voxels is occluded here: its voxels go to the others or the outliers.
+  std::vector<int> count(memories.size(), 0);
+  for (const int l : label)
+    if (l >= 0) ++count[static_cast<std::size_t>(l)];
+  for (auto& l : label)
+    if (l >= 0 && count[static_cast<std::size_t>(l)] < params.min_part_voxels) l = -1;
+  return label;
+}
+
+}  // namespace finst
