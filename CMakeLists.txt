@@ -89,7 +89,7 @@ endif()
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
 add_executable(finst_cli src/cli/main.cpp src/cli/sim.cpp src/cli/run.cpp src/cli/config_json.cpp src/cli/eval.cpp
-  src/cli/render.cpp)
+  src/cli/render.cpp src/cli/bench.cpp)
 set_target_properties(finst_cli PROPERTIES OUTPUT_NAME finst)
 target_link_libraries(finst_cli PRIVATE finst::finst CLI11::CLI11 PNG::PNG nlohmann_json::nlohmann_json)
 finst_target_warnings(finst_cli)

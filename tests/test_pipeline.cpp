@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <set>
 
 namespace {
 
@@ -101,6 +102,51 @@ TEST(Pipeline, RectificationSplitsTouchingBoxes) {
   EXPECT_GE(feature_two, 20);
   EXPECT_GT(proposed, location + 0.1);
   EXPECT_GT(proposed, 0.95);
+}
+
+// A thin pole slides between the camera and a box: while it stands in front
+// of the box's middle, the box is seen in two pieces.
+pcl::PointCloud<pcl::PointXYZRGBL> occlusion_frame(int k, finst::sim::Renderer& renderer) {
+  finst::sim::Scene scene;
+  scene.primitives.push_back(Primitive::box(V3(0.0, 0.05, 0.04), Eigen::Matrix3d::Identity(), V3(0.14, 0.06, 0.08), 1, {200, 40, 40}));
+  const double x = -0.16 + 0.008 * k;
+  scene.primitives.push_back(Primitive::box(V3(x, -0.03, 0.175), Eigen::Matrix3d::Identity(), V3(0.03, 0.015, 0.35), 2, {40, 200, 40}));
+  const auto cam = finst::sim::Camera::looking_at(V3(0, -0.5, 0.9), V3(0, 0.05, 0));
+  finst::Rng rng(3000 + static_cast<std::uint64_t>(k));
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  renderer.render(scene, cam, finst::sim::DepthNoise{}, rng, cloud);
+  return cloud;
+}
+
+/// Frames in which the box (label 1) is seen in two pieces, and of those,
+/// how many give all its labelled points one track ID.
+std::pair<int, int> box_kept_whole(finst::Method method) {
+  finst::IndividuatorConfig config;
+  config.method = method;
+  finst::Individuator<pcl::PointXYZRGBL> individuator(config);
+  finst::sim::Renderer renderer;
+  int split = 0, whole = 0;
+  for (int k = 0; k < 40; ++k) {
+    const auto cloud = occlusion_frame(k, renderer);
+    const finst::FrameResult r = individuator.process(cloud);
+    if (finst::sim::analyse_frame(cloud).pieces[1] < 2) continue;
+    ++split;
+    std::set<std::uint32_t> ids;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if (cloud[i].label == 1 && r.labels[i] != 0) ids.insert(r.labels[i]);
+    whole += ids.size() == 1;
+  }
+  return {split, whole};
+}
+
+TEST(Pipeline, RectificationMergesAnObjectSplitByOcclusion) {
+  const auto [split_l, whole_l] = box_kept_whole(finst::Method::location_only);
+  const auto [split_p, whole_p] = box_kept_whole(finst::Method::proposed);
+  std::printf("box seen in two pieces in %d frames; one ID for all of it: location %d, proposed %d\n", split_p, whole_l, whole_p);
+  ASSERT_EQ(split_l, split_p);
+  ASSERT_GE(split_p, 5);  // the scene does split the box
+  EXPECT_EQ(whole_l, 0);  // two segments, two IDs
+  EXPECT_GE(whole_p, split_p - 1);
 }
 
 TEST(Pipeline, LabelsCoverEveryInputPointAndResetRestarts) {

@@ -38,6 +38,12 @@ struct AmbiguityParams {
   /// is cut away from it and the merge is never seen.
   AmbiguityGate gate = AmbiguityGate::mean_gate;
   double alpha = 0.99;  ///< eq 9: arcs with gate/2 > alpha are erased (mean_gate: gate > alpha; 0.99 ≈ 3 Mahalanobis units)
+  /// Of the two arcs of a pair, keep only the one whose parent is the larger
+  /// Gaussian (larger |Σ|): a part is smaller than its whole. Without it the
+  /// two near-equal costs of an object and the segment it forms with a small
+  /// neighbour decide the direction by noise, and a grasped object vanishes
+  /// into the hand's segment (measured on the stacking scenario: docs/results.md).
+  bool parent_is_larger = true;
   void validate() const {
     if (!(alpha > 0 && alpha < 1)) throw std::invalid_argument("finst::AmbiguityParams: alpha must be in (0, 1)");
   }
@@ -68,8 +74,10 @@ AmbiguityArcs build_ambiguity_arcs(const std::vector<Gaussian<Scalar, 3>>& previ
       const auto& b = current[static_cast<std::size_t>(j)];
       const double gate = params.gate == AmbiguityGate::normalized_l2 ? double(normalized_l2(a, b)) / 2.0 : double(mean_gate(a, b));
       if (gate > params.alpha) continue;  // the first cut erases both arcs of the pair
-      arcs.down(i, j) = double(kl_divergence(b, a));  // child b given parent a
-      arcs.up(j, i) = double(kl_divergence(a, b));    // child a given parent b
+      const bool down = !params.parent_is_larger || a.log_det() >= b.log_det();
+      const bool up = !params.parent_is_larger || b.log_det() >= a.log_det();
+      if (down) arcs.down(i, j) = double(kl_divergence(b, a));  // child b given parent a
+      if (up) arcs.up(j, i) = double(kl_divergence(a, b));      // child a given parent b
     }
   return arcs;
 }

@@ -243,17 +243,21 @@ class Individuator {
     const std::size_t parts = memories.size();
     std::vector<int> part_of_voxel(f.voxels.size(), -1);
     std::vector<std::vector<Eigen::Vector3f>> part_pts(parts);
-    std::vector<Eigen::Vector3f> outlier_pts;
-    std::vector<int> outlier_voxels;
-    for (std::size_t k = 0; k < voxels.size(); ++k) {
+    for (std::size_t k = 0; k < voxels.size(); ++k)
       if (label[k] >= 0) {
         part_of_voxel[static_cast<std::size_t>(voxels[k])] = label[k];
         part_pts[static_cast<std::size_t>(label[k])].push_back(pts[k]);
-      } else {
-        outlier_pts.push_back(pts[k]);
-        outlier_voxels.push_back(voxels[k]);
       }
+    // Outlier voxels connected to a part (a chain of neighbours within the
+    // clustering tolerance) join it: the edges and newly seen faces of an
+    // object its model explains poorly. Only outliers apart from every part
+    // can form new candidates.
+    while (attach_leftovers(f, voxels, part_of_voxel, part_pts, parts) > 0) {
     }
+    std::vector<Eigen::Vector3f> outlier_pts;
+    std::vector<int> outlier_voxels;
+    for (std::size_t k = 0; k < voxels.size(); ++k)
+      if (part_of_voxel[static_cast<std::size_t>(voxels[k])] < 0) outlier_pts.push_back(pts[k]), outlier_voxels.push_back(voxels[k]);
     ClusteringParams cp = config_.front_end.clustering;
     cp.min_size = static_cast<std::size_t>(config_.rectification.min_new_voxels);
     const Clusters extra = euclidean_clusters(outlier_pts, cp);
@@ -297,6 +301,49 @@ class Individuator {
         out.push_back(Object{std::move(*g[q]), std::move(part_points[q]), Rectified::none, std::move(m)});
       }
     }
+  }
+
+  // One pass: every unlabelled voxel joins the part of the nearest labelled
+  // voxel within the clustering tolerance. Returns how many joined.
+  std::size_t attach_leftovers(const FrontEndFrame& f, const std::vector<int>& voxels, std::vector<int>& part_of_voxel,
+                        std::vector<std::vector<Eigen::Vector3f>>& part_pts, std::size_t parts) const {
+    const auto key = [](const Eigen::Vector3i& c) {
+      const auto b = [](int v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + (1 << 20)) & 0x1fffff; };
+      return (b(c.z()) << 42) | (b(c.y()) << 21) | b(c.x());
+    };
+    std::vector<std::pair<std::uint64_t, int>> labelled;
+    std::vector<int> leftover;
+    for (const int v : voxels) {
+      const int q = part_of_voxel[static_cast<std::size_t>(v)];
+      if (q >= 0 && q < static_cast<int>(parts)) labelled.emplace_back(key(f.voxels.cells[static_cast<std::size_t>(v)]), v);
+      if (q < 0) leftover.push_back(v);
+    }
+    if (leftover.empty() || labelled.empty()) return 0;
+    std::sort(labelled.begin(), labelled.end());
+    const float tol = config_.front_end.clustering.tolerance;
+    const int reach = static_cast<int>(std::ceil(tol / config_.front_end.leaf));
+    std::vector<std::pair<int, int>> joins;  // (voxel, part), applied after the pass: no chains
+    for (const int v : leftover) {
+      const Eigen::Vector3i& c = f.voxels.cells[static_cast<std::size_t>(v)];
+      const Eigen::Vector3f& x = f.voxels.centroids[static_cast<std::size_t>(v)];
+      float best = tol * tol;
+      int part = -1;
+      for (int dz = -reach; dz <= reach; ++dz)
+        for (int dy = -reach; dy <= reach; ++dy)
+          for (int dx = -reach; dx <= reach; ++dx) {
+            const std::uint64_t k = key(c + Eigen::Vector3i(dx, dy, dz));
+            const auto it = std::lower_bound(labelled.begin(), labelled.end(), std::make_pair(k, -1));
+            if (it == labelled.end() || it->first != k) continue;
+            const float d2 = (f.voxels.centroids[static_cast<std::size_t>(it->second)] - x).squaredNorm();
+            if (d2 <= best) best = d2, part = part_of_voxel[static_cast<std::size_t>(it->second)];
+          }
+      if (part >= 0) joins.emplace_back(v, part);
+    }
+    for (const auto& [v, q] : joins) {
+      part_of_voxel[static_cast<std::size_t>(v)] = q;
+      part_pts[static_cast<std::size_t>(q)].push_back(f.voxels.centroids[static_cast<std::size_t>(v)]);
+    }
+    return joins.size();
   }
 
   // The proposed method: ambiguity graph against the last frame's true

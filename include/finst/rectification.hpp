@@ -31,7 +31,7 @@ struct RectificationParams {
   RegistrationParams registration;  ///< robust GMM registration
   GsfParams gsf;                     ///< pose filter
   int min_part_voxels = 5;   ///< an object given fewer voxels of the segment is occluded there
-  int min_new_voxels = 10;   ///< outlier voxels form a new candidate from this many (per cluster)
+  int min_new_voxels = 30;   ///< outlier voxels apart from every object form a new candidate from this many
   void validate() const {
     graph.validate();
     gmm.validate();

@@ -32,6 +32,31 @@ json config_to_json(const IndividuatorConfig& c) {
              {{"tolerance", fe.clustering.tolerance},
               {"min_size", fe.clustering.min_size},
               {"max_size", fe.clustering.max_size}}}}},
+          {"rectification",
+           {{"graph",
+             {{"gate", c.rectification.graph.gate == AmbiguityGate::mean_gate ? "mean_gate" : "normalized_l2"},
+              {"alpha", c.rectification.graph.alpha},
+              {"parent_is_larger", c.rectification.graph.parent_is_larger}}},
+            {"gmm",
+             {{"points_per_component", c.rectification.gmm.points_per_component},
+              {"max_components", c.rectification.gmm.max_components},
+              {"max_iterations", c.rectification.gmm.max_iterations},
+              {"seed", c.rectification.gmm.seed}}},
+            {"registration",
+             {{"outlier_weight", c.rectification.registration.outlier_weight},
+              {"sensor_noise", c.rectification.registration.sensor_noise},
+              {"initial_noise", c.rectification.registration.initial_noise},
+              {"annealing", c.rectification.registration.annealing},
+              {"max_iterations", c.rectification.registration.max_iterations},
+              {"cutoff", c.rectification.registration.cutoff}}},
+            {"gsf",
+             {{"max_hypotheses", c.rectification.gsf.max_hypotheses},
+              {"process_translation", c.rectification.gsf.process_translation},
+              {"process_rotation", c.rectification.gsf.process_rotation},
+              {"spawn_yaw", c.rectification.gsf.spawn_yaw},
+              {"support_ratio", c.rectification.gsf.support_ratio}}},
+            {"min_part_voxels", c.rectification.min_part_voxels},
+            {"min_new_voxels", c.rectification.min_new_voxels}}},
           {"tracker",
            {{"window", c.tracker.window},
             {"distance_floor", c.tracker.distance_floor},
@@ -85,7 +110,7 @@ IndividuatorConfig read_config_file(const std::string& path) {
   }
   const Reader r{path};
   IndividuatorConfig c;
-  r.keys(j, "", {"method", "front_end", "tracker"});
+  r.keys(j, "", {"method", "front_end", "rectification", "tracker"});
   if (j.contains("method")) {
     std::string m;
     r.get(j, "method", "", m);
@@ -123,6 +148,56 @@ IndividuatorConfig read_config_file(const std::string& path) {
       r.get(cl, "tolerance", "front_end.clustering.", c.front_end.clustering.tolerance);
       r.get(cl, "min_size", "front_end.clustering.", c.front_end.clustering.min_size);
       r.get(cl, "max_size", "front_end.clustering.", c.front_end.clustering.max_size);
+    }
+  }
+  if (j.contains("rectification")) {
+    const json& x = j["rectification"];
+    auto& rc = c.rectification;
+    r.keys(x, "rectification", {"graph", "gmm", "registration", "gsf", "min_part_voxels", "min_new_voxels"});
+    r.get(x, "min_part_voxels", "rectification.", rc.min_part_voxels);
+    r.get(x, "min_new_voxels", "rectification.", rc.min_new_voxels);
+    if (x.contains("graph")) {
+      const json& g = x["graph"];
+      r.keys(g, "rectification.graph", {"gate", "alpha", "parent_is_larger"});
+      if (g.contains("gate")) {
+        std::string gate;
+        r.get(g, "gate", "rectification.graph.", gate);
+        if (gate == "mean_gate")
+          rc.graph.gate = AmbiguityGate::mean_gate;
+        else if (gate == "normalized_l2")
+          rc.graph.gate = AmbiguityGate::normalized_l2;
+        else
+          r.fail("rectification.graph.gate", "must be \"normalized_l2\" or \"mean_gate\"");
+      }
+      r.get(g, "alpha", "rectification.graph.", rc.graph.alpha);
+      r.get(g, "parent_is_larger", "rectification.graph.", rc.graph.parent_is_larger);
+    }
+    if (x.contains("gmm")) {
+      const json& g = x["gmm"];
+      r.keys(g, "rectification.gmm", {"points_per_component", "max_components", "max_iterations", "seed"});
+      r.get(g, "points_per_component", "rectification.gmm.", rc.gmm.points_per_component);
+      r.get(g, "max_components", "rectification.gmm.", rc.gmm.max_components);
+      r.get(g, "max_iterations", "rectification.gmm.", rc.gmm.max_iterations);
+      r.get(g, "seed", "rectification.gmm.", rc.gmm.seed);
+    }
+    if (x.contains("registration")) {
+      const json& g = x["registration"];
+      r.keys(g, "rectification.registration", {"outlier_weight", "sensor_noise", "initial_noise", "annealing", "max_iterations", "cutoff"});
+      r.get(g, "outlier_weight", "rectification.registration.", rc.registration.outlier_weight);
+      r.get(g, "sensor_noise", "rectification.registration.", rc.registration.sensor_noise);
+      r.get(g, "initial_noise", "rectification.registration.", rc.registration.initial_noise);
+      r.get(g, "annealing", "rectification.registration.", rc.registration.annealing);
+      r.get(g, "max_iterations", "rectification.registration.", rc.registration.max_iterations);
+      r.get(g, "cutoff", "rectification.registration.", rc.registration.cutoff);
+    }
+    if (x.contains("gsf")) {
+      const json& g = x["gsf"];
+      r.keys(g, "rectification.gsf", {"max_hypotheses", "process_translation", "process_rotation", "spawn_yaw", "support_ratio"});
+      r.get(g, "max_hypotheses", "rectification.gsf.", rc.gsf.max_hypotheses);
+      r.get(g, "process_translation", "rectification.gsf.", rc.gsf.process_translation);
+      r.get(g, "process_rotation", "rectification.gsf.", rc.gsf.process_rotation);
+      r.get(g, "spawn_yaw", "rectification.gsf.", rc.gsf.spawn_yaw);
+      r.get(g, "support_ratio", "rectification.gsf.", rc.gsf.support_ratio);
     }
   }
   if (j.contains("tracker")) {

@@ -1,4 +1,4 @@
-// finst — command-line tools: simulate, run, evaluate, render.
+// finst — command-line tools: simulate, run, evaluate, render, bench.
 // SPDX-License-Identifier: BSD-3-Clause
 #include "commands.hpp"
 
@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
   add("run", "Individuate every frame of a PCD folder: labelled frames, tracks.csv, run.json", finst::cli::add_run);
   add("eval", "Score a labelled result sequence against the truth (PMOTA, eq 11)", finst::cli::add_eval);
   add("render", "Draw PNG images of a labelled sequence", finst::cli::add_render);
+  add("bench", "Table I: render scenarios in memory, run every method, print PMOTA and time per frame",
+      finst::cli::add_bench);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,182 @@
+// finst bench: the paper's Table I — render scenarios for a list of seeds
+// in memory, run every method on every frame, print PMOTA and time per frame.
+// SPDX-License-Identifier: BSD-3-Clause
+#include "commands.hpp"
+#include "config_json.hpp"
+
+#include "finst/eval/pmota.hpp"
+#include "finst/individuator.hpp"
+#include "finst/io/error.hpp"
+#include "finst/sim/scenario.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace finst::cli {
+namespace {
+
+std::vector<std::string> split_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, ','))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+struct Series {
+  std::vector<double> values;
+  double mean() const {
+    double s = 0;
+    for (const double v : values) s += v;
+    return values.empty() ? std::nan("") : s / static_cast<double>(values.size());
+  }
+  double stddev() const {
+    const double m = mean();
+    double s = 0;
+    for (const double v : values) s += (v - m) * (v - m);
+    return values.empty() ? std::nan("") : std::sqrt(s / static_cast<double>(values.size()));
+  }
+  double quantile(double q) const {
+    if (values.empty()) return std::nan("");
+    std::vector<double> v = values;
+    const auto k = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), std::ceil(q * static_cast<double>(v.size())) - 1));
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+    return v[k];
+  }
+};
+
+struct Cell {
+  Series pmota;     // per scored frame, all seeds
+  Series time_ms;   // per frame, all seeds
+  std::size_t id_switches = 0;
+};
+
+}  // namespace
+
+Runner add_bench(CLI::App& app) {
+  struct Options {
+    std::string scenarios = "stacking,unstacking,occluding", seeds = "4,5,6", methods = "location,proposed,feature";
+    std::string config, json;
+    int frames = 300;
+    bool score_hand = false;
+  };
+  auto o = std::make_shared<Options>();
+  app.add_option("--scenarios", o->scenarios, "Comma-separated scenarios")->capture_default_str();
+  app.add_option("--seeds", o->seeds, "Comma-separated seeds (1-3 tune the defaults; use others to test)")->capture_default_str();
+  app.add_option("--methods", o->methods, "Comma-separated methods: location, proposed, feature")->capture_default_str();
+  app.add_option("--frames", o->frames, "Frames per sequence (>= 30)")->capture_default_str();
+  app.add_option("--config", o->config, "Parameters (JSON, as finst run --config); the method is set per column");
+  app.add_option("--json", o->json, "Also write the table as JSON to this file");
+  app.add_flag("--score-hand", o->score_hand, "Score the hand as an object (the paper does not annotate it)");
+  return [o]() -> int {
+    std::vector<sim::ScenarioKind> kinds;
+    for (const auto& s : split_list(o->scenarios)) {
+      try {
+        kinds.push_back(sim::parse_scenario_kind(s));
+      } catch (const std::invalid_argument& e) {
+        throw io::Error(std::string("--scenarios: ") + e.what());
+      }
+    }
+    std::vector<std::uint64_t> seeds;
+    for (const auto& s : split_list(o->seeds)) {
+      try {
+        std::size_t used = 0;
+        const unsigned long long v = std::stoull(s, &used);
+        if (used != s.size()) throw std::invalid_argument(s);
+        seeds.push_back(v);
+      } catch (const std::exception&) {
+        throw io::Error("--seeds: '" + s + "' is not a non-negative integer");
+      }
+    }
+    std::vector<Method> methods;
+    for (const auto& m : split_list(o->methods)) {
+      try {
+        methods.push_back(parse_method(m));
+      } catch (const std::invalid_argument& e) {
+        throw io::Error(std::string("--methods: ") + e.what());
+      }
+    }
+    if (kinds.empty() || seeds.empty() || methods.empty()) throw io::Error("--scenarios, --seeds and --methods must not be empty");
+    const IndividuatorConfig base = o->config.empty() ? IndividuatorConfig{} : read_config_file(o->config);
+    nlohmann::json out = nlohmann::json::array();
+    std::printf("%-11s %-9s %8s %7s %9s %8s %8s %6s  (%zu seeds, %d frames each, hand %s)\n", "scenario", "method", "PMOTA", "std",
+                "ms/frame", "std", "p99", "IDsw", seeds.size(), o->frames, o->score_hand ? "scored" : "not scored");
+    for (const auto kind : kinds) {
+      std::vector<Cell> cells(methods.size());
+      for (const auto seed : seeds) {
+        sim::ScenarioConfig sc;
+        sc.kind = kind;
+        sc.seed = seed;
+        sc.frames = o->frames;
+        const sim::Scenario scenario(sc);
+        std::vector<std::unique_ptr<Individuator<pcl::PointXYZRGBL>>> runs;
+        std::vector<eval::PmotaAccumulator> scores;
+        eval::PmotaOptions po;
+        if (!o->score_hand) po.ignore_labels.push_back(scenario.hand_label());
+        for (const auto m : methods) {
+          IndividuatorConfig c = base;
+          c.method = m;
+          runs.push_back(std::make_unique<Individuator<pcl::PointXYZRGBL>>(c));
+          scores.emplace_back(po);
+        }
+        sim::Renderer renderer;
+        pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+        std::vector<std::uint32_t> truth;
+        Progress progress(std::string("finst bench ") + sim::to_string(kind) + " seed " + std::to_string(seed));
+        for (int k = 0; k < o->frames; ++k) {
+          scenario.render_frame(k, renderer, cloud);
+          truth.resize(cloud.size());
+          for (std::size_t i = 0; i < cloud.size(); ++i) truth[i] = cloud[i].label;
+          for (std::size_t m = 0; m < methods.size(); ++m) {
+            const auto t0 = std::chrono::steady_clock::now();
+            const FrameResult r = runs[m]->process(cloud);
+            const auto t1 = std::chrono::steady_clock::now();
+            cells[m].time_ms.values.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+            scores[m].add_frame(truth, r.labels);
+          }
+          progress.update(k + 1, o->frames);
+        }
+        progress.finish();
+        for (std::size_t m = 0; m < methods.size(); ++m) {
+          const auto s = scores[m].summary();
+          for (const auto& f : s.per_frame)
+            if (!std::isnan(f.pmota)) cells[m].pmota.values.push_back(f.pmota);
+          cells[m].id_switches += s.totals.id_switches;
+        }
+      }
+      for (std::size_t m = 0; m < methods.size(); ++m) {
+        const Cell& c = cells[m];
+        std::printf("%-11s %-9s %8.4f %7.4f %9.2f %8.2f %8.2f %6zu\n", sim::to_string(kind), to_string(methods[m]), c.pmota.mean(),
+                    c.pmota.stddev(), c.time_ms.mean(), c.time_ms.stddev(), c.time_ms.quantile(0.99), c.id_switches);
+        out.push_back({{"scenario", sim::to_string(kind)},
+                       {"method", to_string(methods[m])},
+                       {"pmota_mean", c.pmota.mean()},
+                       {"pmota_std", c.pmota.stddev()},
+                       {"ms_mean", c.time_ms.mean()},
+                       {"ms_std", c.time_ms.stddev()},
+                       {"ms_p99", c.time_ms.quantile(0.99)},
+                       {"id_switches", c.id_switches},
+                       {"frames", c.time_ms.values.size()}});
+      }
+      std::fflush(stdout);
+    }
+    if (!o->json.empty()) {
+      std::ofstream f(o->json);
+      f << nlohmann::json{{"seeds", seeds}, {"frames", o->frames}, {"hand_scored", o->score_hand}, {"rows", out}}.dump(2) << '\n';
+      if (!f) throw io::Error(o->json + ": cannot write");
+    }
+    return 0;
+  };
+}
+
+}  // namespace finst::cli
