@@ -1,6 +1,6 @@
 find_package(benchmark REQUIRED)
 
-add_executable(finst_bench_core bench_gaussian.cpp)
+add_executable(finst_bench_core bench_gaussian.cpp bench_gmm.cpp)
 target_link_libraries(finst_bench_core PRIVATE finst::finst benchmark::benchmark_main)
 finst_target_warnings(finst_bench_core)
 

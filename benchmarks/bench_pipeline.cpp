@@ -1,7 +1,9 @@
-// The whole pipeline per 640×480 frame, in a stream: the location-only method
-// (front end + IMFT) on consecutive frames of the synthetic stacking
-// scenario, with the stock PCL front-end chain's share as the baseline
-// measured in finst_bench_front_end.
+// The whole pipeline per 640×480 frame, in a stream: each method on
+// consecutive frames of the synthetic stacking scenario while the hand is at
+// work (frames 90-208, every second one; the stream restarts with reset()
+// after the last), the location-only method as the baseline of the others in
+// the same process, the stock PCL front-end chain's share measured in
+// finst_bench_front_end.
 //   build/release/benchmarks/finst_bench_pipeline
 // Counters: mean, p50 and p99 of the per-frame latency, and per stage.
 #include "finst/individuator.hpp"
@@ -13,23 +15,25 @@
 
 namespace {
 
-void BM_LocationOnly_Stream(benchmark::State& state) {
+void BM_Stream(benchmark::State& state, finst::Method method) {
   finst::sim::ScenarioConfig c;
   c.seed = 3;
   const finst::sim::Scenario s(c);
   std::vector<pcl::PointCloud<pcl::PointXYZRGBL>> frames;
   for (int k = 90; k < 210; k += 2) frames.push_back(s.render_frame(k));  // the hand at work: contacts
   finst::IndividuatorConfig config;
-  config.method = finst::Method::location_only;
+  config.method = method;
   finst::Individuator<pcl::PointXYZRGBL> individuator(config);
-  std::vector<double> total, front_end, tracking;
+  std::vector<double> total, front_end, rectification, tracking;
   std::size_t k = 0;
   for (auto _ : state) {
     const auto r = individuator.process(frames[k]);
     total.push_back(r.timings.total_ms);
     front_end.push_back(r.timings.front_end_ms);
+    rectification.push_back(r.timings.rectification_ms);
     tracking.push_back(r.timings.tracking_ms);
     k = (k + 1) % frames.size();
+    if (k == 0) individuator.reset();
   }
   const auto stat = [](std::vector<double> v, double q) {
     std::sort(v.begin(), v.end());
@@ -44,8 +48,11 @@ void BM_LocationOnly_Stream(benchmark::State& state) {
   state.counters["p50_ms"] = stat(total, 0.5);
   state.counters["p99_ms"] = stat(total, 0.99);
   state.counters["front_end_ms"] = mean(front_end);
+  state.counters["rectification_ms"] = mean(rectification);
   state.counters["tracking_ms"] = mean(tracking);
 }
-BENCHMARK(BM_LocationOnly_Stream)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_Stream, location, finst::Method::location_only)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_Stream, proposed, finst::Method::proposed)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+BENCHMARK_CAPTURE(BM_Stream, feature, finst::Method::feature_only)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 }  // namespace

@@ -286,7 +286,9 @@ double gsf_yaw_error(double yaw, int h, int* spawned = nullptr) {
   turn.rotation = Eigen::AngleAxisd(yaw * kDeg, V3::UnitZ()).toRotationMatrix();
   turn.translation = centre - turn.rotation * centre;
   const Points scene = moved(l_shape(), turn);
-  finst::ModelTrack track = finst::start_model_track(finst::fit_gmm(model_points), model_points.size(), at(model_points));
+  finst::GmmParams converged;
+  converged.max_iterations = 50;  // a fully converged model: the wrong optimum below was measured with it
+  finst::ModelTrack track = finst::start_model_track(finst::fit_gmm(model_points, converged), model_points.size(), at(model_points));
   finst::GsfParams params;
   params.max_hypotheses = h;
   finst::RegistrationParams reg;

@@ -27,8 +27,8 @@ namespace finst {
 struct GmmParams {
   int points_per_component = 30;  ///< K = clamp(round(n / this), 1, max_components)
   int max_components = 16;
-  int max_iterations = 50;        ///< EM iterations at most
-  double tolerance = 1e-6;        ///< stop when the mean log-likelihood per point gains less
+  int max_iterations = 20;        ///< EM iterations at most (surfaces converge slowly; 20 gain < 0.5 % of the likelihood of 50, bench_gmm)
+  double tolerance = 1e-4;        ///< [nats] stop when the mean log-likelihood per point gains less
   double eps = 1e-4 / 12.0;       ///< [m²] added to every covariance: leaf²/12 for a 10 mm grid
   double min_weight = 1e-3;       ///< components lighter than this are pruned
   std::uint64_t seed = 1;         ///< k-means++ seeding
@@ -204,26 +204,32 @@ Gmm<Scalar, Dim> em_from_labels(std::size_t n, PointAt&& point, std::vector<int>
   const auto m_step = [&]() {
     std::vector<Scalar> w;
     std::vector<G> comps;
+    // One pass: per component Σr, Σr·x and Σr·x·xᵀ about a shift (the first
+    // point: coordinates ~1 m, spreads ~1 cm), then the shifted moments.
+    const V shift = point(0).template cast<double>();
+    std::vector<double> sum(static_cast<std::size_t>(k), 0.0);
+    std::vector<V> s1(static_cast<std::size_t>(k), V::Zero());
+    std::vector<M> s2(static_cast<std::size_t>(k), M::Zero());
+    for (std::size_t i = 0; i < n; ++i) {
+      const V d = point(i).template cast<double>() - shift;
+      const M dd = d * d.transpose();
+      for (int m = 0; m < k; ++m) {
+        const double ri = r[i * static_cast<std::size_t>(k) + static_cast<std::size_t>(m)];
+        if (ri == 0) continue;
+        const auto um = static_cast<std::size_t>(m);
+        sum[um] += ri, s1[um] += ri * d, s2[um] += ri * dd;
+      }
+    }
     for (int m = 0; m < k; ++m) {
-      double sum = 0;
-      V mean = V::Zero();
-      for (std::size_t i = 0; i < n; ++i) {
-        const double ri = r[i * static_cast<std::size_t>(k) + static_cast<std::size_t>(m)];
-        sum += ri;
-        mean += ri * point(i).template cast<double>();
-      }
-      if (!(sum > 1e-9)) continue;  // an empty component disappears
-      mean /= sum;
-      M cov = M::Zero();
-      for (std::size_t i = 0; i < n; ++i) {
-        const double ri = r[i * static_cast<std::size_t>(k) + static_cast<std::size_t>(m)];
-        const V d = point(i).template cast<double>() - mean;
-        cov += ri * d * d.transpose();
-      }
-      cov /= sum;
+      const auto um = static_cast<std::size_t>(m);
+      if (!(sum[um] > 1e-9)) continue;  // an empty component disappears
+      const V mean = s1[um] / sum[um];
+      M cov = s2[um] / sum[um] - mean * mean.transpose();
+      cov = (0.5 * (cov + cov.transpose())).eval();
       cov.diagonal().array() += params.eps;
-      w.push_back(static_cast<Scalar>(sum));
-      comps.emplace_back(mean.template cast<Scalar>(), cov.template cast<Scalar>(), static_cast<std::size_t>(std::lround(sum)));
+      w.push_back(static_cast<Scalar>(sum[um]));
+      comps.emplace_back((mean + shift).template cast<Scalar>(), cov.template cast<Scalar>(),
+                         static_cast<std::size_t>(std::lround(sum[um])));
     }
     return Gmm<Scalar, Dim>(std::move(w), std::move(comps));
   };
@@ -236,11 +242,24 @@ Gmm<Scalar, Dim> em_from_labels(std::size_t n, PointAt&& point, std::vector<int>
     k = static_cast<int>(model.size());
     r.assign(n * static_cast<std::size_t>(k), 0.0);
     terms.resize(static_cast<std::size_t>(k));
+    // Per component: mean, L⁻¹ and ln(π N-normaliser), so that each term is one small product.
+    std::vector<V> mu(static_cast<std::size_t>(k));
+    std::vector<M> l_inv(static_cast<std::size_t>(k));
+    std::vector<double> log_norm(static_cast<std::size_t>(k));
+    for (int m = 0; m < k; ++m) {
+      const auto& c = model.component(static_cast<std::size_t>(m));
+      mu[static_cast<std::size_t>(m)] = c.mean().template cast<double>();
+      l_inv[static_cast<std::size_t>(m)] = c.cholesky_l().template cast<double>().inverse();
+      log_norm[static_cast<std::size_t>(m)] = double(model.log_weighted_density(static_cast<std::size_t>(m), c.mean()));
+    }
     double total = 0;
     for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Matrix<Scalar, Dim, 1> x = point(i).template cast<Scalar>();
+      const V x = point(i).template cast<double>();
       double best = -std::numeric_limits<double>::infinity();
-      for (int m = 0; m < k; ++m) best = std::max(best, terms[static_cast<std::size_t>(m)] = double(model.log_weighted_density(static_cast<std::size_t>(m), x)));
+      for (int m = 0; m < k; ++m) {
+        const auto um = static_cast<std::size_t>(m);
+        best = std::max(best, terms[um] = log_norm[um] - 0.5 * (l_inv[um] * (x - mu[um])).squaredNorm());
+      }
       double sum = 0;
       for (int m = 0; m < k; ++m) sum += std::exp(terms[static_cast<std::size_t>(m)] - best);
       for (int m = 0; m < k; ++m)

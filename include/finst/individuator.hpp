@@ -248,26 +248,40 @@ class Individuator {
         part_of_voxel[static_cast<std::size_t>(voxels[k])] = label[k];
         part_pts[static_cast<std::size_t>(label[k])].push_back(pts[k]);
       }
-    // Outlier voxels connected to a part (a chain of neighbours within the
-    // clustering tolerance) join it: the edges and newly seen faces of an
-    // object its model explains poorly. Only outliers apart from every part
-    // can form new candidates.
-    while (attach_leftovers(f, voxels, part_of_voxel, part_pts, parts) > 0) {
-    }
+    // Outlier voxels: clusters of them that are large and lie outside every
+    // part's Gaussian are new candidates (an object no model knows, say one
+    // lifted off a pile). The others join the part they touch (a chain of
+    // neighbours within the clustering tolerance): the edges and newly seen
+    // faces of an object its model explains poorly.
     std::vector<Eigen::Vector3f> outlier_pts;
     std::vector<int> outlier_voxels;
     for (std::size_t k = 0; k < voxels.size(); ++k)
-      if (part_of_voxel[static_cast<std::size_t>(voxels[k])] < 0) outlier_pts.push_back(pts[k]), outlier_voxels.push_back(voxels[k]);
+      if (label[k] < 0) outlier_pts.push_back(pts[k]), outlier_voxels.push_back(voxels[k]);
+    std::vector<std::optional<Gaussian<double, 3>>> part_gaussian(parts);
+    for (std::size_t q = 0; q < parts; ++q)
+      if (!part_pts[q].empty()) part_gaussian[q] = gaussian_of(part_pts[q]);
     ClusteringParams cp = config_.front_end.clustering;
-    cp.min_size = static_cast<std::size_t>(config_.rectification.min_new_voxels);
-    const Clusters extra = euclidean_clusters(outlier_pts, cp);
-    std::vector<std::vector<Eigen::Vector3f>> new_pts(extra.clusters.size());
-    for (std::size_t c = 0; c < extra.clusters.size(); ++c)
-      for (const int k : extra.clusters[c]) {
-        part_of_voxel[static_cast<std::size_t>(outlier_voxels[static_cast<std::size_t>(k)])] = static_cast<int>(parts + c);
-        new_pts[c].push_back(outlier_pts[static_cast<std::size_t>(k)]);
+    cp.min_size = 1;
+    const Clusters outliers = euclidean_clusters(outlier_pts, cp);
+    std::vector<std::vector<Eigen::Vector3f>> new_pts;
+    const double inside2 = config_.rectification.inside_mahalanobis * config_.rectification.inside_mahalanobis;
+    for (const auto& cluster : outliers.clusters) {
+      if (cluster.size() < static_cast<std::size_t>(config_.rectification.min_new_voxels)) continue;
+      Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+      for (const int k : cluster) mean += outlier_pts[static_cast<std::size_t>(k)].cast<double>();
+      mean /= static_cast<double>(cluster.size());
+      bool inside = false;
+      for (const auto& g : part_gaussian) inside = inside || (g && g->mahalanobis_squared(mean) <= inside2);
+      if (inside) continue;
+      new_pts.emplace_back();
+      for (const int k : cluster) {
+        part_of_voxel[static_cast<std::size_t>(outlier_voxels[static_cast<std::size_t>(k)])] = static_cast<int>(parts + new_pts.size() - 1);
+        new_pts.back().push_back(outlier_pts[static_cast<std::size_t>(k)]);
       }
-    const std::size_t total = parts + extra.clusters.size();
+    }
+    while (attach_leftovers(f, voxels, part_of_voxel, part_pts, parts) > 0) {
+    }
+    const std::size_t total = parts + new_pts.size();
     std::vector<std::optional<Gaussian<double, 3>>> g(total);
     for (std::size_t q = 0; q < parts; ++q)
       if (!part_pts[q].empty()) g[q] = gaussian_of(part_pts[q]);
@@ -359,9 +373,21 @@ class Individuator {
       const auto& cand = a.candidates[c];
       switch (cand.kind) {
         case CandidateKind::new_object: out.push_back(clear_object(f, f.segments[c], Rectified::none, {})); break;
-        case CandidateKind::matched:
-          out.push_back(clear_object(f, f.segments[c], Rectified::none, std::move(previous_[static_cast<std::size_t>(cand.parent)].memory)));
+        case CandidateKind::matched: {
+          Previous& parent = previous_[static_cast<std::size_t>(cand.parent)];
+          // A candidate that grew well beyond its one parent holds something
+          // more (an object picked up from a pile, say): split it by the
+          // parent's features; what the parent does not explain is new.
+          if (kl_divergence(f.segments[c].gaussian, parent.gaussian) > config_.rectification.max_change_kl &&
+              !parent.memory.clear_points.empty()) {
+            sorted_voxels_ = f.segments[c].voxels;
+            std::sort(sorted_voxels_.begin(), sorted_voxels_.end());
+            split(f, f.segments[c].voxels, f.segments[c].points, {&parent.memory}, out);
+          } else {
+            out.push_back(clear_object(f, f.segments[c], Rectified::none, std::move(parent.memory)));
+          }
           break;
+        }
         case CandidateKind::separated_part: break;  // below, once per parent
         case CandidateKind::merged: {
           std::vector<FeatureMemory*> memories;
@@ -386,8 +412,21 @@ class Individuator {
         pts.insert(pts.end(), cp.begin(), cp.end());
       }
       std::sort(points.begin(), points.end());
-      // The parts of an occluded object are not a clear view of it: its model stays.
-      out.push_back(Object{gaussian_of(pts), std::move(points), Rectified::merged, std::move(previous_[p].memory)});
+      Gaussian<double, 3> whole = gaussian_of(pts);
+      if (kl_divergence(whole, previous_[p].gaussian) <= config_.rectification.max_change_kl) {
+        // The parts of an occluded object are not a clear view of it: its model stays.
+        out.push_back(Object{std::move(whole), std::move(points), Rectified::merged, std::move(previous_[p].memory)});
+        continue;
+      }
+      // The parts together are no longer the object they came from (a pile
+      // taken apart, an object lifted off another): they are individuals.
+      // The child closest to the parent (eq 8) keeps its memory.
+      int heir = children.front();
+      for (const int c : children)
+        if (a.arcs.down(static_cast<Eigen::Index>(p), c) < a.arcs.down(static_cast<Eigen::Index>(p), heir)) heir = c;
+      for (const int c : children)
+        out.push_back(clear_object(f, f.segments[static_cast<std::size_t>(c)], Rectified::none,
+                                   c == heir ? std::move(previous_[p].memory) : FeatureMemory{}));
     }
     return out;
   }

@@ -31,13 +31,23 @@ struct RectificationParams {
   RegistrationParams registration;  ///< robust GMM registration
   GsfParams gsf;                     ///< pose filter
   int min_part_voxels = 5;   ///< an object given fewer voxels of the segment is occluded there
-  int min_new_voxels = 30;   ///< outlier voxels apart from every object form a new candidate from this many
+  /// An object "does not change substantially" between frames (constraint 1)
+  /// while dKL(now ‖ before) is at most this. Falsely separated parts whose
+  /// union is farther from the object they came from are individuals (a pile
+  /// taken apart); a matched candidate farther from its parent is split by
+  /// the parent's features (it picked something up).
+  double max_change_kl = 3.0;
+  int min_new_voxels = 30;  ///< outlier voxels form a new candidate from this many (per cluster) …
+  double inside_mahalanobis = 0.0;  ///< … when their mean lies farther than this from every part's Gaussian (0: always)
   void validate() const {
     graph.validate();
     gmm.validate();
     registration.validate();
     gsf.validate();
     if (min_part_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_part_voxels must be >= 1");
+    if (!(max_change_kl >= 0)) throw std::invalid_argument("finst::RectificationParams: max_change_kl must be >= 0");
+    if (!(inside_mahalanobis >= 0) || !std::isfinite(inside_mahalanobis))
+      throw std::invalid_argument("finst::RectificationParams: inside_mahalanobis must be finite and >= 0");
     if (min_new_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_new_voxels must be >= 1");
   }
 };

@@ -56,7 +56,9 @@ json config_to_json(const IndividuatorConfig& c) {
               {"spawn_yaw", c.rectification.gsf.spawn_yaw},
               {"support_ratio", c.rectification.gsf.support_ratio}}},
             {"min_part_voxels", c.rectification.min_part_voxels},
-            {"min_new_voxels", c.rectification.min_new_voxels}}},
+            {"max_change_kl", c.rectification.max_change_kl},
+            {"min_new_voxels", c.rectification.min_new_voxels},
+            {"inside_mahalanobis", c.rectification.inside_mahalanobis}}},
           {"tracker",
            {{"window", c.tracker.window},
             {"distance_floor", c.tracker.distance_floor},
@@ -153,9 +155,11 @@ IndividuatorConfig read_config_file(const std::string& path) {
   if (j.contains("rectification")) {
     const json& x = j["rectification"];
     auto& rc = c.rectification;
-    r.keys(x, "rectification", {"graph", "gmm", "registration", "gsf", "min_part_voxels", "min_new_voxels"});
+    r.keys(x, "rectification", {"graph", "gmm", "registration", "gsf", "min_part_voxels", "max_change_kl", "min_new_voxels", "inside_mahalanobis"});
     r.get(x, "min_part_voxels", "rectification.", rc.min_part_voxels);
     r.get(x, "min_new_voxels", "rectification.", rc.min_new_voxels);
+    r.get(x, "max_change_kl", "rectification.", rc.max_change_kl);
+    r.get(x, "inside_mahalanobis", "rectification.", rc.inside_mahalanobis);
     if (x.contains("graph")) {
       const json& g = x["graph"];
       r.keys(g, "rectification.graph", {"gate", "alpha", "parent_is_larger"});
