@@ -53,6 +53,18 @@ check "an absurd parameter is refused" 1 "window" -- bash -c \
   "echo '{\"tracker\": {\"window\": 0}}' > '$dir/zero.json'; '$finst' run --input '$dir/seq' --output '$dir/r3' --config '$dir/zero.json'"
 check "a truncated frame is named" 1 "frame_00003.pcd" -- bash -c \
   "mkdir -p '$dir/cut' && cp '$dir/seq'/frame_0000[0-4].pcd '$dir/cut/' && truncate -s 5000 '$dir/cut/frame_00003.pcd' && '$finst' run --input '$dir/cut' --output '$dir/r4'"
+check "every method runs" 0 "tracks.csv" -- bash -c \
+  "'$finst' run --input '$dir/seq' --output '$dir/r5' --method feature && '$finst' run --input '$dir/seq' --output '$dir/r6' --method location"
+head -1 "$dir/result/tracks.csv" | grep -q ',state,rectified$' && ok "tracks.csv says how each object was rectified" \
+  || { echo "FAIL: tracks.csv header"; failures=$((failures + 1)); }
+grep -q '"method": "proposed"' "$dir/result/run.json" && ok "the proposed method is the default" \
+  || { echo "FAIL: default method"; failures=$((failures + 1)); }
+check "an unknown method is a usage error" 2 "method" -- "$finst" run --input "$dir/seq" --output "$dir/r7" --method magic
+check "a bad rectification key is named" 1 "rectification.graph.alpah" -- bash -c \
+  "echo '{\"rectification\": {\"graph\": {\"alpah\": 0.5}}}' > '$dir/bad2.json'; '$finst' run --input '$dir/seq' --output '$dir/r8' --config '$dir/bad2.json'"
+check "bench prints Table I" 0 "proposed" -- "$finst" bench --scenarios apart --seeds 7 --frames 30
+check "bench refuses a bad seed list" 1 "--seeds" -- "$finst" bench --seeds 1,x --frames 30
+check "bench refuses too few frames" 1 "" -- "$finst" bench --scenarios apart --seeds 1 --frames 3
 
 echo "$passes passed, $failures failed"
 [ "$failures" -eq 0 ]
