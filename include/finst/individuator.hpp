@@ -170,9 +170,15 @@ class Individuator {
     }
     r.occluded = assignment.unseen;
     if (config_.method != Method::location_only) {
-      previous_.clear();
-      for (std::size_t k = 0; k < objects.size(); ++k)
-        previous_.push_back(Previous{objects[k].gaussian, std::move(objects[k].memory)});
+      // This frame's objects, and those of earlier frames not seen in it for
+      // a while (occluded): an object hidden under the hand must still be
+      // known when the hand's segment swallows it.
+      std::vector<Previous> next;
+      for (std::size_t k = 0; k < objects.size(); ++k) next.push_back(Previous{objects[k].gaussian, std::move(objects[k].memory)});
+      for (auto& old : previous_)
+        if (!old.taken && old.unseen + 1 <= config_.rectification.keep_unobserved)
+          next.push_back(Previous{std::move(old.gaussian), std::move(old.memory), old.unseen + 1});
+      previous_ = std::move(next);
     }
     std::sort(r.objects.begin(), r.objects.end(), [](const TrackedObject& a, const TrackedObject& b) {
       return a.points.size() != b.points.size() ? a.points.size() > b.points.size() : a.id < b.id;
@@ -206,6 +212,8 @@ class Individuator {
   struct Previous {
     Gaussian<double, 3> gaussian;
     FeatureMemory memory;
+    int unseen = 0;      // frames since it was last an object of a frame
+    bool taken = false;  // this frame made an object of it
   };
 
   std::vector<Eigen::Vector3f> centroids_of(const FrontEndFrame& f, const std::vector<int>& voxels) const {
@@ -233,8 +241,10 @@ class Individuator {
   // Splits the voxels `voxels` (and the input points `points` they and the
   // table band hold) among the objects `memories` by their features; outlier
   // voxels form new candidates. Appends the objects made to `out`.
-  void split(FrontEndFrame& f, const std::vector<int>& voxels, const std::vector<int>& points, std::vector<FeatureMemory*> memories,
+  void split(FrontEndFrame& f, const std::vector<int>& voxels, const std::vector<int>& points, const std::vector<Previous*>& owners,
              std::vector<Object>& out) {
+    std::vector<FeatureMemory*> memories;
+    for (auto* p : owners) memories.push_back(&p->memory);
     const auto pts = centroids_of(f, voxels);
     const Eigen::Vector3d up = f.table ? Eigen::Vector3d(f.table->normal.cast<double>()) : Eigen::Vector3d(Eigen::Vector3d::UnitZ());
     const std::vector<int> label = individuate_by_feature(
@@ -309,6 +319,7 @@ class Individuator {
       if (!g[q] || part_points[q].empty()) continue;  // occluded here
       if (q < parts) {
         out.push_back(Object{std::move(*g[q]), std::move(part_points[q]), Rectified::split, std::move(*memories[q])});
+        owners[q]->taken = true;
       } else {
         FeatureMemory m;
         m.observe_clear(new_pts[q - parts]);
@@ -382,16 +393,17 @@ class Individuator {
               !parent.memory.clear_points.empty()) {
             sorted_voxels_ = f.segments[c].voxels;
             std::sort(sorted_voxels_.begin(), sorted_voxels_.end());
-            split(f, f.segments[c].voxels, f.segments[c].points, {&parent.memory}, out);
+            split(f, f.segments[c].voxels, f.segments[c].points, {&parent}, out);
           } else {
+            parent.taken = true;
             out.push_back(clear_object(f, f.segments[c], Rectified::none, std::move(parent.memory)));
           }
           break;
         }
         case CandidateKind::separated_part: break;  // below, once per parent
         case CandidateKind::merged: {
-          std::vector<FeatureMemory*> memories;
-          for (const int p : cand.parts) memories.push_back(&previous_[static_cast<std::size_t>(p)].memory);
+          std::vector<Previous*> memories;
+          for (const int p : cand.parts) memories.push_back(&previous_[static_cast<std::size_t>(p)]);
           sorted_voxels_ = f.segments[c].voxels;
           std::sort(sorted_voxels_.begin(), sorted_voxels_.end());
           split(f, f.segments[c].voxels, f.segments[c].points, std::move(memories), out);
@@ -416,6 +428,7 @@ class Individuator {
       if (kl_divergence(whole, previous_[p].gaussian) <= config_.rectification.max_change_kl) {
         // The parts of an occluded object are not a clear view of it: its model stays.
         out.push_back(Object{std::move(whole), std::move(points), Rectified::merged, std::move(previous_[p].memory)});
+        previous_[p].taken = true;
         continue;
       }
       // The parts together are no longer the object they came from (a pile
@@ -427,6 +440,7 @@ class Individuator {
       for (const int c : children)
         out.push_back(clear_object(f, f.segments[static_cast<std::size_t>(c)], Rectified::none,
                                    c == heir ? std::move(previous_[p].memory) : FeatureMemory{}));
+      previous_[p].taken = true;
     }
     return out;
   }
@@ -441,8 +455,8 @@ class Individuator {
       for (std::size_t k = 0; k < out.size(); ++k) out[k].memory.observe_clear(centroids_of(f, f.segments[k].voxels));
       return out;
     }
-    std::vector<FeatureMemory*> memories;
-    for (auto& p : previous_) memories.push_back(&p.memory);
+    std::vector<Previous*> memories;
+    for (auto& p : previous_) memories.push_back(&p);
     std::vector<int> points;
     for (const auto& s : f.segments) points.insert(points.end(), s.points.begin(), s.points.end());
     std::sort(points.begin(), points.end());

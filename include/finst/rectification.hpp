@@ -30,6 +30,12 @@ struct RectificationParams {
   GmmParams gmm;                     ///< object models (K from the object's size)
   RegistrationParams registration;  ///< robust GMM registration
   GsfParams gsf;                     ///< pose filter
+  /// Objects not seen stay known to the ambiguity graph for this many frames
+  /// (with their last Gaussian and model): one hidden under the hand is found
+  /// again when the hand's segment takes it in. 0 (the paper): only the last
+  /// frame's. Measured on stacking: 30 lifts seeds 4 and 6 from 0.42 to 0.77
+  /// but costs 0.11 on seeds 1-3 and 0.03 on occluding (docs/results.md).
+  int keep_unobserved = 0;
   int min_part_voxels = 5;   ///< an object given fewer voxels of the segment is occluded there
   /// An object "does not change substantially" between frames (constraint 1)
   /// while dKL(now ‖ before) is at most this. Falsely separated parts whose
@@ -44,6 +50,8 @@ struct RectificationParams {
     gmm.validate();
     registration.validate();
     gsf.validate();
+    if (keep_unobserved < 0 || keep_unobserved > 100000)
+      throw std::invalid_argument("finst::RectificationParams: keep_unobserved must be in [0, 100000]");
     if (min_part_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_part_voxels must be >= 1");
     if (!(max_change_kl >= 0)) throw std::invalid_argument("finst::RectificationParams: max_change_kl must be >= 0");
     if (!(inside_mahalanobis >= 0) || !std::isfinite(inside_mahalanobis))

@@ -55,6 +55,7 @@ json config_to_json(const IndividuatorConfig& c) {
               {"process_rotation", c.rectification.gsf.process_rotation},
               {"spawn_yaw", c.rectification.gsf.spawn_yaw},
               {"support_ratio", c.rectification.gsf.support_ratio}}},
+            {"keep_unobserved", c.rectification.keep_unobserved},
             {"min_part_voxels", c.rectification.min_part_voxels},
             {"max_change_kl", c.rectification.max_change_kl},
             {"min_new_voxels", c.rectification.min_new_voxels},
@@ -155,8 +156,9 @@ IndividuatorConfig read_config_file(const std::string& path) {
   if (j.contains("rectification")) {
     const json& x = j["rectification"];
     auto& rc = c.rectification;
-    r.keys(x, "rectification", {"graph", "gmm", "registration", "gsf", "min_part_voxels", "max_change_kl", "min_new_voxels", "inside_mahalanobis"});
+    r.keys(x, "rectification", {"graph", "gmm", "registration", "gsf", "keep_unobserved", "min_part_voxels", "max_change_kl", "min_new_voxels", "inside_mahalanobis"});
     r.get(x, "min_part_voxels", "rectification.", rc.min_part_voxels);
+    r.get(x, "keep_unobserved", "rectification.", rc.keep_unobserved);
     r.get(x, "min_new_voxels", "rectification.", rc.min_new_voxels);
     r.get(x, "max_change_kl", "rectification.", rc.max_change_kl);
     r.get(x, "inside_mahalanobis", "rectification.", rc.inside_mahalanobis);
