@@ -15,6 +15,15 @@ namespace {
 using finst::sim::Primitive;
 using V3 = Eigen::Vector3d;
 
+// One frame of a hand-made scene from the scenarios' camera pose, with depth noise seeded by `seed`.
+pcl::PointCloud<pcl::PointXYZRGBL> render(const finst::sim::Scene& scene, std::uint64_t seed, finst::sim::Renderer& renderer) {
+  const auto cam = finst::sim::Camera::looking_at(V3(0, -0.5, 0.9), V3(0, 0.05, 0));
+  finst::Rng rng(seed);
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  renderer.render(scene, cam, finst::sim::DepthNoise{}, rng, cloud);
+  return cloud;
+}
+
 // Three objects sliding on the table in lanes of their own: they never touch
 // nor hide each other.
 pcl::PointCloud<pcl::PointXYZRGBL> sliding_frame(int k, finst::sim::Renderer& renderer) {
@@ -25,11 +34,7 @@ pcl::PointCloud<pcl::PointXYZRGBL> sliding_frame(int k, finst::sim::Renderer& re
   scene.primitives.push_back(Primitive::box(V3(0.0, 0.15 + 0.5 * s, 0.025),
                                             Eigen::AngleAxisd(0.02 * k, V3::UnitZ()).toRotationMatrix(), V3(0.08, 0.04, 0.05),
                                             3, {40, 40, 200}));
-  const auto cam = finst::sim::Camera::looking_at(V3(0, -0.5, 0.9), V3(0, 0.05, 0));
-  finst::Rng rng(1000 + static_cast<std::uint64_t>(k));
-  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
-  renderer.render(scene, cam, finst::sim::DepthNoise{}, rng, cloud);
-  return cloud;
+  return render(scene, 1000 + static_cast<std::uint64_t>(k), renderer);
 }
 
 TEST(Pipeline, ObjectsThatNeverTouchAreTrackedPerfectly) {
@@ -64,11 +69,7 @@ pcl::PointCloud<pcl::PointXYZRGBL> contact_frame(int k, finst::sim::Renderer& re
   scene.primitives.push_back(Primitive::box(V3(x, 0.0, 0.03), Eigen::Matrix3d::Identity(), V3(0.06, 0.06, 0.06), 1, {200, 40, 40}));
   scene.primitives.push_back(Primitive::box(V3(0.0, 0.0, 0.04), Eigen::Matrix3d::Identity(),
                                             V3(0.08, 0.10, 0.08), 2, {40, 40, 200}));
-  const auto cam = finst::sim::Camera::looking_at(V3(0, -0.5, 0.9), V3(0, 0.05, 0));
-  finst::Rng rng(2000 + static_cast<std::uint64_t>(k));
-  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
-  renderer.render(scene, cam, finst::sim::DepthNoise{}, rng, cloud);
-  return cloud;
+  return render(scene, 2000 + static_cast<std::uint64_t>(k), renderer);
 }
 
 double contact_pmota(finst::Method method, int* two_objects_in_contact) {
@@ -111,11 +112,7 @@ pcl::PointCloud<pcl::PointXYZRGBL> occlusion_frame(int k, finst::sim::Renderer& 
   scene.primitives.push_back(Primitive::box(V3(0.0, 0.05, 0.04), Eigen::Matrix3d::Identity(), V3(0.14, 0.06, 0.08), 1, {200, 40, 40}));
   const double x = -0.16 + 0.008 * k;
   scene.primitives.push_back(Primitive::box(V3(x, -0.03, 0.175), Eigen::Matrix3d::Identity(), V3(0.03, 0.015, 0.35), 2, {40, 200, 40}));
-  const auto cam = finst::sim::Camera::looking_at(V3(0, -0.5, 0.9), V3(0, 0.05, 0));
-  finst::Rng rng(3000 + static_cast<std::uint64_t>(k));
-  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
-  renderer.render(scene, cam, finst::sim::DepthNoise{}, rng, cloud);
-  return cloud;
+  return render(scene, 3000 + static_cast<std::uint64_t>(k), renderer);
 }
 
 /// Frames in which the box (label 1) is seen in two pieces, and of those,
