@@ -27,7 +27,7 @@ namespace finst {
 struct GmmParams {
   int points_per_component = 30;  ///< K = clamp(round(n / this), 1, max_components)
   int max_components = 16;
-  int max_iterations = 20;        ///< EM iterations at most (surfaces converge slowly; 20 gain < 0.5 % of the likelihood of 50, bench_gmm)
+  int max_iterations = 20;        ///< EM iterations at most (on surfaces 50 were often reached unconverged: bench_gmm)
   double tolerance = 1e-4;        ///< [nats] stop when the mean log-likelihood per point gains less
   double eps = 1e-4 / 12.0;       ///< [m²] added to every covariance: leaf²/12 for a 10 mm grid
   double min_weight = 1e-3;       ///< components lighter than this are pruned
