@@ -245,6 +245,8 @@ class Individuator {
              std::vector<Object>& out) {
     std::vector<FeatureMemory*> memories;
     for (auto* p : owners) memories.push_back(&p->memory);
+    sorted_voxels_ = voxels;
+    std::sort(sorted_voxels_.begin(), sorted_voxels_.end());
     const auto pts = centroids_of(f, voxels);
     const Eigen::Vector3d up = f.table ? Eigen::Vector3d(f.table->normal.cast<double>()) : Eigen::Vector3d(Eigen::Vector3d::UnitZ());
     const std::vector<int> label = individuate_by_feature(
@@ -332,10 +334,7 @@ class Individuator {
   // voxel within the clustering tolerance. Returns how many joined.
   std::size_t attach_leftovers(const FrontEndFrame& f, const std::vector<int>& voxels, std::vector<int>& part_of_voxel,
                         std::vector<std::vector<Eigen::Vector3f>>& part_pts, std::size_t parts) const {
-    const auto key = [](const Eigen::Vector3i& c) {
-      const auto b = [](int v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + (1 << 20)) & 0x1fffff; };
-      return (b(c.z()) << 42) | (b(c.y()) << 21) | b(c.x());
-    };
+    const auto key = [](const Eigen::Vector3i& c) { return cell_key(c); };
     std::vector<std::pair<std::uint64_t, int>> labelled;
     std::vector<int> leftover;
     for (const int v : voxels) {
@@ -391,8 +390,6 @@ class Individuator {
           // parent's features; what the parent does not explain is new.
           if (kl_divergence(f.segments[c].gaussian, parent.gaussian) > config_.rectification.max_change_kl &&
               !parent.memory.clear_points.empty()) {
-            sorted_voxels_ = f.segments[c].voxels;
-            std::sort(sorted_voxels_.begin(), sorted_voxels_.end());
             split(f, f.segments[c].voxels, f.segments[c].points, {&parent}, out);
           } else {
             parent.taken = true;
@@ -404,8 +401,6 @@ class Individuator {
         case CandidateKind::merged: {
           std::vector<Previous*> memories;
           for (const int p : cand.parts) memories.push_back(&previous_[static_cast<std::size_t>(p)]);
-          sorted_voxels_ = f.segments[c].voxels;
-          std::sort(sorted_voxels_.begin(), sorted_voxels_.end());
           split(f, f.segments[c].voxels, f.segments[c].points, std::move(memories), out);
           break;
         }
@@ -460,8 +455,6 @@ class Individuator {
     std::vector<int> points;
     for (const auto& s : f.segments) points.insert(points.end(), s.points.begin(), s.points.end());
     std::sort(points.begin(), points.end());
-    sorted_voxels_ = f.object_voxels;
-    std::sort(sorted_voxels_.begin(), sorted_voxels_.end());
     split(f, f.object_voxels, points, memories, out);
     // Refresh every model from the voxels it was given (the model follows the object).
     for (auto& o : out) {
@@ -494,8 +487,8 @@ class Individuator {
   LocationFrontEnd front_end_;
   Imft<double> tracker_;
   std::vector<Previous> previous_;
-  // This frame's cloud, the voxel of each of its points (−1: none), and the
-  // sorted voxels of the segment split() works on.
+  // This frame's cloud, the voxel of each of its points (−1: none), and
+  // split()'s scratch: the sorted voxels of the segment it works on.
   const Cloud* cloud_ = nullptr;
   std::vector<int> voxel_of_point_;
   std::vector<int> sorted_voxels_;

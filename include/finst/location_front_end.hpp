@@ -181,10 +181,7 @@ class LocationFrontEnd {
     const float threshold = params_.plane.threshold;
     // Segment voxels by cell; band voxels (above the plane, within the
     // threshold) with a segment voxel among their 26 neighbours.
-    const auto key = [](const Eigen::Vector3i& c) {
-      const auto b = [](int v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + (1 << 20)) & 0x1fffff; };
-      return (b(c.z()) << 42) | (b(c.y()) << 21) | b(c.x());
-    };
+    const auto key = [](const Eigen::Vector3i& c) { return cell_key(c); };
     std::vector<std::pair<std::uint64_t, int>> segment_cells;
     for (std::size_t v = 0; v < f.voxels.size(); ++v)
       if (voxel_segment[v] != 0) segment_cells.emplace_back(key(f.voxels.cells[v]), static_cast<int>(v));

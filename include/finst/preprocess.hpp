@@ -44,6 +44,13 @@ struct Workspace {
   }
 };
 
+/// The 64-bit key of an integer voxel cell, in the order the voxel grid sorts
+/// its voxels by: 21 bits per axis (z, y, x from the top), each offset by 2^20.
+inline std::uint64_t cell_key(const Eigen::Vector3i& c) {
+  const auto b = [](int v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + (1 << 20)) & 0x1fffff; };
+  return (b(c.z()) << 42) | (b(c.y()) << 21) | b(c.x());
+}
+
 namespace detail {
 template <typename P>
 bool finite_xyz(const P& p) {
