@@ -10,7 +10,7 @@ finst_target_warnings(finst_core_tests)
 gtest_discover_tests(finst_core_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(finst_pcl_tests test_pcl_adaptors.cpp test_io.cpp test_sim.cpp test_front_end.cpp
-  test_pipeline.cpp)
+  test_pipeline.cpp test_reliability.cpp)
 # PCL's own filters and segmentation serve as the oracle of the front end.
 find_package(PCL 1.10 REQUIRED COMPONENTS filters sample_consensus search kdtree segmentation)
 find_package(Threads REQUIRED)

@@ -75,7 +75,7 @@ TEST(Imft, AFalseLinkIsCorrectedInsideTheWindow) {
     const auto r = t.update({blob(0, 0), blob(0.09, 0)});
     a = r.ids[0], b = r.ids[1];
   }
-  const int noisy_frame = t.frame();
+  const auto noisy_frame = t.frame();
   const auto r3 = t.update({blob(0.04, 0)});
   EXPECT_EQ(r3.ids[0], a);  // the frame alone: the nearer track
   const auto r4 = t.update({blob(0, 0), blob(0.04, 0)});

@@ -57,8 +57,10 @@ class Imft {
   explicit Imft(ImftParams params = {}) : params_(params) { params_.validate(); }
 
   const ImftParams& params() const { return params_; }
+  /// Observations the window holds now (at most W frames' worth): the tracker's memory.
+  std::size_t window_observations() const { return vertices_.size(); }
   /// Frames processed since construction or reset().
-  int frame() const { return frame_; }
+  std::int64_t frame() const { return frame_; }
   void reset() {
     vertices_.clear();
     base_ = 0;
@@ -68,7 +70,7 @@ class Imft {
 
   /// Adds one frame of observations and returns their track IDs.
   Assignment update(const std::vector<G>& observations) {
-    const int now = frame_++;
+    const std::int64_t now = frame_++;
     // 1. Slide the window: links out of vertices that leave it become final.
     while (!vertices_.empty() && vertices_.front().frame <= now - params_.window) {
       const Vertex& old = vertices_.front();
@@ -79,13 +81,13 @@ class Imft {
     for (auto& v : vertices_) {  // links into the leaving frame are gone
       if (v.pred >= 0 && v.pred < base_) v.pred = -1;
     }
-    const int first_new = base_ + static_cast<int>(vertices_.size());
+    const std::int64_t first_new = base_ + static_cast<std::int64_t>(vertices_.size());
     for (const auto& g : observations) vertices_.push_back(Vertex{g, now});
 
     // 2. Candidate arcs u → v, frame(u) < frame(v), v not already final.
     const int n = static_cast<int>(vertices_.size());
     struct Arc {
-      int u, v;
+      std::int64_t u, v;
       double d;
     };
     std::vector<Arc> arcs;
@@ -108,7 +110,7 @@ class Imft {
     Eigen::MatrixXd cost = Eigen::MatrixXd::Zero(n, n);
     std::vector<double> weight_of(static_cast<std::size_t>(n) * n, -1);
     for (const Arc& a : arcs) {
-      const int gap = at(a.v).frame - at(a.u).frame;
+      const double gap = static_cast<double>(at(a.v).frame - at(a.u).frame);
       const double w = (denominator > 0 ? 1.0 - a.d / denominator : 1.0) - params_.skip_penalty * (gap - 1);
       if (w < params_.min_weight) continue;
       cost(a.u - base_, a.v - base_) = -w;
@@ -117,7 +119,7 @@ class Imft {
     // Committed vertices have no candidate in-arc: their in-link is final.
     const std::vector<int> match = min_cost_assignment(cost);
     Assignment out;
-    std::vector<int> old_pred(static_cast<std::size_t>(n));
+    std::vector<std::int64_t> old_pred(static_cast<std::size_t>(n));
     for (int i = 0; i < n; ++i) {
       old_pred[static_cast<std::size_t>(i)] = at(base_ + i).pred;
       if (!at(base_ + i).committed) at(base_ + i).pred = -1;
@@ -130,12 +132,12 @@ class Imft {
       at(base_ + vi).pred = base_ + ui;
     }
     // Old vertices whose predecessor changed: corrections of earlier links.
-    for (int i = 0; i < first_new - base_; ++i)
+    for (std::int64_t i = 0; i < first_new - base_; ++i)
       if (at(base_ + i).pred != old_pred[static_cast<std::size_t>(i)] && !at(base_ + i).committed) ++out.corrections;
 
     // 4. Track IDs along the paths, in frame order. A head keeps the ID it
     //    had unless an earlier head claims it; otherwise it gets a new one.
-    std::map<std::uint32_t, int> claimed;  // id → head
+    std::map<std::uint32_t, std::int64_t> claimed;  // id → head
     for (int i = 0; i < n; ++i) {
       Vertex& v = at(base_ + i);
       if (v.pred >= 0) {
@@ -144,17 +146,18 @@ class Imft {
         claimed[v.id] = base_ + i;
       } else {
         v.id = next_id_++;
+        if (next_id_ == 0) next_id_ = 1;  // after 2^32 - 1 tracks in one sequence IDs wrap; 0 stays background
         claimed[v.id] = base_ + i;
       }
     }
     // 5. The newest frame's answer.
-    std::map<std::uint32_t, int> last_frame;  // per live track, its latest frame in the window
+    std::map<std::uint32_t, std::int64_t> last_frame;  // per live track, its latest frame in the window
     for (int i = 0; i < n; ++i) {
       const Vertex& v = at(base_ + i);
       auto [it, fresh] = last_frame.emplace(v.id, v.frame);
       if (!fresh) it->second = std::max(it->second, v.frame);
     }
-    for (int i = first_new; i < base_ + n; ++i) {
+    for (std::int64_t i = first_new; i < base_ + n; ++i) {
       const Vertex& v = at(i);
       out.ids.push_back(v.id);
       if (v.pred < 0)
@@ -169,7 +172,7 @@ class Imft {
 
   /// The track ID the window now gives observation `index` of frame `frame`
   /// (which must still be in the window): corrections change it.
-  std::uint32_t track_of(int frame, std::size_t index) const {
+  std::uint32_t track_of(std::int64_t frame, std::size_t index) const {
     std::size_t k = 0;
     for (const auto& v : vertices_)
       if (v.frame == frame && k++ == index) return v.id;
@@ -179,19 +182,19 @@ class Imft {
  private:
   struct Vertex {
     G g;
-    int frame;
-    int pred = -1;  // absolute vertex number
-    int succ = -1;
+    std::int64_t frame;
+    std::int64_t pred = -1;  // absolute vertex number (64-bit: no overflow in any run)
+    std::int64_t succ = -1;
     std::uint32_t id = 0;
     bool committed = false;  // the in-link is final (its tail left the window)
   };
-  Vertex& at(int absolute) { return vertices_[static_cast<std::size_t>(absolute - base_)]; }
-  const Vertex& at(int absolute) const { return vertices_[static_cast<std::size_t>(absolute - base_)]; }
+  Vertex& at(std::int64_t absolute) { return vertices_[static_cast<std::size_t>(absolute - base_)]; }
+  const Vertex& at(std::int64_t absolute) const { return vertices_[static_cast<std::size_t>(absolute - base_)]; }
 
   ImftParams params_;
   std::deque<Vertex> vertices_;  // the window, in frame order
-  int base_ = 0;                 // absolute number of vertices_.front()
-  int frame_ = 0;
+  std::int64_t base_ = 0;                 // absolute number of vertices_.front()
+  std::int64_t frame_ = 0;
   std::uint32_t next_id_ = 1;
 };
 

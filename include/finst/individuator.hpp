@@ -93,7 +93,7 @@ inline const char* to_string(Rectified r) {
 }
 
 struct TrackedObject {
-  std::uint32_t id = 0;            ///< the track ID, ≥ 1, never reused in a sequence
+  std::uint32_t id = 0;            ///< the track ID, ≥ 1, never reused in a sequence (of fewer than 2^32 tracks)
   Gaussian<double, 3> gaussian;    ///< of the object's voxels
   std::vector<int> points;         ///< input point indices, ascending
   ObjectState state = ObjectState::new_object;
@@ -113,6 +113,17 @@ struct FrameResult {
   std::vector<TrackedObject> objects;   ///< this frame's objects, largest first
   std::vector<std::uint32_t> occluded;  ///< live tracks not seen this frame
   StageTimings timings;
+};
+
+/// What an Individuator holds between frames. Bounded by the scene, not by
+/// the length of the stream: ended tracks and the models of objects no longer
+/// remembered are freed.
+struct IndividuatorState {
+  std::size_t window_observations = 0;  ///< observations in the tracker's window (W frames)
+  std::size_t remembered_objects = 0;   ///< objects the ambiguity graph knows from earlier frames
+  std::size_t remembered_voxels = 0;    ///< their voxels kept for fitting models
+  std::size_t model_components = 0;     ///< GMM components of their fitted models
+  std::size_t pose_hypotheses = 0;      ///< their pose filters' hypotheses
 };
 
 template <typename PointT>
@@ -190,6 +201,21 @@ class Individuator {
     r.timings.total_ms = ms(t0, t3);
     r.timings.front_end = f.timings;
     return r;
+  }
+
+  /// What this instance holds between frames now.
+  IndividuatorState state() const {
+    IndividuatorState s;
+    s.window_observations = tracker_.window_observations();
+    s.remembered_objects = previous_.size();
+    for (const auto& p : previous_) {
+      s.remembered_voxels += p.memory.clear_points.size();
+      if (p.memory.track) {
+        s.model_components += p.memory.track->model.size();
+        s.pose_hypotheses += p.memory.track->hypotheses.size();
+      }
+    }
+    return s;
   }
 
   /// Starts a new sequence: forgets the workspace centre found, the table,

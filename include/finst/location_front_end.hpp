@@ -278,10 +278,13 @@ class LocationFrontEnd {
   // the whole image). Failing a table, the median depth along the axis.
   template <typename Cloud>
   void find_centre(const Cloud& cloud) {
+    // Points farther than half the voxel keys' range (5 km at 10 mm) are
+    // driver garbage, not a table: they must not make the frame an error.
+    const float max_depth = params_.leaf * static_cast<float>(1 << 19);
     std::vector<int> central;
     for (std::size_t i = 0; i < cloud.size(); ++i) {
       const auto& p = cloud[i];
-      if (detail::finite_xyz(p) && p.z > 0 && std::abs(p.x) < 0.25f * p.z && std::abs(p.y) < 0.25f * p.z)
+      if (detail::finite_xyz(p) && p.z > 0 && p.z < max_depth && std::abs(p.x) < 0.25f * p.z && std::abs(p.y) < 0.25f * p.z)
         central.push_back(static_cast<int>(i));
     }
     if (central.empty()) return;
