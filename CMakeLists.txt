@@ -17,6 +17,7 @@ option(FINST_BUILD_BENCHMARKS "Build the finst benchmarks (Google Benchmark)" ${
 option(FINST_BUILD_EXAMPLES "Build the finst examples" ${FINST_TOP_LEVEL})
 option(FINST_SANITIZE "Build finst, its tests and tools with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(FINST_WERROR "Treat compiler warnings as errors in finst's own targets" OFF)
+option(FINST_FUZZ "Build the libFuzzer targets in tests/fuzz (Clang; instruments the whole tree)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -83,6 +84,9 @@ if(FINST_BUILD_BENCHMARKS)
 endif()
 if(FINST_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(FINST_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # ---------------------------------------------------------------- the tool

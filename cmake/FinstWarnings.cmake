@@ -16,3 +16,13 @@ if(FINST_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+
+if(FINST_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FINST_FUZZ needs Clang (libFuzzer): configure with CC=clang CXX=clang++")
+  endif()
+  # Coverage for libFuzzer and both sanitizers on everything built in this
+  # tree; the fuzz targets add the libFuzzer driver at link time.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()

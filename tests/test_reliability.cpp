@@ -9,6 +9,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <fstream>
+#include <set>
 #include <limits>
 #include <string>
 
@@ -258,6 +260,108 @@ TEST(Reliability, HostileRandomSequencesKeepTheRules) {
   std::printf("%d hostile frames: %d with objects (%zu in all), %d refused with a clear error\n", frames, with_objects, objects, refused);
   // A check of the generator, not of finst: it must not make only garbage.
   EXPECT_GE(with_objects, frames / 10) << "the generator must make scenes with objects, not only garbage";
+}
+
+}  // namespace
+
+#include <unistd.h>
+
+namespace {
+
+// Resident memory of this process [bytes], from /proc (0 where there is none).
+std::size_t resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  std::size_t pages = 0, resident = 0;
+  if (!(statm >> pages >> resident)) return 0;
+  return resident * static_cast<std::size_t>(sysconf(_SC_PAGESIZE));
+}
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;  // ASan's quarantine holds freed memory: resident size says nothing
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
+// 10,000 small frames: three lanes where an object stays 120 frames, then is
+// gone for 12 (more than the tracker's window: its track ends), then another
+// one comes; and two boxes that slide into contact and apart every 200
+// frames. What the instance holds must stay bounded by the scene.
+TEST(Reliability, TenThousandFramesHoldBoundedState) {
+  constexpr int kFrames = 10000, kLife = 120, kGap = 12, kWidth = 160, kHeight = 120;
+  finst::IndividuatorConfig config;  // the proposed method
+  finst::Individuator<pcl::PointXYZRGB> ind(config);
+  finst::sim::Renderer renderer;
+  auto cam = finst::sim::Camera::looking_at(V3(0, -0.5, 0.9), V3(0, 0.05, 0));
+  cam.width = kWidth;
+  cam.height = kHeight;
+  cam.fx = cam.fy = 525.0 * kWidth / 640.0;
+  cam.cx = 0.5 * (kWidth - 1);
+  cam.cy = 0.5 * (kHeight - 1);
+  pcl::PointCloud<pcl::PointXYZRGBL> rendered;
+  Cloud cloud;
+  std::set<std::uint32_t> ids;
+  int appearances = 0;
+  finst::IndividuatorState most;
+  std::size_t rss_warm = 0, rss_peak = 0;
+  for (int k = 0; k < kFrames; ++k) {
+    finst::sim::Scene scene;
+    for (int lane = 0; lane < 3; ++lane) {
+      const int t = k + 40 * lane, phase = t % (kLife + kGap), generation = t / (kLife + kGap);
+      if (phase >= kLife) continue;
+      if (phase == 0 || k == 0) ++appearances;
+      const double size = 0.05 + 0.01 * (generation % 3);
+      const V3 at(-0.25 + 0.12 * lane, 0.2 + 0.0005 * phase, size / 2);
+      if (generation % 2 == 0)
+        scene.primitives.push_back(finst::sim::Primitive::box(at, Eigen::Matrix3d::Identity(), V3(size, size, size), 1 + lane, {200, 60, 60}));
+      else
+        scene.primitives.push_back(finst::sim::Primitive::cylinder(at, Eigen::Matrix3d::Identity(), size / 2, size, 1 + lane, {60, 200, 60}));
+    }
+    const double gap = 0.02 * std::abs((k % 200) - 100) / 100.0;  // 2 cm apart … touching … apart
+    scene.primitives.push_back(finst::sim::Primitive::box(V3(0.1 - gap / 2 - 0.03, -0.05, 0.03), Eigen::Matrix3d::Identity(), V3(0.06, 0.06, 0.06), 4, {60, 60, 200}));
+    scene.primitives.push_back(finst::sim::Primitive::box(V3(0.1 + gap / 2 + 0.04, -0.05, 0.04), Eigen::Matrix3d::Identity(), V3(0.08, 0.08, 0.08), 5, {200, 200, 60}));
+    finst::Rng rng(static_cast<std::uint64_t>(k) + 1);
+    renderer.render(scene, cam, finst::sim::DepthNoise{}, rng, rendered);
+    cloud.resize(rendered.size());
+    for (std::size_t i = 0; i < rendered.size(); ++i) {
+      cloud[i].x = rendered[i].x;
+      cloud[i].y = rendered[i].y;
+      cloud[i].z = rendered[i].z;
+      cloud[i].rgba = rendered[i].rgba;
+    }
+    cloud.width = rendered.width;
+    cloud.height = rendered.height;
+    const finst::FrameResult r = ind.process(cloud);
+    ASSERT_EQ(broken_rules(cloud, r), "") << "frame " << k;
+    for (const auto& o : r.objects) ids.insert(o.id);
+    const finst::IndividuatorState s = ind.state();
+    most.window_observations = std::max(most.window_observations, s.window_observations);
+    most.remembered_objects = std::max(most.remembered_objects, s.remembered_objects);
+    most.model_components = std::max(most.model_components, s.model_components);
+    most.pose_hypotheses = std::max(most.pose_hypotheses, s.pose_hypotheses);
+    if (k == 999) rss_warm = resident_bytes();
+    if (k >= 999) rss_peak = std::max(rss_peak, resident_bytes());
+  }
+  // Never more than five objects in view (and a few segments of them).
+  const std::size_t in_view = 5 + 3, window = static_cast<std::size_t>(config.tracker.window);
+  EXPECT_LE(most.window_observations, window * in_view);
+  EXPECT_LE(most.remembered_objects, in_view);
+  EXPECT_LE(most.model_components, in_view * static_cast<std::size_t>(config.rectification.gmm.max_components));
+  EXPECT_LE(most.pose_hypotheses, in_view * static_cast<std::size_t>(config.rectification.gsf.max_hypotheses));
+  // Every object that came after a gap longer than the window is a new track.
+  EXPECT_GE(ids.size(), static_cast<std::size_t>(appearances));
+  std::printf("%d frames: %zu track IDs for %d appearances; held at most %zu window observations, %zu objects, "
+              "%zu components, %zu hypotheses; resident %.1f MB after 1000 frames, peak %.1f MB after\n",
+              kFrames, ids.size(), appearances, most.window_observations, most.remembered_objects, most.model_components,
+              most.pose_hypotheses, rss_warm / 1e6, rss_peak / 1e6);
+  if (!kSanitized && rss_warm > 0) {
+    EXPECT_LT(rss_peak, rss_warm + (8u << 20)) << "memory grows with the stream";
+  }
 }
 
 }  // namespace

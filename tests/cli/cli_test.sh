@@ -36,6 +36,7 @@ check "a folder without PCD files is bad input" 1 "no .pcd files" -- "$finst" ru
 check "a short synthetic sequence" 0 "30 frames" -- \
   "$finst" sim --scenario occluding --seed 5 --frames 30 --no-noise --out "$dir/seq"
 before=$(ls -la "$dir/seq" | md5sum)
+contents=$(cd "$dir/seq" && find . -type f -exec md5sum {} + | sort | md5sum)
 check "output inside the input is refused" 1 "input folder" -- "$finst" run --input "$dir/seq" --output "$dir/seq/result"
 check "output equal to the input is refused" 1 "input folder" -- "$finst" run --input "$dir/seq" --output "$dir/seq"
 after=$(ls -la "$dir/seq" | md5sum)
@@ -62,6 +63,29 @@ grep -q '"method": "proposed"' "$dir/result/run.json" && ok "the proposed method
 check "an unknown method is a usage error" 2 "method" -- "$finst" run --input "$dir/seq" --output "$dir/r7" --method magic
 check "a bad rectification key is named" 1 "rectification.graph.alpah" -- bash -c \
   "echo '{\"rectification\": {\"graph\": {\"alpah\": 0.5}}}' > '$dir/bad2.json'; '$finst' run --input '$dir/seq' --output '$dir/r8' --config '$dir/bad2.json'"
+
+# Reliability (#9): hostile files are named, odd but valid folders run, the
+# same input gives byte-identical outputs, the input is never written to.
+mkdir -p "$dir/zero" "$dir/garbage" "$dir/mixed"
+cp "$dir/seq/frame_00000.pcd" "$dir/zero/" && : > "$dir/zero/frame_00001.pcd"
+check "a zero-byte frame is named" 1 "frame_00001.pcd" -- "$finst" run --input "$dir/zero" --output "$dir/r9"
+head -c 4096 /dev/zero | tr '\0' '\251' > "$dir/garbage/frame_00000.pcd"
+check "a binary-garbage frame is named" 1 "frame_00000.pcd" -- "$finst" run --input "$dir/garbage" --output "$dir/r10"
+cp "$dir/seq/frame_00000.pcd" "$dir/mixed/a_00.pcd"
+cp "$(dirname "$0")/../fuzz/corpus/pcd/ascii_xyz.pcd" "$dir/mixed/a_01.pcd"  # 12 points, x y z only
+cp "$dir/seq/frame_00002.pcd" "$dir/mixed/a_02.pcd"
+check "frames of other point types and sizes in one folder" 0 "3 frames" -- "$finst" run --input "$dir/mixed" --output "$dir/r11"
+sizes() { for f in "$1"/*.pcd; do grep -a -m1 '^POINTS' "$f"; done | tr '\n' ' '; }
+[ "$(sizes "$dir/mixed")" = "$(sizes "$dir/r11")" ] && ok "each labelled frame has its input's size" \
+  || { echo "FAIL: sizes $(sizes "$dir/mixed") vs $(sizes "$dir/r11")"; failures=$((failures + 1)); }
+"$finst" run --input "$dir/seq" --output "$dir/r12" >/dev/null 2>&1
+identical=1
+for f in "$dir/result"/*.pcd "$dir/result/tracks.csv"; do cmp -s "$f" "$dir/r12/$(basename "$f")" || identical=0; done
+[ "$identical" -eq 1 ] && ok "two runs give byte-identical frames and tracks.csv" \
+  || { echo "FAIL: a second run differs"; failures=$((failures + 1)); }
+[ "$contents" = "$(cd "$dir/seq" && find . -type f -exec md5sum {} + | sort | md5sum)" ] \
+  && ok "no run wrote into its input folder" || { echo "FAIL: the input folder's files changed"; failures=$((failures + 1)); }
+
 check "bench prints Table I" 0 "proposed" -- "$finst" bench --scenarios apart --seeds 7 --frames 30
 check "bench refuses a bad seed list" 1 "--seeds" -- "$finst" bench --seeds 1,x --frames 30
 check "bench refuses too few frames" 1 "" -- "$finst" bench --scenarios apart --seeds 1 --frames 3
