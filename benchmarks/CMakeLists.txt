@@ -18,4 +18,5 @@ finst_target_warnings(finst_bench_front_end)
 
 add_executable(finst_bench_pipeline bench_pipeline.cpp)
 target_link_libraries(finst_bench_pipeline PRIVATE finst::finst benchmark::benchmark_main)
+target_include_directories(finst_bench_pipeline PRIVATE "${PROJECT_SOURCE_DIR}/tests")  # the long-run stream
 finst_target_warnings(finst_bench_pipeline)

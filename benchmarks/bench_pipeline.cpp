@@ -8,6 +8,7 @@
 // Counters: mean, p50 and p99 of the per-frame latency, and per stage.
 #include "finst/individuator.hpp"
 #include "finst/sim/scenario.hpp"
+#include "hostile_clouds.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -54,5 +55,28 @@ void BM_Stream(benchmark::State& state, finst::Method method) {
 BENCHMARK_CAPTURE(BM_Stream, location, finst::Method::location_only)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_CAPTURE(BM_Stream, proposed, finst::Method::proposed)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 BENCHMARK_CAPTURE(BM_Stream, feature, finst::Method::feature_only)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// No slowdown over a long run: 10,000 small frames of objects that come, go
+// and touch (tests/hostile_clouds.hpp, the long-run test's stream), the
+// proposed method; the mean latency of the last 1,000 frames against that of
+// frames 1,000-1,999 of the same run (the first thousand warm up).
+void BM_LongRun(benchmark::State& state) {
+  for (auto _ : state) {
+    finst::Individuator<pcl::PointXYZRGB> individuator;
+    finst::testing::LongRunStream stream;
+    pcl::PointCloud<pcl::PointXYZRGB> cloud;
+    double early = 0, late = 0;
+    for (int k = 0; k < 10000; ++k) {
+      stream.frame(k, cloud);
+      const double ms = individuator.process(cloud).timings.total_ms;
+      if (k >= 1000 && k < 2000) early += ms / 1000;
+      if (k >= 9000) late += ms / 1000;
+    }
+    state.counters["frames_1000_1999_ms"] = early;
+    state.counters["frames_9000_9999_ms"] = late;
+    state.counters["late_over_early"] = late / early;
+  }
+}
+BENCHMARK(BM_LongRun)->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace

@@ -32,6 +32,33 @@ struct RngChoices {
   Rng rng;
 };
 
+/// The scenarios' camera (or one at `eye` looking at `target`) at another
+/// resolution, the same field of view.
+inline sim::Camera camera_at(int width, int height, const Eigen::Vector3d& eye = Eigen::Vector3d(0, -0.5, 0.9),
+                             const Eigen::Vector3d& target = Eigen::Vector3d(0, 0.05, 0)) {
+  auto cam = sim::Camera::looking_at(eye, target);
+  cam.width = width;
+  cam.height = height;
+  cam.fx = cam.fy = 525.0 * width / 640.0;
+  cam.cx = 0.5 * (width - 1);
+  cam.cy = 0.5 * (height - 1);
+  return cam;
+}
+
+/// A rendered frame as a camera driver gives it: xyz and colour, no truth.
+inline void as_camera_cloud(const pcl::PointCloud<pcl::PointXYZRGBL>& rendered, pcl::PointCloud<pcl::PointXYZRGB>& cloud) {
+  cloud.resize(rendered.size());
+  for (std::size_t i = 0; i < rendered.size(); ++i) {
+    cloud[i].x = rendered[i].x;
+    cloud[i].y = rendered[i].y;
+    cloud[i].z = rendered[i].z;
+    cloud[i].rgba = rendered[i].rgba;
+  }
+  cloud.width = rendered.width;  // resize() made it unorganized
+  cloud.height = rendered.height;
+  cloud.is_dense = false;
+}
+
 namespace detail {
 
 template <typename Choices>
@@ -91,13 +118,8 @@ pcl::PointCloud<pcl::PointXYZRGB> hostile_frame(Choices& c, sim::Renderer& rende
   static constexpr int kWidths[] = {1, 7, 160, 320, 320, 320};  // objects need 160 or more to be found
   const int width = kWidths[c.integer(0, 5)];
   const int height = std::max(1, width * 3 / 4 + c.integer(-1, 1));
-  auto camera = sim::Camera::looking_at(V3(c.real(-0.2, 0.2), c.real(-0.7, -0.4), c.real(0.7, 1.2)),
-                                        V3(c.real(-0.1, 0.1), c.real(-0.05, 0.15), 0));
-  camera.width = width;
-  camera.height = height;
-  camera.fx = camera.fy = 525.0 * width / 640.0;
-  camera.cx = 0.5 * (width - 1);
-  camera.cy = 0.5 * (height - 1);
+  const auto camera = camera_at(width, height, V3(c.real(-0.2, 0.2), c.real(-0.7, -0.4), c.real(0.7, 1.2)),
+                                V3(c.real(-0.1, 0.1), c.real(-0.05, 0.15), 0));
   sim::DepthNoise noise;
   noise.enabled = c.integer(0, 3) != 0;
   Rng rng(static_cast<std::uint64_t>(c.integer(0, std::numeric_limits<int>::max())));
@@ -105,17 +127,7 @@ pcl::PointCloud<pcl::PointXYZRGB> hostile_frame(Choices& c, sim::Renderer& rende
   renderer.render(scene, camera, noise, rng, rendered);
 
   pcl::PointCloud<pcl::PointXYZRGB> cloud;
-  cloud.resize(rendered.size());
-  for (std::size_t i = 0; i < rendered.size(); ++i) {
-    auto& p = cloud[i];
-    p.x = rendered[i].x;
-    p.y = rendered[i].y;
-    p.z = rendered[i].z;
-    p.rgba = rendered[i].rgba;
-  }
-  cloud.width = rendered.width;
-  cloud.height = rendered.height;
-  cloud.is_dense = false;
+  as_camera_cloud(rendered, cloud);
 
   // Holes: none, some, 99 %, all.
   static constexpr double kHoles[] = {0.0, 0.0, 0.0, 0.3, 0.99, 1.0};
@@ -155,6 +167,47 @@ pcl::PointCloud<pcl::PointXYZRGB> hostile_frame(Choices& c, sim::Renderer& rende
   }
   return cloud;
 }
+
+/// An endless small (160 × 120) stream: three lanes where an object stays
+/// `life` frames, then is gone for `gap` (more than the tracker's window: its
+/// track ends), then another one comes; and two boxes that slide into
+/// contact and apart every 200 frames. For long runs.
+class LongRunStream {
+ public:
+  static constexpr int kLife = 120, kGap = 12;
+
+  /// Frame `k` into `cloud`; returns how many objects appear in it for the first time.
+  int frame(int k, pcl::PointCloud<pcl::PointXYZRGB>& cloud) {
+    using V3 = Eigen::Vector3d;
+    sim::Scene scene;
+    int appearing = 0;
+    for (int lane = 0; lane < 3; ++lane) {
+      const int t = k + 40 * lane, phase = t % (kLife + kGap), generation = t / (kLife + kGap);
+      if (phase >= kLife) continue;
+      appearing += phase == 0 || k == 0;
+      const double size = 0.05 + 0.01 * (generation % 3);
+      const V3 at(-0.25 + 0.12 * lane, 0.2 + 0.0005 * phase, size / 2);
+      if (generation % 2 == 0)
+        scene.primitives.push_back(sim::Primitive::box(at, Eigen::Matrix3d::Identity(), V3(size, size, size),
+                                                       static_cast<std::uint32_t>(1 + lane), {200, 60, 60}));
+      else
+        scene.primitives.push_back(sim::Primitive::cylinder(at, Eigen::Matrix3d::Identity(), size / 2, size,
+                                                            static_cast<std::uint32_t>(1 + lane), {60, 200, 60}));
+    }
+    const double gap = 0.02 * std::abs((k % 200) - 100) / 100.0;  // 2 cm apart … touching … apart
+    scene.primitives.push_back(sim::Primitive::box(V3(0.07 - gap / 2, -0.05, 0.03), Eigen::Matrix3d::Identity(), V3(0.06, 0.06, 0.06), 4, {60, 60, 200}));
+    scene.primitives.push_back(sim::Primitive::box(V3(0.14 + gap / 2, -0.05, 0.04), Eigen::Matrix3d::Identity(), V3(0.08, 0.08, 0.08), 5, {200, 200, 60}));
+    Rng rng(static_cast<std::uint64_t>(k) + 1);
+    renderer_.render(scene, camera_, sim::DepthNoise{}, rng, rendered_);
+    as_camera_cloud(rendered_, cloud);
+    return appearing;
+  }
+
+ private:
+  sim::Camera camera_ = camera_at(160, 120);
+  sim::Renderer renderer_;
+  pcl::PointCloud<pcl::PointXYZRGBL> rendered_;
+};
 
 /// The rules every result keeps; returns what was broken, or "" when none.
 template <typename PointT>

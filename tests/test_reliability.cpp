@@ -34,25 +34,9 @@ Cloud table_scene(int width = 320, int height = 240, std::uint64_t seed = 1) {
   scene.primitives.push_back(finst::sim::Primitive::box(V3(-0.1, 0, 0.03), Eigen::Matrix3d::Identity(), V3(0.06, 0.06, 0.06), 1, {200, 40, 40}));
   scene.primitives.push_back(finst::sim::Primitive::box(V3(0.12, 0.05, 0.04), Eigen::Matrix3d::Identity(), V3(0.08, 0.05, 0.08), 2, {40, 200, 40}));
   scene.primitives.push_back(finst::sim::Primitive::cylinder(V3(0.0, 0.2, 0.05), Eigen::Matrix3d::Identity(), 0.03, 0.1, 3, {40, 40, 200}));
-  auto cam = finst::sim::Camera::looking_at(V3(0, -0.5, 0.9), V3(0, 0.05, 0));
-  cam.width = width;
-  cam.height = height;
-  cam.fx = cam.fy = 525.0 * width / 640.0;
-  cam.cx = 0.5 * (width - 1);
-  cam.cy = 0.5 * (height - 1);
   finst::Rng rng(seed);
-  const auto rendered = finst::sim::render(scene, cam, finst::sim::DepthNoise{}, rng);
   Cloud out;
-  out.resize(rendered.size());
-  for (std::size_t i = 0; i < rendered.size(); ++i) {
-    out[i].x = rendered[i].x;
-    out[i].y = rendered[i].y;
-    out[i].z = rendered[i].z;
-    out[i].rgba = rendered[i].rgba;
-  }
-  out.width = rendered.width;
-  out.height = rendered.height;
-  out.is_dense = false;
+  finst::testing::as_camera_cloud(finst::sim::render(scene, finst::testing::camera_at(width, height), finst::sim::DepthNoise{}, rng), out);
   return out;
 }
 
@@ -288,54 +272,20 @@ constexpr bool kSanitized = false;
 constexpr bool kSanitized = false;
 #endif
 
-// 10,000 small frames: three lanes where an object stays 120 frames, then is
-// gone for 12 (more than the tracker's window: its track ends), then another
-// one comes; and two boxes that slide into contact and apart every 200
-// frames. What the instance holds must stay bounded by the scene.
+// 10,000 small frames of objects that come and go and touch
+// (LongRunStream): what the instance holds must stay bounded by the scene.
 TEST(Reliability, TenThousandFramesHoldBoundedState) {
-  constexpr int kFrames = 10000, kLife = 120, kGap = 12, kWidth = 160, kHeight = 120;
+  constexpr int kFrames = 10000;
   finst::IndividuatorConfig config;  // the proposed method
   finst::Individuator<pcl::PointXYZRGB> ind(config);
-  finst::sim::Renderer renderer;
-  auto cam = finst::sim::Camera::looking_at(V3(0, -0.5, 0.9), V3(0, 0.05, 0));
-  cam.width = kWidth;
-  cam.height = kHeight;
-  cam.fx = cam.fy = 525.0 * kWidth / 640.0;
-  cam.cx = 0.5 * (kWidth - 1);
-  cam.cy = 0.5 * (kHeight - 1);
-  pcl::PointCloud<pcl::PointXYZRGBL> rendered;
+  finst::testing::LongRunStream stream;
   Cloud cloud;
   std::set<std::uint32_t> ids;
   int appearances = 0;
   finst::IndividuatorState most;
   std::size_t rss_warm = 0, rss_peak = 0;
   for (int k = 0; k < kFrames; ++k) {
-    finst::sim::Scene scene;
-    for (int lane = 0; lane < 3; ++lane) {
-      const int t = k + 40 * lane, phase = t % (kLife + kGap), generation = t / (kLife + kGap);
-      if (phase >= kLife) continue;
-      if (phase == 0 || k == 0) ++appearances;
-      const double size = 0.05 + 0.01 * (generation % 3);
-      const V3 at(-0.25 + 0.12 * lane, 0.2 + 0.0005 * phase, size / 2);
-      if (generation % 2 == 0)
-        scene.primitives.push_back(finst::sim::Primitive::box(at, Eigen::Matrix3d::Identity(), V3(size, size, size), 1 + lane, {200, 60, 60}));
-      else
-        scene.primitives.push_back(finst::sim::Primitive::cylinder(at, Eigen::Matrix3d::Identity(), size / 2, size, 1 + lane, {60, 200, 60}));
-    }
-    const double gap = 0.02 * std::abs((k % 200) - 100) / 100.0;  // 2 cm apart … touching … apart
-    scene.primitives.push_back(finst::sim::Primitive::box(V3(0.1 - gap / 2 - 0.03, -0.05, 0.03), Eigen::Matrix3d::Identity(), V3(0.06, 0.06, 0.06), 4, {60, 60, 200}));
-    scene.primitives.push_back(finst::sim::Primitive::box(V3(0.1 + gap / 2 + 0.04, -0.05, 0.04), Eigen::Matrix3d::Identity(), V3(0.08, 0.08, 0.08), 5, {200, 200, 60}));
-    finst::Rng rng(static_cast<std::uint64_t>(k) + 1);
-    renderer.render(scene, cam, finst::sim::DepthNoise{}, rng, rendered);
-    cloud.resize(rendered.size());
-    for (std::size_t i = 0; i < rendered.size(); ++i) {
-      cloud[i].x = rendered[i].x;
-      cloud[i].y = rendered[i].y;
-      cloud[i].z = rendered[i].z;
-      cloud[i].rgba = rendered[i].rgba;
-    }
-    cloud.width = rendered.width;
-    cloud.height = rendered.height;
+    appearances += stream.frame(k, cloud);
     const finst::FrameResult r = ind.process(cloud);
     ASSERT_EQ(broken_rules(cloud, r), "") << "frame " << k;
     for (const auto& o : r.objects) ids.insert(o.id);

@@ -73,6 +73,12 @@ struct VoxelScratch {
   };
   std::vector<Slot> table;  ///< all keys ~0 (empty) between calls
   std::vector<std::size_t> used;
+  /// A dense voxel id per cell of the workspace's bounding box of cells (all
+  /// −1 between calls; at most kMaxDenseCells): where the points are known to
+  /// lie in a small box, a cell's voxel is one load from it, with the
+  /// locality of the image, instead of a hash probe.
+  std::vector<int> dense;
+  std::vector<std::size_t> dense_used;
   std::vector<std::uint64_t> voxel_keys;
   std::vector<int> point_voxel;
   std::vector<Eigen::Vector3f> sums;
@@ -147,8 +153,29 @@ namespace detail {
 /// last two keys seen (noise makes neighbouring points alternate between two
 /// voxels) or an open-addressing hash table of (key, id) slots kept empty
 /// between calls, at most half full, grown by doubling.
+/// A box of integer cells, inclusive, that the selected points lie in (a
+/// point outside it still works: it takes the hash table).
+struct CellBox {
+  Eigen::Vector3i lo, hi;
+};
+constexpr std::int64_t kMaxDenseCells = std::int64_t{1} << 21;  // 8 MiB of ids
+
+/// The cells of an axis-aligned box [lo, hi] of space, one cell of margin
+/// for rounding; empty when the box is not small enough for a dense table.
+inline std::optional<CellBox> dense_cells(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, float leaf) {
+  const float inv = 1.0f / leaf;
+  const Eigen::Array3f a = lo.array() * inv - 1.0f, b = hi.array() * inv + 1.0f;
+  if (!((a.abs() < float(1 << 20)).all() && (b.abs() < float(1 << 20)).all())) return std::nullopt;
+  CellBox box{Eigen::Vector3i(int(fast_floor(a.x())), int(fast_floor(a.y())), int(fast_floor(a.z()))),
+              Eigen::Vector3i(int(fast_floor(b.x())), int(fast_floor(b.y())), int(fast_floor(b.z())))};
+  const Eigen::Array3i extent = (box.hi - box.lo).array() + 1;
+  if (std::int64_t{extent.x()} * extent.y() * extent.z() > kMaxDenseCells) return std::nullopt;
+  return box;
+}
+
 template <typename Cloud, typename Select>
-VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, float leaf, VoxelScratch& s) {
+VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, float leaf, VoxelScratch& s,
+                            const std::optional<CellBox>& box = std::nullopt) {
   if (!(leaf > 0) || !std::isfinite(leaf)) throw std::invalid_argument("finst::voxelize: leaf must be > 0");
   VoxelGrid grid;
   grid.leaf = leaf;
@@ -178,6 +205,25 @@ VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, 
   s.counts.clear();
   s.point_voxel.clear();
   grid.points.clear();
+  const auto clear_tables = [&] {
+    for (const std::size_t slot : s.used) s.table[slot].key = empty;
+    s.used.clear();
+    for (const std::size_t cell : s.dense_used) s.dense[cell] = -1;
+    s.dense_used.clear();
+  };
+  // Dense ids over `box`, when given: x fastest, as the image's rows run.
+  const Eigen::Vector3i dlo = box ? box->lo : Eigen::Vector3i::Zero();
+  const Eigen::Vector3i dext = box ? Eigen::Vector3i(box->hi - box->lo + Eigen::Vector3i::Ones()) : Eigen::Vector3i::Zero();
+  if (box) {
+    const std::size_t cells = static_cast<std::size_t>(dext.x()) * static_cast<std::size_t>(dext.y()) * static_cast<std::size_t>(dext.z());
+    if (s.dense.size() < cells) s.dense.assign(cells, -1);
+  }
+  const auto new_voxel = [&](std::uint64_t key) {
+    s.voxel_keys.push_back(key);
+    s.sums.push_back(Eigen::Vector3f::Zero());
+    s.counts.push_back(0);
+    return static_cast<int>(s.voxel_keys.size() - 1);
+  };
   std::uint64_t key0 = empty, key1 = empty;
   int id0 = -1, id1 = -1;
   for (std::size_t i = 0; i < n; ++i) {
@@ -185,13 +231,30 @@ VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, 
     const auto& p = cloud[i];
     const float fx = p.x * inv, fy = p.y * inv, fz = p.z * inv;
     if (!(std::abs(fx) < kLimit && std::abs(fy) < kLimit && std::abs(fz) < kLimit)) {
-      for (const std::size_t slot : s.used) s.table[slot].key = empty;
-      s.used.clear();
+      clear_tables();
       throw std::invalid_argument("finst::voxelize: a point lies beyond 2^20 voxels from the origin");
     }
-    const auto b = [](float v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(fast_floor(v)) + (1 << 20)); };
-    const std::uint64_t key = (b(fz) << 42) | (b(fy) << 21) | b(fx);
+    const int cx = static_cast<int>(fast_floor(fx)), cy = static_cast<int>(fast_floor(fy)), cz = static_cast<int>(fast_floor(fz));
+    const auto b = [](int v) { return static_cast<std::uint64_t>(static_cast<std::int64_t>(v) + (1 << 20)); };
     int id;
+    if (box) {
+      const unsigned ux = static_cast<unsigned>(cx - dlo.x()), uy = static_cast<unsigned>(cy - dlo.y()),
+                     uz = static_cast<unsigned>(cz - dlo.z());
+      if (ux < static_cast<unsigned>(dext.x()) && uy < static_cast<unsigned>(dext.y()) && uz < static_cast<unsigned>(dext.z())) {
+        const std::size_t cell = ux + static_cast<std::size_t>(dext.x()) * (uy + static_cast<std::size_t>(dext.y()) * uz);
+        id = s.dense[cell];
+        if (id < 0) {
+          id = s.dense[cell] = new_voxel((b(cz) << 42) | (b(cy) << 21) | b(cx));
+          s.dense_used.push_back(cell);
+        }
+        s.sums[static_cast<std::size_t>(id)] += Eigen::Vector3f(p.x, p.y, p.z);
+        ++s.counts[static_cast<std::size_t>(id)];
+        s.point_voxel.push_back(id);
+        grid.points.push_back(static_cast<int>(i));
+        continue;
+      }
+    }
+    const std::uint64_t key = (b(cz) << 42) | (b(cy) << 21) | b(cx);
     if (key == key0) {
       id = id0;
     } else if (key == key1) {
@@ -201,14 +264,14 @@ VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, 
       const int fresh = static_cast<int>(s.voxel_keys.size());
       id = insert(key, fresh);
       if (id == fresh) {
-        s.voxel_keys.push_back(key);
-        s.sums.push_back(Eigen::Vector3f::Zero());
-        s.counts.push_back(0);
-        if (2 * s.voxel_keys.size() > capacity) {  // grow and re-insert
+        new_voxel(key);
+        if (2 * s.used.size() > capacity) {  // grow and re-insert the hashed voxels
           capacity *= 2;
           --shift;
+          std::vector<std::pair<std::uint64_t, int>> hashed;
+          for (const std::size_t slot : s.used) hashed.emplace_back(s.table[slot].key, s.table[slot].id);
           rebuild(capacity);
-          for (std::size_t v = 0; v < s.voxel_keys.size(); ++v) insert(s.voxel_keys[v], static_cast<int>(v));
+          for (const auto& [k, v] : hashed) insert(k, v);
         }
       }
       key1 = key0, id1 = id0;
@@ -219,8 +282,7 @@ VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, 
     s.point_voxel.push_back(id);
     grid.points.push_back(static_cast<int>(i));
   }
-  for (const std::size_t slot : s.used) s.table[slot].key = empty;
-  s.used.clear();
+  clear_tables();
   // Voxels in (z, y, x) cell order, as pcl::VoxelGrid orders them.
   const std::size_t m = s.voxel_keys.size();
   std::vector<std::pair<std::uint64_t, int>> order(m);
@@ -292,7 +354,7 @@ VoxelGrid voxelize_workspace(const Cloud& cloud, const Workspace& ws, float leaf
           return detail::finite_xyz(p) && p.x >= lo.x() && p.x <= hi.x() && p.y >= lo.y() && p.y <= hi.y() &&
                  p.z >= lo.z() && p.z <= hi.z();
         },
-        leaf, scratch);
+        leaf, scratch, detail::dense_cells(lo, hi, leaf));
   }
   if (!ws.centre) throw std::invalid_argument("finst::voxelize_workspace: the workspace has no centre yet");
   const Eigen::Vector3f c = *ws.centre;
@@ -304,7 +366,7 @@ VoxelGrid voxelize_workspace(const Cloud& cloud, const Workspace& ws, float leaf
         const float dx = p.x - c.x(), dy = p.y - c.y(), dz = p.z - c.z();
         return dx * dx + dy * dy + dz * dz <= r2;  // false for NaN
       },
-      leaf, scratch);
+      leaf, scratch, detail::dense_cells(c - Eigen::Vector3f::Constant(ws.radius), c + Eigen::Vector3f::Constant(ws.radius), leaf));
 }
 
 /// A plane n·p + d = 0 with unit normal n oriented towards the camera (the

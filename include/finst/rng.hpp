@@ -38,9 +38,10 @@ class Rng {
   /// Uniform in [0, 1), 53 random bits.
   double uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
   double uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
-  /// Uniform integer in [lo, hi].
+  /// Uniform integer in [lo, hi] (any lo ≤ hi: the span is taken in 64 bits).
   int integer(int lo, int hi) {
-    return lo + static_cast<int>(uniform() * static_cast<double>(hi - lo + 1));
+    const double span = static_cast<double>(std::int64_t{hi} - lo + 1);
+    return static_cast<int>(lo + static_cast<std::int64_t>(uniform() * span));
   }
   bool chance(double p) { return uniform() < p; }
   /// Standard normal (Box–Muller, both values used).

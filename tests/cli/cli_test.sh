@@ -78,6 +78,12 @@ check "frames of other point types and sizes in one folder" 0 "3 frames" -- "$fi
 sizes() { for f in "$1"/*.pcd; do grep -a -m1 '^POINTS' "$f"; done | tr '\n' ' '; }
 [ "$(sizes "$dir/mixed")" = "$(sizes "$dir/r11")" ] && ok "each labelled frame has its input's size" \
   || { echo "FAIL: sizes $(sizes "$dir/mixed") vs $(sizes "$dir/r11")"; failures=$((failures + 1)); }
+mkdir -p "$dir/nan"
+{ printf 'VERSION .7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 4\nHEIGHT 3\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 12\nDATA ascii\n'
+  for _ in $(seq 12); do echo "nan nan nan"; done; } > "$dir/nan/f0.pcd"
+check "an organized all-NaN frame is all background" 0 "1 frames" -- "$finst" run --input "$dir/nan" --output "$dir/r13"
+[ "$(wc -l < "$dir/r13/tracks.csv")" -eq 1 ] && ok "an all-NaN frame has no objects" \
+  || { echo "FAIL: objects in an all-NaN frame"; failures=$((failures + 1)); }
 "$finst" run --input "$dir/seq" --output "$dir/r12" >/dev/null 2>&1
 identical=1
 for f in "$dir/result"/*.pcd "$dir/result/tracks.csv"; do cmp -s "$f" "$dir/r12/$(basename "$f")" || identical=0; done
