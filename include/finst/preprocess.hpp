@@ -17,6 +17,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <array>
 #include <optional>
 #include <stdexcept>
 #include <vector>
@@ -81,8 +82,11 @@ struct VoxelScratch {
   std::vector<std::size_t> dense_used;
   std::vector<std::uint64_t> voxel_keys;
   std::vector<int> point_voxel;
-  std::vector<Eigen::Vector3f> sums;
-  std::vector<int> counts;
+  struct Sum {
+    float x, y, z;
+    int n;
+  };
+  std::vector<Sum> sums;  ///< per voxel: its points' coordinate sums and count (one cache line access)
 };
 }  // namespace detail
 
@@ -202,9 +206,9 @@ VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, 
   };
   s.voxel_keys.clear();
   s.sums.clear();
-  s.counts.clear();
   s.point_voxel.clear();
-  grid.points.clear();
+  s.point_voxel.reserve(n);
+  grid.points.reserve(n);
   const auto clear_tables = [&] {
     for (const std::size_t slot : s.used) s.table[slot].key = empty;
     s.used.clear();
@@ -218,10 +222,16 @@ VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, 
     const std::size_t cells = static_cast<std::size_t>(dext.x()) * static_cast<std::size_t>(dext.y()) * static_cast<std::size_t>(dext.z());
     if (s.dense.size() < cells) s.dense.assign(cells, -1);
   }
+  const auto add = [&](int id, const auto& p) {
+    auto& a = s.sums[static_cast<std::size_t>(id)];
+    a.x += p.x;
+    a.y += p.y;
+    a.z += p.z;
+    ++a.n;
+  };
   const auto new_voxel = [&](std::uint64_t key) {
     s.voxel_keys.push_back(key);
-    s.sums.push_back(Eigen::Vector3f::Zero());
-    s.counts.push_back(0);
+    s.sums.push_back({0.0f, 0.0f, 0.0f, 0});
     return static_cast<int>(s.voxel_keys.size() - 1);
   };
   std::uint64_t key0 = empty, key1 = empty;
@@ -247,8 +257,7 @@ VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, 
           id = s.dense[cell] = new_voxel((b(cz) << 42) | (b(cy) << 21) | b(cx));
           s.dense_used.push_back(cell);
         }
-        s.sums[static_cast<std::size_t>(id)] += Eigen::Vector3f(p.x, p.y, p.z);
-        ++s.counts[static_cast<std::size_t>(id)];
+        add(id, p);
         s.point_voxel.push_back(id);
         grid.points.push_back(static_cast<int>(i));
         continue;
@@ -277,17 +286,32 @@ VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, 
       key1 = key0, id1 = id0;
       key0 = key, id0 = id;
     }
-    s.sums[static_cast<std::size_t>(id)] += Eigen::Vector3f(p.x, p.y, p.z);
-    ++s.counts[static_cast<std::size_t>(id)];
+    add(id, p);
     s.point_voxel.push_back(id);
     grid.points.push_back(static_cast<int>(i));
   }
-  clear_tables();
   // Voxels in (z, y, x) cell order, as pcl::VoxelGrid orders them.
   const std::size_t m = s.voxel_keys.size();
   std::vector<std::pair<std::uint64_t, int>> order(m);
-  for (std::size_t v = 0; v < m; ++v) order[v] = {s.voxel_keys[v], static_cast<int>(v)};
-  std::sort(order.begin(), order.end());
+  if (box && s.used.empty()) {
+    // Every voxel in the dense box, whose cell index (x fastest) orders the
+    // voxels as their keys do: two counting-sort passes of 11 bits.
+    static_assert(kMaxDenseCells <= (std::int64_t{1} << 22), "two passes of 11 bits");
+    std::vector<int> ids(m), next(m);
+    for (std::size_t v = 0; v < m; ++v) ids[v] = static_cast<int>(v);
+    for (const int shift : {0, 11}) {
+      std::array<std::size_t, 2049> start{};
+      for (const int v : ids) ++start[((s.dense_used[static_cast<std::size_t>(v)] >> shift) & 2047) + 1];
+      for (std::size_t b2 = 1; b2 < start.size(); ++b2) start[b2] += start[b2 - 1];
+      for (const int v : ids) next[start[(s.dense_used[static_cast<std::size_t>(v)] >> shift) & 2047]++] = v;
+      ids.swap(next);
+    }
+    for (std::size_t r = 0; r < m; ++r) order[r] = {s.voxel_keys[static_cast<std::size_t>(ids[r])], ids[r]};
+  } else {
+    for (std::size_t v = 0; v < m; ++v) order[v] = {s.voxel_keys[v], static_cast<int>(v)};
+    std::sort(order.begin(), order.end());
+  }
+  clear_tables();
   std::vector<int> rank(m);
   grid.centroids.resize(m);
   grid.cells.resize(m);
@@ -295,8 +319,9 @@ VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, 
   for (std::size_t r = 0; r < m; ++r) {
     const std::size_t v = static_cast<std::size_t>(order[r].second);
     rank[v] = static_cast<int>(r);
-    grid.centroids[r] = s.sums[v] / static_cast<float>(s.counts[v]);
-    grid.counts[r] = s.counts[v];
+    const auto& a = s.sums[v];
+    grid.centroids[r] = Eigen::Vector3f(a.x, a.y, a.z) / static_cast<float>(a.n);
+    grid.counts[r] = a.n;
     const std::uint64_t key = order[r].first;
     const auto cell = [&](int at) { return static_cast<int>(static_cast<std::int64_t>((key >> at) & 0x1fffff) - (1 << 20)); };
     grid.cells[r] = Eigen::Vector3i(cell(0), cell(21), cell(42));
