@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <limits>
@@ -274,8 +275,11 @@ constexpr bool kSanitized = false;
 
 // 10,000 small frames of objects that come and go and touch
 // (LongRunStream): what the instance holds must stay bounded by the scene.
+// FINST_LONG_RUN_FRAMES shortens it (the sanitizer build runs 2,000: ten
+// times slower there, and its memory figures mean nothing).
 TEST(Reliability, TenThousandFramesHoldBoundedState) {
-  constexpr int kFrames = 10000;
+  const char* frames_env = std::getenv("FINST_LONG_RUN_FRAMES");
+  const int kFrames = frames_env ? std::max(1000, std::atoi(frames_env)) : 10000;
   finst::IndividuatorConfig config;  // the proposed method
   finst::Individuator<pcl::PointXYZRGB> ind(config);
   finst::testing::LongRunStream stream;
