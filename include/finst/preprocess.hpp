@@ -14,10 +14,10 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <limits>
-#include <array>
 #include <optional>
 #include <stdexcept>
 #include <vector>
@@ -151,12 +151,6 @@ std::vector<int> finite_indices(const Cloud& cloud) {
 
 namespace detail {
 
-/// The voxel grid of the points `cloud[i]` for which `select(i)` holds, i in
-/// [0, n) visited in order; the core of voxelize() and voxelize_workspace().
-/// One pass over the points: each point's cell key, its voxel through the
-/// last two keys seen (noise makes neighbouring points alternate between two
-/// voxels) or an open-addressing hash table of (key, id) slots kept empty
-/// between calls, at most half full, grown by doubling.
 /// A box of integer cells, inclusive, that the selected points lie in (a
 /// point outside it still works: it takes the hash table).
 struct CellBox {
@@ -177,6 +171,13 @@ inline std::optional<CellBox> dense_cells(const Eigen::Vector3f& lo, const Eigen
   return box;
 }
 
+/// The voxel grid of the points `cloud[i]` for which `select(i)` holds, i in
+/// [0, n) visited in order; the core of voxelize() and voxelize_workspace().
+/// One pass over the points: each point's cell; its voxel id from the dense
+/// table when `box` is given and holds the cell, otherwise through the last
+/// two keys seen (noise makes neighbouring points alternate between two
+/// voxels) or an open-addressing hash table of (key, id) slots kept empty
+/// between calls, at most half full, grown by doubling.
 template <typename Cloud, typename Select>
 VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, float leaf, VoxelScratch& s,
                             const std::optional<CellBox>& box = std::nullopt) {
