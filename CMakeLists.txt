@@ -92,9 +92,16 @@ endif()
 # ---------------------------------------------------------------- the tool
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
-add_executable(finst_cli src/cli/main.cpp src/cli/sim.cpp src/cli/run.cpp src/cli/config_json.cpp src/cli/eval.cpp
-  src/cli/render.cpp src/cli/bench.cpp)
+# The subcommands in a static library, so that the tests reach its parts
+# (images, plots, scoring) without going through argv.
+add_library(finst_cli_core STATIC src/cli/sim.cpp src/cli/run.cpp src/cli/config_json.cpp src/cli/eval.cpp
+  src/cli/render.cpp src/cli/report.cpp src/cli/bench.cpp src/cli/image.cpp src/cli/frame_image.cpp
+  src/cli/svg_plot.cpp src/cli/scoring.cpp src/cli/progress.cpp)
+target_include_directories(finst_cli_core PUBLIC "${PROJECT_SOURCE_DIR}/src/cli")
+target_link_libraries(finst_cli_core PUBLIC finst::finst CLI11::CLI11 PNG::PNG nlohmann_json::nlohmann_json)
+finst_target_warnings(finst_cli_core)
+add_executable(finst_cli src/cli/main.cpp)
 set_target_properties(finst_cli PROPERTIES OUTPUT_NAME finst)
-target_link_libraries(finst_cli PRIVATE finst::finst CLI11::CLI11 PNG::PNG nlohmann_json::nlohmann_json)
+target_link_libraries(finst_cli PRIVATE finst_cli_core)
 finst_target_warnings(finst_cli)
 install(TARGETS finst_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

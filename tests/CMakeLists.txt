@@ -10,11 +10,11 @@ finst_target_warnings(finst_core_tests)
 gtest_discover_tests(finst_core_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(finst_pcl_tests test_pcl_adaptors.cpp test_io.cpp test_sim.cpp test_front_end.cpp
-  test_pipeline.cpp test_reliability.cpp)
+  test_pipeline.cpp test_reliability.cpp test_cli_parts.cpp)
 # PCL's own filters and segmentation serve as the oracle of the front end.
 find_package(PCL 1.10 REQUIRED COMPONENTS filters sample_consensus search kdtree segmentation)
 find_package(Threads REQUIRED)
-target_link_libraries(finst_pcl_tests PRIVATE finst::finst GTest::gtest_main Threads::Threads
+target_link_libraries(finst_pcl_tests PRIVATE finst::finst finst_cli_core GTest::gtest_main Threads::Threads
   pcl_filters pcl_sample_consensus pcl_search pcl_kdtree pcl_segmentation)
 finst_target_warnings(finst_pcl_tests)
 # Real frames for oracle tests (SPEC §9); the tests skip when it is absent.

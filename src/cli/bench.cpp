@@ -3,6 +3,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "commands.hpp"
 #include "config_json.hpp"
+#include "series.hpp"
 
 #include "finst/eval/pmota.hpp"
 #include "finst/individuator.hpp"
@@ -32,28 +33,6 @@ std::vector<std::string> split_list(const std::string& s) {
     if (!item.empty()) out.push_back(item);
   return out;
 }
-
-struct Series {
-  std::vector<double> values;
-  double mean() const {
-    double s = 0;
-    for (const double v : values) s += v;
-    return values.empty() ? std::nan("") : s / static_cast<double>(values.size());
-  }
-  double stddev() const {
-    const double m = mean();
-    double s = 0;
-    for (const double v : values) s += (v - m) * (v - m);
-    return values.empty() ? std::nan("") : std::sqrt(s / static_cast<double>(values.size()));
-  }
-  double quantile(double q) const {
-    if (values.empty()) return std::nan("");
-    std::vector<double> v = values;
-    const auto k = static_cast<std::size_t>(std::min<double>(static_cast<double>(v.size() - 1), std::ceil(q * static_cast<double>(v.size())) - 1));
-    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-    return v[k];
-  }
-};
 
 struct Cell {
   Series pmota;     // per scored frame, all seeds

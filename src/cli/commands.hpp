@@ -17,6 +17,7 @@ Runner add_sim(CLI::App& app);
 Runner add_run(CLI::App& app);
 Runner add_eval(CLI::App& app);
 Runner add_render(CLI::App& app);
+Runner add_report(CLI::App& app);
 Runner add_bench(CLI::App& app);
 
 /// A progress line on stderr, only when stderr is a terminal.

@@ -1,9 +1,9 @@
 // finst eval — PMOTA of a result sequence against the truth.
 // SPDX-License-Identifier: BSD-3-Clause
 #include "commands.hpp"
+#include "scoring.hpp"
 
-#include "finst/eval/pmota.hpp"
-#include "finst/io/pcd_sequence.hpp"
+#include "finst/io/error.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -13,27 +13,6 @@
 
 namespace finst::cli {
 namespace fs = std::filesystem;
-
-namespace {
-
-std::vector<std::uint32_t> labels_of(const fs::path& file, const char* what) {
-  auto frame = io::read_frame<pcl::PointXYZ>(file);
-  if (!frame.has_truth) throw io::Error(file.string() + ": has no 'label' field, so it cannot serve as " + what);
-  return std::move(frame.truth);
-}
-
-std::uint32_t hand_label_of(const fs::path& truth_dir) {
-  const fs::path file = truth_dir / "truth.json";
-  std::ifstream in(file);
-  if (!in) throw io::Error(file.string() + ": --ignore-hand needs the truth.json that finst sim writes");
-  try {
-    return nlohmann::json::parse(in).at("hand_label").get<std::uint32_t>();
-  } catch (const nlohmann::json::exception& e) {
-    throw io::Error(file.string() + ": no usable 'hand_label': " + e.what());
-  }
-}
-
-}  // namespace
 
 Runner add_eval(CLI::App& app) {
   struct Options {
@@ -51,24 +30,11 @@ Runner add_eval(CLI::App& app) {
   app.add_option("--json", o->json, "Write metrics.json here");
   app.add_option("--csv", o->csv, "Write per-frame scores here");
   return [o] {
-    const io::PcdSequence truth(o->truth), result(o->result);
-    if (truth.size() != result.size())
-      throw io::Error(o->result + ": " + std::to_string(result.size()) + " frames, but the truth " + o->truth +
-                      " has " + std::to_string(truth.size()));
     eval::PmotaOptions options;
     options.ignore_labels = o->ignore;
     if (o->ignore_hand) options.ignore_labels.push_back(hand_label_of(o->truth));
     options.double_count_mismatches = o->double_count;
-    eval::PmotaAccumulator acc(options);
-    for (std::size_t i = 0; i < truth.size(); ++i) {
-      const auto g = labels_of(truth.path(i), "truth");
-      const auto h = labels_of(result.path(i), "a result");
-      if (g.size() != h.size())
-        throw io::Error(result.path(i).string() + ": " + std::to_string(h.size()) + " points, but its truth " +
-                        truth.path(i).string() + " has " + std::to_string(g.size()));
-      acc.add_frame(g, h);
-    }
-    const auto s = acc.summary();
+    const auto s = score_folders(o->truth, o->result, options);
     const auto num = [](double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); };
     if (!o->json.empty()) {
       nlohmann::json per_frame = nlohmann::json::array();

@@ -1,37 +1,11 @@
-// finst — command-line tools: simulate, run, evaluate, render, bench.
+// finst — command-line tools: simulate, run, evaluate, render, report, bench.
 // SPDX-License-Identifier: BSD-3-Clause
 #include "commands.hpp"
 
 #include "finst/io/error.hpp"
 #include "finst/version.hpp"
 
-#include <chrono>
-#include <cstdio>
 #include <iostream>
-#include <unistd.h>
-
-namespace finst::cli {
-
-Progress::Progress(std::string what)
-    : what_(std::move(what)),
-      tty_(::isatty(STDERR_FILENO) != 0),
-      start_(std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count()) {}
-
-void Progress::update(int done, int total) {
-  if (!tty_) return;
-  const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-  const double rate = done / std::max(now - start_, 1e-9);
-  const double eta = (total - done) / std::max(rate, 1e-9);
-  std::fprintf(stderr, "\r%s: frame %d/%d, %.1f frames/s, ETA %.0f s   ", what_.c_str(), done, total, rate, eta);
-  shown_ = true;
-}
-
-void Progress::finish() {
-  if (shown_) std::fprintf(stderr, "\n");
-  shown_ = false;
-}
-
-}  // namespace finst::cli
 
 int main(int argc, char** argv) {
   CLI::App app{"finst: find and track the individual objects on a table in RGB-D point-cloud sequences"};
@@ -47,6 +21,8 @@ int main(int argc, char** argv) {
   add("run", "Individuate every frame of a PCD folder: labelled frames, tracks.csv, run.json", finst::cli::add_run);
   add("eval", "Score a labelled result sequence against the truth (PMOTA, eq 11)", finst::cli::add_eval);
   add("render", "Draw PNG images of a labelled sequence", finst::cli::add_render);
+  add("report", "One self-contained HTML page for the runs of a sequence: Table I, Fig. 10, times, worst frames",
+      finst::cli::add_report);
   add("bench", "Table I: render scenarios in memory, run every method, print PMOTA and time per frame",
       finst::cli::add_bench);
   try {

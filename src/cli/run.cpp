@@ -3,6 +3,7 @@
 #include "commands.hpp"
 
 #include "config_json.hpp"
+#include "series.hpp"
 #include "finst/individuator.hpp"
 #include "finst/io/output_folder.hpp"
 #include "finst/io/pcd_sequence.hpp"
@@ -25,18 +26,10 @@ Eigen::Vector3f to_vector3f(const std::array<double, 3>& a) {
   return Eigen::Vector3d(a[0], a[1], a[2]).cast<float>();
 }
 
-struct Stats {
-  std::vector<double> values;
-  nlohmann::json summary() const {
-    if (values.empty()) return {{"mean", nullptr}, {"p50", nullptr}, {"p99", nullptr}};
-    std::vector<double> v = values;
-    std::sort(v.begin(), v.end());
-    double sum = 0;
-    for (const double x : v) sum += x;
-    const auto pct = [&](double p) { return v[std::min(v.size() - 1, static_cast<std::size_t>(p * (v.size() - 1) + 0.5))]; };
-    return {{"mean", sum / static_cast<double>(v.size())}, {"p50", pct(0.5)}, {"p99", pct(0.99)}};
-  }
-};
+nlohmann::json summary(const Series& s) {
+  if (s.values.empty()) return {{"mean", nullptr}, {"p50", nullptr}, {"p99", nullptr}};
+  return {{"mean", s.mean()}, {"p50", s.quantile(0.5)}, {"p99", s.quantile(0.99)}};
+}
 
 }  // namespace
 
@@ -77,7 +70,20 @@ Runner add_run(CLI::App& app) {
     const fs::path out(o->output);
     std::ofstream tracks(out / "tracks.csv");
     tracks << "frame,track_id,points,mean_x,mean_y,mean_z,state,rectified\n";
-    Stats total, front_end, tracking, crop_voxel, plane, cluster;
+    // Per-frame time of each stage: timing.csv (the report's plots) and run.json.
+    const std::vector<std::pair<const char*, double (*)(const StageTimings&)>> stages = {
+        {"total", [](const StageTimings& t) { return t.total_ms; }},
+        {"front_end", [](const StageTimings& t) { return t.front_end_ms; }},
+        {"crop_and_voxel_grid", [](const StageTimings& t) { return t.front_end.voxel_ms; }},
+        {"table_plane", [](const StageTimings& t) { return t.front_end.plane_ms; }},
+        {"clustering", [](const StageTimings& t) { return t.front_end.cluster_ms; }},
+        {"rectification", [](const StageTimings& t) { return t.rectification_ms; }},
+        {"tracking", [](const StageTimings& t) { return t.tracking_ms; }}};
+    std::vector<Series> times(stages.size());
+    std::ofstream timing(out / "timing.csv");
+    timing << "frame";
+    for (const auto& stage : stages) timing << ',' << stage.first << "_ms";
+    timing << '\n';
     Progress progress("finst run");
     std::size_t objects = 0;
     for (std::size_t k = 0; k < seq.size(); ++k) {
@@ -94,31 +100,32 @@ Runner add_run(CLI::App& app) {
       }
       for (const auto id : r.occluded) tracks << k << ',' << id << ",0,,,,occluded,none\n";
       objects += r.objects.size();
-      total.values.push_back(r.timings.total_ms);
-      front_end.values.push_back(r.timings.front_end_ms);
-      tracking.values.push_back(r.timings.tracking_ms);
-      crop_voxel.values.push_back(r.timings.front_end.voxel_ms);
-      plane.values.push_back(r.timings.front_end.plane_ms);
-      cluster.values.push_back(r.timings.front_end.cluster_ms);
+      timing << k;
+      for (std::size_t j = 0; j < stages.size(); ++j) {
+        const double ms = stages[j].second(r.timings);
+        times[j].add(ms);
+        char cell[32];
+        std::snprintf(cell, sizeof cell, ",%.4f", ms);
+        timing << cell;
+      }
+      timing << '\n';
       progress.update(static_cast<int>(k + 1), static_cast<int>(seq.size()));
     }
     progress.finish();
     if (!tracks) throw io::Error((out / "tracks.csv").string() + ": cannot write");
+    if (!timing) throw io::Error((out / "timing.csv").string() + ": cannot write");
+    nlohmann::json timing_ms;
+    for (std::size_t j = 0; j < stages.size(); ++j) timing_ms[stages[j].first] = summary(times[j]);
     const nlohmann::json run = {{"finst_version", finst::version()},
                                 {"input", o->input},
                                 {"frames", seq.size()},
                                 {"method", to_string(config.method)},
                                 {"parameters", config_to_json(config)},
                                 {"timing_ms",
-                                 {{"total", total.summary()},
-                                  {"front_end", front_end.summary()},
-                                  {"crop_and_voxel_grid", crop_voxel.summary()},
-                                  {"table_plane", plane.summary()},
-                                  {"clustering", cluster.summary()},
-                                  {"tracking", tracking.summary()}}}};
+                                 timing_ms}};
     std::ofstream(out / "run.json") << run.dump(2) << '\n';
     std::printf("finst run: %zu frames of %s, %zu objects in all, %.2f ms per frame (mean); labelled frames, "
-                "tracks.csv and run.json in %s\n",
+                "tracks.csv, timing.csv and run.json in %s\n",
                 seq.size(), o->input.c_str(), objects, run["timing_ms"]["total"]["mean"].get<double>(),
                 o->output.c_str());
     return 0;

@@ -29,7 +29,7 @@ Runner add_sim(CLI::App& app) {
   app.add_option("--encoding", o->encoding, "PCD encoding of the frames")
       ->check(CLI::IsMember({"binary", "binary_compressed"}))
       ->capture_default_str();
-  app.add_option("--out", o->out, "Output folder (new, empty, or written by finst before)")->required();
+  app.add_option("--output,--out", o->out, "Output folder (new, empty, or written by finst before)")->required();
   return [o] {
     sim::ScenarioConfig config;
     config.kind = sim::parse_scenario_kind(o->scenario);

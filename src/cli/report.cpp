@@ -1,0 +1,272 @@
+// finst report — one self-contained HTML file for the runs of a sequence:
+// the Table I summary, per-frame PMOTA of each method (the paper's Fig. 10),
+// per-frame time per stage, and the worst frames as thumbnails.
+// SPDX-License-Identifier: BSD-3-Clause
+#include "commands.hpp"
+#include "frame_image.hpp"
+#include "scoring.hpp"
+#include "series.hpp"
+#include "svg_plot.hpp"
+
+#include "finst/io/output_folder.hpp"
+#include "finst/io/pcd_sequence.hpp"
+#include "finst/version.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <sstream>
+
+namespace finst::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+// A finst run output folder and what the report shows of it.
+struct RunData {
+  std::string name;
+  fs::path folder;
+  std::vector<double> pmota;  // per frame; NaN where the truth has no object
+  std::optional<eval::PmotaSummary> score;
+  std::vector<std::string> stages;          // timing.csv columns after frame
+  std::vector<std::vector<double>> stage_ms;  // [stage][frame]
+  std::map<std::size_t, FrameEvents> events;
+  std::size_t frames = 0;
+};
+
+std::string method_of(const fs::path& folder) {
+  std::ifstream in(folder / "run.json");
+  if (!in) return folder.filename().string();
+  try {
+    return nlohmann::json::parse(in).at("method").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    throw io::Error((folder / "run.json").string() + ": no usable 'method': " + e.what());
+  }
+}
+
+void read_timing(const fs::path& file, RunData& run) {
+  std::ifstream in(file);
+  if (!in) return;
+  std::string line;
+  if (!std::getline(in, line)) return;
+  std::stringstream header(line);
+  std::string name;
+  std::getline(header, name, ',');
+  if (name != "frame") throw io::Error(file.string() + ": the first column must be 'frame' (is it a finst run timing.csv?)");
+  while (std::getline(header, name, ',')) {
+    if (name.size() > 3 && name.compare(name.size() - 3, 3, "_ms") == 0) name.resize(name.size() - 3);
+    run.stages.push_back(name);
+  }
+  run.stage_ms.assign(run.stages.size(), {});
+  for (std::size_t n = 2; std::getline(in, line); ++n) {
+    if (line.empty()) continue;
+    std::stringstream row(line);
+    std::string cell;
+    std::getline(row, cell, ',');
+    for (std::size_t j = 0; j < run.stages.size(); ++j) {
+      if (!std::getline(row, cell, ','))
+        throw io::Error(file.string() + ":" + std::to_string(n) + ": " + std::to_string(j + 1) + " of " +
+                        std::to_string(run.stages.size()) + " times");
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str() || *end != '\0')
+        throw io::Error(file.string() + ":" + std::to_string(n) + ": '" + cell + "' is not a number");
+      run.stage_ms[j].push_back(v);
+    }
+  }
+}
+
+const char* method_colour(const std::string& name) {
+  if (name == "proposed") return "#d62728";
+  if (name == "location_only" || name == "location") return "#1f77b4";
+  if (name == "feature_only" || name == "feature") return "#2ca02c";
+  return "#7f7f7f";
+}
+
+constexpr const char* stage_colours[] = {"#000000", "#1f77b4", "#17becf", "#bcbd22", "#9467bd", "#d62728", "#ff7f0e", "#8c564b"};
+
+std::string fixed(double v, int digits) {
+  if (!std::isfinite(v)) return "–";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+Series finite(const std::vector<double>& values) {
+  Series s;
+  for (const double v : values)
+    if (std::isfinite(v)) s.add(v);
+  return s;
+}
+
+const std::vector<double>* total_time(const RunData& run) {
+  for (std::size_t j = 0; j < run.stages.size(); ++j)
+    if (run.stages[j] == "total") return &run.stage_ms[j];
+  return nullptr;
+}
+
+// Frames to show: the `count` lowest-PMOTA scored frames (earliest first on
+// ties), or without truth the first, middle and last.
+std::vector<std::size_t> frames_to_show(const RunData& run, int count) {
+  std::vector<std::size_t> frames;
+  if (run.score) {
+    for (std::size_t i = 0; i < run.pmota.size(); ++i)
+      if (std::isfinite(run.pmota[i])) frames.push_back(i);
+    std::stable_sort(frames.begin(), frames.end(), [&](std::size_t a, std::size_t b) { return run.pmota[a] < run.pmota[b]; });
+    frames.resize(std::min(frames.size(), static_cast<std::size_t>(count)));
+  } else if (run.frames > 0) {
+    frames = {0, run.frames / 2, run.frames - 1};
+    frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
+  }
+  return frames;
+}
+
+}  // namespace
+
+Runner add_report(CLI::App& app) {
+  struct Options {
+    std::vector<std::string> results;
+    std::string truth, output;
+    bool ignore_hand = false;
+    int worst = 3;
+  };
+  auto o = std::make_shared<Options>();
+  app.add_option("--result", o->results, "A finst run output folder (repeat for each method)")->required();
+  app.add_option("--truth", o->truth, "Folder of the truth frames: per-frame PMOTA and the truth beside each thumbnail");
+  app.add_flag("--ignore-hand", o->ignore_hand, "Treat the hand of a finst sim sequence as background");
+  app.add_option("--worst", o->worst, "Thumbnails of the n worst frames of each method")
+      ->check(CLI::Range(0, 50))
+      ->capture_default_str();
+  app.add_option("--output", o->output, "Folder for report.html (never an input folder)")->required();
+  return [o] {
+    if (o->ignore_hand && o->truth.empty()) throw io::Error("--ignore-hand needs --truth");
+    std::optional<io::PcdSequence> truth;
+    std::vector<fs::path> inputs;
+    eval::PmotaOptions options;
+    if (!o->truth.empty()) {
+      truth.emplace(o->truth);
+      inputs.push_back(o->truth);
+      if (o->ignore_hand) options.ignore_labels.push_back(hand_label_of(o->truth));
+    }
+    std::vector<RunData> runs;
+    for (const auto& folder : o->results) {
+      RunData run;
+      run.folder = folder;
+      run.name = method_of(folder);
+      run.frames = io::PcdSequence(folder).size();
+      inputs.push_back(folder);
+      if (truth) {
+        run.score = score_folders(o->truth, folder, options);
+        for (const auto& f : run.score->per_frame) run.pmota.push_back(f.pmota);
+      }
+      read_timing(run.folder / "timing.csv", run);
+      run.events = read_rectification_events(run.folder / "tracks.csv");
+      runs.push_back(std::move(run));
+    }
+    for (auto& run : runs) {  // the same method twice: tell the columns apart by folder
+      const auto same = std::count_if(runs.begin(), runs.end(), [&](const RunData& r) { return r.name == run.name; });
+      if (same > 1) run.name += " (" + run.folder.filename().string() + ")";
+    }
+    io::prepare_output_folder(o->output, inputs);
+    const fs::path html_path = fs::path(o->output) / "report.html";
+
+    std::string html;
+    html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>finst report</title>\n";
+    html += "<style>\nbody{font-family:sans-serif;margin:2em;max-width:1500px}table{border-collapse:collapse}"
+            "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}"
+            "td.name,th.name{text-align:left}figure{display:inline-block;margin:0 1em 1em 0}"
+            "figcaption{font-size:small}img{image-rendering:pixelated}\n</style>\n</head>\n<body>\n";
+    html += "<h1>finst report</h1>\n<p>finst " + html_escape(finst::version()) + "; ";
+    html += truth ? "truth <code>" + html_escape(o->truth) + "</code>" + (o->ignore_hand ? " (hand not scored)" : "")
+                  : std::string("no truth given, so no PMOTA");
+    html += "; " + std::to_string(runs.size()) + " run(s).</p>\n";
+
+    // Table I.
+    html += "<h2>Summary (as the paper's Table I)</h2>\n<table class=\"summary\">\n<tr><th class=\"name\">method</th>"
+            "<th>PMOTA mean</th><th>std</th><th>pooled</th><th>ID switches</th><th>ms/frame mean</th><th>std</th>"
+            "<th>p99</th><th>frames</th><th class=\"name\">folder</th></tr>\n";
+    std::printf("%-24s %8s %7s %8s %5s %9s %7s %7s\n", "method", "PMOTA", "std", "pooled", "IDsw", "ms/frame", "std", "p99");
+    for (const auto& run : runs) {
+      const Series t = total_time(run) ? finite(*total_time(run)) : Series{};
+      const double pm = run.score ? run.score->pmota_mean : std::nan("");
+      const double ps = run.score ? run.score->pmota_std : std::nan("");
+      const double pp = run.score ? run.score->pmota_pooled : std::nan("");
+      const std::string idsw = run.score ? std::to_string(run.score->totals.id_switches) : "–";
+      html += "<tr><td class=\"name\">" + html_escape(run.name) + "</td><td>" + fixed(pm, 4) + "</td><td>" + fixed(ps, 4) +
+              "</td><td>" + fixed(pp, 4) + "</td><td>" + idsw + "</td><td>" + fixed(t.mean(), 2) + "</td><td>" +
+              fixed(t.stddev(), 2) + "</td><td>" + fixed(t.quantile(0.99), 2) + "</td><td>" + std::to_string(run.frames) +
+              "</td><td class=\"name\"><code>" + html_escape(run.folder.string()) + "</code></td></tr>\n";
+      std::printf("%-24s %8s %7s %8s %5s %9s %7s %7s\n", run.name.c_str(), fixed(pm, 4).c_str(), fixed(ps, 4).c_str(),
+                  fixed(pp, 4).c_str(), idsw.c_str(), fixed(t.mean(), 2).c_str(), fixed(t.stddev(), 2).c_str(),
+                  fixed(t.quantile(0.99), 2).c_str());
+    }
+    html += "</table>\n<p>PMOTA: eq 11 per frame, mean and population std over the frames with truth objects; pooled: "
+            "over all points of all frames. Time: the whole <code>process()</code> call per frame, from timing.csv.</p>\n";
+
+    if (truth) {
+      html += "<h2>PMOTA per frame (as the paper's Fig. 10)</h2>\n";
+      std::vector<PlotLine> all;
+      for (const auto& run : runs) all.push_back({run.name, method_colour(run.name), run.pmota});
+      PlotSpec spec{"plot pmota-all", "All methods", "frame", "PMOTA", 0, 1};
+      html += svg_line_plot(spec, all);
+      for (const auto& run : runs) {
+        PlotSpec one{"plot pmota", "PMOTA per frame: " + run.name, "frame", "PMOTA", 0, 1};
+        html += "<div class=\"method\">\n" + svg_line_plot(one, {{run.name, method_colour(run.name), run.pmota}}) + "</div>\n";
+      }
+    }
+
+    html += "<h2>Time per frame and stage</h2>\n";
+    for (const auto& run : runs) {
+      if (run.stages.empty()) {
+        html += "<p>" + html_escape(run.name) + ": no timing.csv in the folder.</p>\n";
+        continue;
+      }
+      std::vector<PlotLine> lines;
+      for (std::size_t j = 0; j < run.stages.size(); ++j)
+        lines.push_back({run.stages[j], stage_colours[j % std::size(stage_colours)], run.stage_ms[j]});
+      PlotSpec spec{"plot timing", "Time per stage: " + run.name, "frame", "ms", 0, 0};
+      html += "<div class=\"method\">\n" + svg_line_plot(spec, lines) + "</div>\n";
+    }
+
+    html += std::string("<h2>") + (truth ? "Worst frames" : "Frames") + "</h2>\n";
+    for (const auto& run : runs) {
+      const io::PcdSequence seq(run.folder);
+      html += "<h3>" + html_escape(run.name) + "</h3>\n";
+      for (const std::size_t k : frames_to_show(run, o->worst)) {
+        const auto frame = io::read_frame<pcl::PointXYZRGBL>(seq.path(k));
+        if (frame.cloud->height <= 1) {
+          html += "<p>frame " + std::to_string(k) + ": not organized, no image.</p>\n";
+          continue;
+        }
+        std::optional<io::Frame<pcl::PointXYZRGBL>> truth_frame;
+        if (truth) truth_frame = io::read_frame<pcl::PointXYZRGBL>(truth->path(k));
+        const auto ev = run.events.find(k);
+        const Image figure = frame_figure(*frame.cloud, seq.path(k).string(),
+                                          truth_frame ? truth_frame->cloud.get() : nullptr,
+                                          truth ? truth->path(k).string() : std::string(),
+                                          ev == run.events.end() ? FrameEvents{} : ev->second);
+        const Image thumb = downscale(figure, (figure.width + 719) / 720);
+        html += "<figure><img alt=\"frame " + std::to_string(k) + "\" width=\"" + std::to_string(thumb.width) +
+                "\" height=\"" + std::to_string(thumb.height) + "\" src=\"data:image/png;base64," +
+                base64(encode_png(thumb)) + "\"><figcaption>frame " + std::to_string(k) + " (" +
+                html_escape(seq.path(k).filename().string()) + ")" +
+                (run.score ? ", PMOTA " + fixed(run.pmota[k], 4) : std::string()) + "</figcaption></figure>\n";
+      }
+    }
+    html += "</body>\n</html>\n";
+    std::ofstream out(html_path, std::ios::binary);
+    out << html;
+    out.close();
+    if (!out) throw io::Error(html_path.string() + ": cannot write");
+    std::cout << "finst report: " << html_path.string() << '\n';
+    return 0;
+  };
+}
+
+}  // namespace finst::cli

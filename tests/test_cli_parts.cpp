@@ -1,0 +1,249 @@
+// The CLI's images, plots and report, through the subcommands themselves:
+// a hand-made labelled frame rendered and decoded back, a report of
+// hand-made runs with known scores.
+// SPDX-License-Identifier: BSD-3-Clause
+#include "commands.hpp"
+#include "frame_image.hpp"
+#include "image.hpp"
+#include "svg_plot.hpp"
+
+#include "finst/io/pcd_sequence.hpp"
+
+#include <gtest/gtest.h>
+#include <png.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <regex>
+#include <sstream>
+
+namespace {
+namespace fs = std::filesystem;
+using finst::cli::Rgb;
+
+fs::path fresh_folder(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("finst_test_cli_" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+// Runs a subcommand as `finst <args>` would, minus the process.
+int run_subcommand(finst::cli::Runner (*add)(CLI::App&), std::vector<std::string> args) {
+  CLI::App app;
+  const finst::cli::Runner run = add(app);
+  std::reverse(args.begin(), args.end());  // CLI11 takes them last first
+  app.parse(args);
+  return run();
+}
+
+struct Decoded {
+  int width = 0, height = 0;
+  std::vector<std::uint8_t> rgb;
+  Rgb at(int x, int y) const {
+    const std::size_t i = (static_cast<std::size_t>(y) * width + x) * 3;
+    return {rgb[i], rgb[i + 1], rgb[i + 2]};
+  }
+};
+
+Decoded read_png(const fs::path& file) {
+  png_image image{};
+  image.version = PNG_IMAGE_VERSION;
+  EXPECT_TRUE(png_image_begin_read_from_file(&image, file.string().c_str())) << file;
+  image.format = PNG_FORMAT_RGB;
+  Decoded d;
+  d.width = static_cast<int>(image.width), d.height = static_cast<int>(image.height);
+  d.rgb.resize(PNG_IMAGE_SIZE(image));
+  EXPECT_TRUE(png_image_finish_read(&image, nullptr, d.rgb.data(), 0, nullptr)) << file;
+  return d;
+}
+
+// 40 × 30 frame, every point at 1 m in grey (100, 100, 100): `label_a` on
+// columns 2-15, `label_b` on columns 24-37 (rows 2-27), one point without
+// depth at (20, 24), the rest background.
+pcl::PointCloud<pcl::PointXYZRGBL> tiny_frame(std::uint32_t label_a, std::uint32_t label_b) {
+  pcl::PointCloud<pcl::PointXYZRGBL> c;
+  c.resize(40 * 30);
+  c.width = 40, c.height = 30;
+  for (int y = 0; y < 30; ++y)
+    for (int x = 0; x < 40; ++x) {
+      auto& p = c.at(x, y);
+      p.x = 0.01f * static_cast<float>(x - 20), p.y = 0.01f * static_cast<float>(y - 15), p.z = 1;
+      p.r = p.g = p.b = 100;
+      p.label = 0;
+      if (y >= 2 && y <= 27 && x >= 2 && x <= 15) p.label = label_a;
+      if (y >= 2 && y <= 27 && x >= 24 && x <= 37) p.label = label_b;
+    }
+  c.at(20, 24).x = c.at(20, 24).y = c.at(20, 24).z = std::numeric_limits<float>::quiet_NaN();
+  return c;
+}
+
+void write_text(const fs::path& file, const std::string& text) { std::ofstream(file) << text; }
+
+TEST(CliRender, HandMadeFrameDecodesToTheDocumentedColours) {
+  const fs::path root = fresh_folder("render");
+  fs::create_directories(root / "result");
+  fs::create_directories(root / "truth");
+  finst::io::write_labelled(root / "result" / "f_0.pcd", tiny_frame(1, 2));
+  finst::io::write_labelled(root / "truth" / "f_0.pcd", tiny_frame(5, 0));
+  // Rectification split object 2 in frame 0.
+  write_text(root / "result" / "tracks.csv",
+             "frame,track_id,points,mean_x,mean_y,mean_z,state,rectified\n0,1,364,0,0,1,new,none\n"
+             "0,2,364,0,0,1,new,split\n");
+  ASSERT_EQ(0, run_subcommand(finst::cli::add_render, {"--input", (root / "result").string(), "--truth",
+                                                       (root / "truth").string(), "--output", (root / "png").string()}));
+  const Decoded png = read_png(root / "png" / "f_0.png");
+  ASSERT_EQ(png.width, 40 + 4 + 40);  // truth | 4 px gap | result
+  ASSERT_EQ(png.height, 30);
+  const int r = 44;  // the result's left edge
+  // docs/cli.md: 0.4 × camera + 0.6 × palette; label 1 (31, 119, 180), 2 (255, 127, 14), 5 (148, 103, 189).
+  EXPECT_EQ(png.at(r + 3, 24), (Rgb{59, 111, 148}));
+  EXPECT_EQ(png.at(r + 36, 24), (Rgb{193, 116, 48}));
+  EXPECT_EQ(png.at(3, 24), (Rgb{129, 102, 153}));      // truth label 5
+  EXPECT_EQ(png.at(36, 24), (Rgb{100, 100, 100}));     // truth has no second object
+  EXPECT_EQ(png.at(r + 18, 24), (Rgb{100, 100, 100}));  // background: the camera colour
+  EXPECT_EQ(png.at(r + 20, 24), (Rgb{0, 0, 0}));        // no depth
+  EXPECT_EQ(png.at(r + 23, 20), (Rgb{255, 255, 255}));  // the box around the split object
+  EXPECT_EQ(png.at(r + 1, 20), (Rgb{100, 100, 100}));   // none around the other
+  EXPECT_EQ(png.at(42, 10), (Rgb{0, 0, 0}));            // the gap
+  // The ID "1" at the object's pixel centre (8.5, 14.5): the 5 × 7 glyph's top
+  // stroke at column 2, its foot at columns 1-3, one outline cell around.
+  EXPECT_EQ(png.at(r + 9, 12), (Rgb{255, 255, 255}));
+  for (int x = 8; x <= 10; ++x) EXPECT_EQ(png.at(r + x, 18), (Rgb{255, 255, 255})) << x;
+  EXPECT_EQ(png.at(r + 7, 18), (Rgb{0, 0, 0}));
+  EXPECT_EQ(png.at(r + 10, 12), (Rgb{0, 0, 0}));
+  EXPECT_EQ(png.at(r + 11, 12), (Rgb{59, 111, 148}));  // two cells from the stroke: the object again
+}
+
+TEST(CliRender, RefusesWhatItCannotDraw) {
+  const fs::path root = fresh_folder("render_bad");
+  fs::create_directories(root / "flat");
+  auto cloud = tiny_frame(1, 2);
+  cloud.width = 40 * 30, cloud.height = 1;
+  finst::io::write_labelled(root / "flat" / "f_0.pcd", cloud);
+  try {
+    run_subcommand(finst::cli::add_render, {"--input", (root / "flat").string(), "--output", (root / "png").string()});
+    FAIL() << "an unorganized frame was drawn";
+  } catch (const finst::io::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("f_0.pcd: not an organized cloud"), std::string::npos) << e.what();
+  }
+  write_text(root / "flat" / "tracks.csv", "frame,track_id,rectified\n0,x,split\n");
+  try {
+    finst::cli::read_rectification_events(root / "flat" / "tracks.csv");
+    FAIL() << "a malformed tracks.csv was read";
+  } catch (const finst::io::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("tracks.csv:2"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CliImage, Base64MatchesRfc4648Vectors) {
+  const auto b64 = [](const std::string& s) { return finst::cli::base64(std::vector<std::uint8_t>(s.begin(), s.end())); };
+  EXPECT_EQ(b64(""), "");
+  EXPECT_EQ(b64("f"), "Zg==");
+  EXPECT_EQ(b64("fo"), "Zm8=");
+  EXPECT_EQ(b64("foo"), "Zm9v");
+  EXPECT_EQ(b64("foob"), "Zm9vYg==");
+  EXPECT_EQ(b64("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(b64("foobar"), "Zm9vYmFy");
+}
+
+TEST(CliPlot, TicksCoverTheRangeAtOneTwoFiveSteps) {
+  EXPECT_EQ(finst::cli::nice_ticks(0, 1, 5), (std::vector<double>{0, 0.2, 0.4, 0.6000000000000001, 0.8, 1}));
+  const auto t = finst::cli::nice_ticks(-0.3, 299, 8);
+  ASSERT_GE(t.size(), 2u);
+  EXPECT_DOUBLE_EQ(t[1] - t[0], 50);
+  EXPECT_DOUBLE_EQ(t.front(), 0);
+  EXPECT_DOUBLE_EQ(t.back(), 250);
+}
+
+// Tags balanced and nested, attribute values quoted, nothing fetched from
+// outside: what a strict reader of the report needs. Returns "" or the fault.
+std::string html_fault(const std::string& html) {
+  static const std::vector<std::string> void_elements = {"meta", "img", "br", "hr", "link", "input"};
+  std::vector<std::string> open;
+  std::size_t i = 0;
+  while ((i = html.find('<', i)) != std::string::npos) {
+    if (html.compare(i, 9, "<!DOCTYPE") == 0 || html.compare(i, 4, "<!--") == 0) {
+      i = html.find('>', i);
+      continue;
+    }
+    const std::size_t end = html.find('>', i);
+    if (end == std::string::npos) return "unterminated tag at " + std::to_string(i);
+    std::string tag = html.substr(i + 1, end - i - 1);
+    i = end + 1;
+    const bool closing = !tag.empty() && tag[0] == '/';
+    const bool self_closing = !tag.empty() && tag.back() == '/';
+    if (closing) tag.erase(0, 1);
+    if (self_closing) tag.pop_back();
+    std::smatch m;
+    if (!std::regex_match(tag, m, std::regex(R"(([a-zA-Z][a-zA-Z0-9]*)((\s+[a-zA-Z][a-zA-Z0-9:-]*="[^"<>]*")*)\s*)")))
+      return "malformed tag <" + tag.substr(0, 60) + ">";
+    const std::string name = m[1];
+    if (closing) {
+      if (open.empty() || open.back() != name) return "</" + name + "> closes " + (open.empty() ? "nothing" : open.back());
+      open.pop_back();
+    } else if (!self_closing && std::find(void_elements.begin(), void_elements.end(), name) == void_elements.end()) {
+      open.push_back(name);
+      if (name == "style") {  // raw text up to </style>
+        i = html.find("</style>", i);
+        if (i == std::string::npos) return "unterminated <style>";
+      }
+    }
+  }
+  if (!open.empty()) return "<" + open.back() + "> never closed";
+  return "";
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t i = text.find(what); i != std::string::npos; i = text.find(what, i + 1)) ++n;
+  return n;
+}
+
+TEST(CliReport, OnePlotPerMethodKnownScoresAndStrictHtml) {
+  const fs::path root = fresh_folder("report");
+  for (const char* f : {"truth", "perfect", "empty"}) fs::create_directories(root / f);
+  for (int k = 0; k < 3; ++k) {
+    const std::string name = "f_" + std::to_string(k) + ".pcd";
+    finst::io::write_labelled(root / "truth" / name, tiny_frame(1, 2));
+    finst::io::write_labelled(root / "perfect" / name, tiny_frame(7, 8));  // other IDs, same objects
+    finst::io::write_labelled(root / "empty" / name, tiny_frame(0, 0));    // finds nothing
+  }
+  write_text(root / "perfect" / "run.json", R"({"method": "proposed"})");
+  write_text(root / "empty" / "run.json", R"({"method": "location_only"})");
+  // 2 ms, 4 ms, 6 ms: mean 4, population std 1.633, p99 6.
+  write_text(root / "perfect" / "timing.csv", "frame,total_ms,tracking_ms\n0,2,1\n1,4,1\n2,6,1\n");
+  testing::internal::CaptureStdout();
+  ASSERT_EQ(0, run_subcommand(finst::cli::add_report,
+                              {"--truth", (root / "truth").string(), "--result", (root / "perfect").string(), "--result",
+                               (root / "empty").string(), "--output", (root / "report").string()}));
+  const std::string printed = testing::internal::GetCapturedStdout();
+  std::ifstream in(root / "report" / "report.html");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string html = ss.str();
+  EXPECT_EQ(html_fault(html), "");
+  EXPECT_EQ(count(html, "class=\"plot pmota\""), 2u);   // Fig. 10, one per method
+  EXPECT_EQ(count(html, "class=\"plot timing\""), 1u);  // the run without timing.csv says so
+  EXPECT_NE(html.find("no timing.csv"), std::string::npos);
+  // Table I rows: every point right (IDs differ, the matching is per frame) → 1; nothing found → 0.
+  EXPECT_TRUE(std::regex_search(html, std::regex("<td class=\"name\">proposed</td><td>1.0000</td><td>0.0000</td>"
+                                                 "<td>1.0000</td><td>0</td><td>4.00</td><td>1.63</td><td>6.00</td>")))
+      << html.substr(0, 3000);
+  EXPECT_TRUE(std::regex_search(html, std::regex("<td class=\"name\">location_only</td><td>0.0000</td>")));
+  EXPECT_NE(printed.find("proposed"), std::string::npos);
+  // Offline: images inline, nothing fetched.
+  EXPECT_EQ(count(html, "src=\"http"), 0u);
+  EXPECT_EQ(count(html, "href=\"http"), 0u);
+  EXPECT_EQ(count(html, "<script"), 0u);
+  // 3 worst frames of each method, PNG bytes (base64 of the signature).
+  EXPECT_EQ(count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 6u);
+  // The input folders are refused as the output.
+  EXPECT_THROW(run_subcommand(finst::cli::add_report, {"--result", (root / "perfect").string(), "--output",
+                                                       (root / "perfect").string()}),
+               finst::io::Error);
+}
+
+}  // namespace
