@@ -24,8 +24,12 @@ check() {  # check <description> <expected code> <stderr/stdout pattern or ""> -
   ok "$what"
 }
 
-check "help lists the subcommands" 0 "render" -- "$finst" --help
-check "each subcommand has help" 0 "--scenario" -- "$finst" sim --help
+check "help lists the subcommands" 0 "report" -- "$finst" --help
+check "the version" 0 "finst " -- "$finst" --version
+for sub in sim run eval render report bench; do
+  check "finst $sub --help" 0 "--" -- "$finst" "$sub" --help
+done
+check "sim's help names its flags" 0 "--scenario" -- "$finst" sim --help
 check "no subcommand is a usage error" 2 "" -- "$finst"
 check "an unknown flag is a usage error" 2 "bogus" -- "$finst" run --input "$dir" --output "$dir/o" --bogus
 check "a missing required option is a usage error" 2 "output" -- "$finst" run --input "$dir"
@@ -91,6 +95,33 @@ for f in "$dir/result"/*.pcd "$dir/result/tracks.csv"; do cmp -s "$f" "$dir/r12/
   || { echo "FAIL: a second run differs"; failures=$((failures + 1)); }
 [ "$contents" = "$(cd "$dir/seq" && find . -type f -exec md5sum {} + | sort | md5sum)" ] \
   && ok "no run wrote into its input folder" || { echo "FAIL: the input folder's files changed"; failures=$((failures + 1)); }
+
+# What a user sees (#8): render and report.
+check "render beside the truth" 0 "3 images" -- \
+  "$finst" render --input "$dir/result" --truth "$dir/seq" --output "$dir/png" --every 10
+[ "$(ls "$dir/png"/*.png | wc -l)" -eq 3 ] && head -c 8 "$dir/png/frame_00000.png" | grep -q PNG \
+  && ok "three PNG files" || { echo "FAIL: render outputs"; failures=$((failures + 1)); }
+check "render into the input is refused" 1 "input folder" -- \
+  "$finst" render --input "$dir/result" --output "$dir/result/png"
+check "render with a truth of another length is refused" 1 "frames, but the truth" -- \
+  "$finst" render --input "$dir/result" --truth "$dir/cut" --output "$dir/png2"
+check "render of unorganized frames says so" 1 "a_01.pcd: not an organized cloud" -- \
+  "$finst" render --input "$dir/r11" --output "$dir/png3"
+check "render of a missing folder names it" 1 "$dir/nowhere" -- "$finst" render --input "$dir/nowhere" --output "$dir/png4"
+check "render --every 0 is a usage error" 2 "every" -- "$finst" render --input "$dir/result" --output "$dir/png5" --every 0
+check "report of three methods" 0 "report.html" -- "$finst" report --truth "$dir/seq" --ignore-hand \
+  --result "$dir/result" --result "$dir/r5" --result "$dir/r6" --output "$dir/report"
+[ "$(grep -o 'class="plot pmota"' "$dir/report/report.html" | wc -l)" -eq 3 ] && ok "one PMOTA plot per method" \
+  || { echo "FAIL: PMOTA plots in the report"; failures=$((failures + 1)); }
+check "report prints the Table I summary" 0 "^feature " -- "$finst" report --truth "$dir/seq" \
+  --result "$dir/result" --result "$dir/r5" --output "$dir/report"
+check "report without truth has times only" 0 "report.html" -- "$finst" report --result "$dir/result" --output "$dir/report2"
+check "report --ignore-hand needs the truth" 1 "--truth" -- "$finst" report --ignore-hand --result "$dir/result" --output "$dir/report3"
+check "report of a result that is not of this truth" 1 "frames, but the truth" -- \
+  "$finst" report --truth "$dir/cut" --result "$dir/result" --output "$dir/report4"
+check "report without --result is a usage error" 2 "result" -- "$finst" report --output "$dir/report5"
+check "report into a result folder is refused" 1 "input folder" -- "$finst" report --result "$dir/result" --output "$dir/result"
+check "report into a folder finst did not make is refused" 1 "not empty" -- "$finst" report --result "$dir/result" --output "$dir/mixed"
 
 check "bench prints Table I" 0 "proposed" -- "$finst" bench --scenarios apart --seeds 7 --frames 30
 check "bench refuses a bad seed list" 1 "--seeds" -- "$finst" bench --seeds 1,x --frames 30
