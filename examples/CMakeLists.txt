@@ -5,3 +5,12 @@ finst_target_warnings(finst_fig5)
 add_executable(finst_mosd_segmentation mosd_segmentation.cpp)
 target_link_libraries(finst_mosd_segmentation PRIVATE finst::finst)
 finst_target_warnings(finst_mosd_segmentation)
+
+add_executable(finst_mosd_sequence mosd_sequence.cpp)
+target_link_libraries(finst_mosd_sequence PRIVATE finst::finst)
+finst_target_warnings(finst_mosd_sequence)
+
+find_package(Threads REQUIRED)
+add_executable(finst_stream stream_latency.cpp)
+target_link_libraries(finst_stream PRIVATE finst::finst Threads::Threads)
+finst_target_warnings(finst_stream)

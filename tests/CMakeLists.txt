@@ -52,3 +52,29 @@ set_tests_properties(finst_consumer_without_c PROPERTIES FIXTURES_REQUIRED finst
 add_test(NAME finst_cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh" $<TARGET_FILE:finst_cli>
   "${CMAKE_CURRENT_BINARY_DIR}/cli_scratch")
 set_tests_properties(finst_cli PROPERTIES TIMEOUT 600)
+
+# The examples as a user builds and runs them (#8): examples/minimal is a
+# downstream project of its own, built against the staged install and run on
+# a short rendered sequence; the in-tree examples run briefly.
+add_test(NAME finst_example_frames
+  COMMAND finst_cli sim --scenario apart --seed 3 --frames 30 --output "${CMAKE_CURRENT_BINARY_DIR}/example_frames")
+set_tests_properties(finst_example_frames PROPERTIES FIXTURES_SETUP finst_example_frames)
+add_test(NAME finst_example_minimal
+  COMMAND "${CMAKE_CTEST_COMMAND}" --build-and-test
+    "${PROJECT_SOURCE_DIR}/examples/minimal" "${CMAKE_CURRENT_BINARY_DIR}/example_minimal"
+    --build-generator "${CMAKE_GENERATOR}"
+    --build-options "-DCMAKE_PREFIX_PATH=${FINST_STAGING}" "-DCMAKE_BUILD_TYPE=$<CONFIG>"
+      "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}"
+    --test-command finst_minimal "${CMAKE_CURRENT_BINARY_DIR}/example_frames")
+set_tests_properties(finst_example_minimal PROPERTIES FIXTURES_REQUIRED "finst_staged;finst_example_frames" TIMEOUT 900
+  PASS_REGULAR_EXPRESSION "frame 29 \\([0-9.]+ ms\\): \\[id [0-9]+, [0-9]+ points at .*\\[id .*\\[id ")
+if(FINST_BUILD_EXAMPLES)
+  add_test(NAME finst_example_stream COMMAND finst_stream 40 apart)
+  set_tests_properties(finst_example_stream PROPERTIES TIMEOUT 300
+    PASS_REGULAR_EXPRESSION "[0-9]+ frames individuated, [0-9]+ dropped")
+  if(EXISTS "${PROJECT_SOURCE_DIR}/../shared/data/mosd/learn")
+    add_test(NAME finst_example_mosd_sequence
+      COMMAND finst_mosd_sequence "${PROJECT_SOURCE_DIR}/../shared/data/mosd/learn" 17 24)
+    set_tests_properties(finst_example_mosd_sequence PROPERTIES TIMEOUT 300 PASS_REGULAR_EXPRESSION "\\| learn24 \\|")
+  endif()
+endif()

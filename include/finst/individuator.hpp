@@ -105,6 +105,19 @@ struct StageTimings {
   FrontEndTimings front_end;  ///< the front end's steps
 };
 
+/// What the ambiguity graph decided in a frame (the proposed method; all
+/// zero with the other methods and on the first frame's empty graph).
+struct GraphDecision {
+  int previous_objects = 0;    ///< true objects of the last frame(s) in the graph
+  int candidates = 0;          ///< this frame's segments
+  int clear = 0;               ///< candidates matched one-to-one with a previous object
+  int new_objects = 0;         ///< candidates without an arc
+  int unobserved = 0;          ///< previous objects without an arc
+  int falsely_separated = 0;   ///< previous objects seen as ≥ 2 candidates (merged back)
+  int separated_parts = 0;     ///< the candidates those consist of
+  int falsely_merged = 0;      ///< candidates holding ≥ 2 previous objects (split by feature)
+};
+
 struct FrameResult {
   /// One label per input point, in input order (a label image for an
   /// organized cloud): 0 = background (table, outside the workspace, no depth,
@@ -112,6 +125,7 @@ struct FrameResult {
   std::vector<std::uint32_t> labels;
   std::vector<TrackedObject> objects;   ///< this frame's objects, largest first
   std::vector<std::uint32_t> occluded;  ///< live tracks not seen this frame
+  GraphDecision graph;                  ///< proposed method: the ambiguity graph's classification
   StageTimings timings;
 };
 
@@ -152,6 +166,7 @@ class Individuator {
     FrontEndFrame f = front_end_.process(cloud);
     const auto t1 = clock::now();
     std::vector<Object> objects;
+    decision_ = GraphDecision{};
     if (config_.method != Method::location_only) {
       cloud_ = &cloud;
       voxel_of_point_.assign(cloud.size(), -1);
@@ -180,6 +195,7 @@ class Individuator {
                                         objects[k].rectified});
     }
     r.occluded = assignment.unseen;
+    r.graph = decision_;
     if (config_.method != Method::location_only) {
       // This frame's objects, and those of earlier frames not seen in it for
       // a while (occluded): an object hidden under the hand must still be
@@ -403,6 +419,19 @@ class Individuator {
     for (const auto& p : previous_) before.push_back(p.gaussian);
     for (const auto& s : f.segments) now.push_back(s.gaussian);
     const Ambiguity a = ambiguity_test(before, now, config_.rectification.graph);
+    decision_ = GraphDecision{};
+    decision_.previous_objects = static_cast<int>(before.size());
+    decision_.candidates = static_cast<int>(now.size());
+    for (const auto& cand : a.candidates) {
+      decision_.clear += cand.kind == CandidateKind::matched;
+      decision_.new_objects += cand.kind == CandidateKind::new_object;
+      decision_.separated_parts += cand.kind == CandidateKind::separated_part;
+      decision_.falsely_merged += cand.kind == CandidateKind::merged;
+    }
+    for (std::size_t p = 0; p < a.separated.size(); ++p) {
+      decision_.falsely_separated += !a.separated[p].empty();
+      decision_.unobserved += a.unobserved[p];
+    }
     std::vector<Object> out;
     std::vector<bool> used_previous(previous_.size(), false);
     for (std::size_t c = 0; c < f.segments.size(); ++c) {
@@ -510,6 +539,7 @@ class Individuator {
   }
 
   IndividuatorConfig config_;
+  GraphDecision decision_;  // of the frame in process()
   LocationFrontEnd front_end_;
   Imft<double> tracker_;
   std::vector<Previous> previous_;
