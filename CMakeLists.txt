@@ -89,6 +89,18 @@ if(FINST_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 
+# ------------------------------------------------------------- API reference
+# `cmake --build <build> --target finst_docs` writes <build>/doxygen/html from
+# docs/Doxyfile, when Doxygen is installed (it is not needed otherwise).
+find_package(Doxygen QUIET)
+if(DOXYGEN_FOUND AND FINST_TOP_LEVEL)
+  file(WRITE "${CMAKE_CURRENT_BINARY_DIR}/Doxyfile.build"
+    "@INCLUDE = ${PROJECT_SOURCE_DIR}/docs/Doxyfile\nOUTPUT_DIRECTORY = ${CMAKE_CURRENT_BINARY_DIR}/doxygen\n")
+  add_custom_target(finst_docs COMMAND Doxygen::doxygen "${CMAKE_CURRENT_BINARY_DIR}/Doxyfile.build"
+    WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}" COMMENT "API reference in ${CMAKE_CURRENT_BINARY_DIR}/doxygen/html"
+    VERBATIM)
+endif()
+
 # ---------------------------------------------------------------- the tool
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)

@@ -66,7 +66,7 @@ struct PmotaSummary {
 };
 
 /// Accumulates PMOTA frame by frame. Per frame t (SPEC §7):
-///  1. overlaps C[i, h] = #points with truth i and hypothesis h (both ≠ 0);
+///  1. overlaps C[i, h] = the number of points with truth i and hypothesis h (both ≠ 0);
 ///  2. correspondence M_t: an object keeps the track it was last matched to
 ///     while their overlap is > 0 and the track is still free (objects in
 ///     ascending ID order), the rest are matched by maximum total overlap
