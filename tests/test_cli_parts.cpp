@@ -3,6 +3,7 @@
 // hand-made runs with known scores.
 // SPDX-License-Identifier: BSD-3-Clause
 #include "commands.hpp"
+#include "config_json.hpp"
 #include "frame_image.hpp"
 #include "image.hpp"
 #include "svg_plot.hpp"
@@ -244,6 +245,49 @@ TEST(CliReport, OnePlotPerMethodKnownScoresAndStrictHtml) {
   EXPECT_THROW(run_subcommand(finst::cli::add_report, {"--result", (root / "perfect").string(), "--output",
                                                        (root / "perfect").string()}),
                finst::io::Error);
+}
+
+TEST(CliConfig, EveryParameterRoundTripsAndTyposAreNamed) {
+  const fs::path root = fresh_folder("config");
+  write_text(root / "c.json", R"({"method": "location",
+    "front_end": {"band": {"height_margin": 0.007, "enabled": false}, "workspace": {"centre": [0.1, 0.2, 1.3]},
+                  "clustering": {"min_size": 12}},
+    "rectification": {"graph": {"gate": "normalized_l2"}, "keep_unobserved": 4},
+    "tracker": {"window": 7}})");
+  const finst::IndividuatorConfig c = finst::cli::read_config_file((root / "c.json").string());
+  EXPECT_EQ(c.method, finst::Method::location_only);
+  EXPECT_FLOAT_EQ(c.front_end.band.height_margin, 0.007f);
+  EXPECT_FALSE(c.front_end.band.enabled);
+  ASSERT_TRUE(c.front_end.workspace.centre.has_value());
+  EXPECT_FLOAT_EQ(c.front_end.workspace.centre->z(), 1.3f);
+  EXPECT_EQ(c.front_end.clustering.min_size, 12u);
+  EXPECT_EQ(c.rectification.graph.gate, finst::AmbiguityGate::normalized_l2);
+  EXPECT_EQ(c.rectification.keep_unobserved, 4);
+  EXPECT_EQ(c.tracker.window, 7);
+  EXPECT_EQ(c.front_end.leaf, finst::IndividuatorConfig{}.front_end.leaf);  // absent: the default
+  // What run.json records reads back to the same configuration.
+  const nlohmann::json j = finst::cli::config_to_json(c);
+  EXPECT_EQ(j["front_end"]["band"]["height_margin"].get<float>(), 0.007f);
+  write_text(root / "again.json", j.dump());
+  EXPECT_EQ(finst::cli::config_to_json(finst::cli::read_config_file((root / "again.json").string())), j);
+  // A typo, a wrong type, a negative count: each named.
+  const auto error_of = [&](const std::string& text) {
+    write_text(root / "bad.json", text);
+    try {
+      finst::cli::read_config_file((root / "bad.json").string());
+    } catch (const finst::io::Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(error_of(R"({"front_end": {"band": {"hieght_margin": 0.01}}})").find("'front_end.band.hieght_margin' is not a parameter"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"tracker": {"window": "five"}})").find("'tracker.window' must be an integer"), std::string::npos);
+  EXPECT_NE(error_of(R"({"front_end": {"clustering": {"min_size": -3}}})").find("'front_end.clustering.min_size'"),
+            std::string::npos);
+  EXPECT_NE(error_of(R"({"tracker": {"window": 10000000000}})").find("'tracker.window' is out of range"), std::string::npos);
+  EXPECT_NE(error_of(R"({"front_end": 3})").find("'front_end' must be an object"), std::string::npos);
+  EXPECT_NE(error_of(R"({"tracker": {"window": 0}})").find("window"), std::string::npos);  // validated
 }
 
 }  // namespace

@@ -4,103 +4,95 @@
 
 #include "finst/io/error.hpp"
 
+#include <cstdint>
 #include <fstream>
+#include <limits>
+#include <set>
 
 namespace finst::cli {
 using nlohmann::json;
 
-json config_to_json(const IndividuatorConfig& c) {
-  const auto& fe = c.front_end;
-  json ws = {{"radius", fe.workspace.radius}};
-  if (fe.workspace.centre) ws["centre"] = {fe.workspace.centre->x(), fe.workspace.centre->y(), fe.workspace.centre->z()};
-  if (fe.workspace.is_box()) {
-    ws["box_min"] = {fe.workspace.box_min->x(), fe.workspace.box_min->y(), fe.workspace.box_min->z()};
-    ws["box_max"] = {fe.workspace.box_max->x(), fe.workspace.box_max->y(), fe.workspace.box_max->z()};
-  }
-  return {{"method", to_string(c.method)},
-          {"front_end",
-           {{"workspace", ws},
-            {"leaf", fe.leaf},
-            {"plane",
-             {{"threshold", fe.plane.threshold},
-              {"max_iterations", fe.plane.max_iterations},
-              {"seed", fe.plane.seed},
-              {"min_inlier_fraction", fe.plane.min_inlier_fraction},
-              {"min_inliers", fe.plane.min_inliers},
-              {"reuse_fraction", fe.plane.reuse_fraction}}},
-            {"clustering",
-             {{"tolerance", fe.clustering.tolerance},
-              {"min_size", fe.clustering.min_size},
-              {"max_size", fe.clustering.max_size}}}}},
-          {"rectification",
-           {{"graph",
-             {{"gate", c.rectification.graph.gate == AmbiguityGate::mean_gate ? "mean_gate" : "normalized_l2"},
-              {"alpha", c.rectification.graph.alpha},
-              {"parent_is_larger", c.rectification.graph.parent_is_larger}}},
-            {"gmm",
-             {{"points_per_component", c.rectification.gmm.points_per_component},
-              {"max_components", c.rectification.gmm.max_components},
-              {"max_iterations", c.rectification.gmm.max_iterations},
-              {"seed", c.rectification.gmm.seed}}},
-            {"registration",
-             {{"outlier_weight", c.rectification.registration.outlier_weight},
-              {"sensor_noise", c.rectification.registration.sensor_noise},
-              {"initial_noise", c.rectification.registration.initial_noise},
-              {"annealing", c.rectification.registration.annealing},
-              {"max_iterations", c.rectification.registration.max_iterations},
-              {"cutoff", c.rectification.registration.cutoff}}},
-            {"gsf",
-             {{"max_hypotheses", c.rectification.gsf.max_hypotheses},
-              {"process_translation", c.rectification.gsf.process_translation},
-              {"process_rotation", c.rectification.gsf.process_rotation},
-              {"spawn_yaw", c.rectification.gsf.spawn_yaw},
-              {"support_ratio", c.rectification.gsf.support_ratio}}},
-            {"keep_unobserved", c.rectification.keep_unobserved},
-            {"min_part_voxels", c.rectification.min_part_voxels},
-            {"max_change_kl", c.rectification.max_change_kl},
-            {"min_new_voxels", c.rectification.min_new_voxels},
-            {"inside_mahalanobis", c.rectification.inside_mahalanobis}}},
-          {"tracker",
-           {{"window", c.tracker.window},
-            {"distance_floor", c.tracker.distance_floor},
-            {"max_distance", c.tracker.max_distance},
-            {"min_weight", c.tracker.min_weight},
-            {"skip_penalty", c.tracker.skip_penalty}}}};
-}
-
 namespace {
 
-struct Reader {
-  std::string file;
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw io::Error(file + ": '" + key + "' " + what);
-  }
-  // Checks that `j` is an object with no keys outside `known`.
-  void keys(const json& j, const std::string& where, std::initializer_list<const char*> known) const {
-    if (!j.is_object()) fail(where, "must be an object");
-    for (auto it = j.begin(); it != j.end(); ++it) {
-      bool ok = false;
-      for (const char* k : known) ok = ok || it.key() == k;
-      if (!ok) fail(where.empty() ? it.key() : where + "." + it.key(), "is not a parameter (see docs/parameters.md)");
-    }
-  }
-  template <typename T>
-  void get(const json& j, const char* key, const std::string& where, T& out) const {
-    if (!j.contains(key)) return;
-    try {
-      out = j.at(key).get<T>();
-    } catch (const json::exception&) {
-      fail(where + key, "has the wrong type");
-    }
-  }
-  Eigen::Vector3f vec3(const json& j, const std::string& key) const {
-    if (!j.is_array() || j.size() != 3 || !j[0].is_number() || !j[1].is_number() || !j[2].is_number())
-      fail(key, "must be an array of 3 numbers");
-    return {j[0].get<float>(), j[1].get<float>(), j[2].get<float>()};
-  }
-};
+// Every scalar parameter once, by its dotted JSON path: writing run.json and
+// reading --config both walk this table, so neither can miss a field.
+// The method, the workspace's optional vectors and the gate (an enum) are
+// handled beside it.
+template <typename Config, typename Visit>
+void for_each_scalar(Config& c, Visit&& v) {
+  auto& fe = c.front_end;
+  v("front_end.workspace.radius", fe.workspace.radius);
+  v("front_end.leaf", fe.leaf);
+  v("front_end.plane.threshold", fe.plane.threshold);
+  v("front_end.plane.max_iterations", fe.plane.max_iterations);
+  v("front_end.plane.seed", fe.plane.seed);
+  v("front_end.plane.min_inlier_fraction", fe.plane.min_inlier_fraction);
+  v("front_end.plane.min_inliers", fe.plane.min_inliers);
+  v("front_end.plane.reuse_fraction", fe.plane.reuse_fraction);
+  v("front_end.clustering.tolerance", fe.clustering.tolerance);
+  v("front_end.clustering.min_size", fe.clustering.min_size);
+  v("front_end.clustering.max_size", fe.clustering.max_size);
+  v("front_end.band.enabled", fe.band.enabled);
+  v("front_end.band.height_margin", fe.band.height_margin);
+  v("front_end.band.footprint_margin", fe.band.footprint_margin);
+  auto& rc = c.rectification;
+  v("rectification.graph.alpha", rc.graph.alpha);
+  v("rectification.graph.parent_is_larger", rc.graph.parent_is_larger);
+  v("rectification.gmm.points_per_component", rc.gmm.points_per_component);
+  v("rectification.gmm.max_components", rc.gmm.max_components);
+  v("rectification.gmm.max_iterations", rc.gmm.max_iterations);
+  v("rectification.gmm.seed", rc.gmm.seed);
+  v("rectification.registration.outlier_weight", rc.registration.outlier_weight);
+  v("rectification.registration.sensor_noise", rc.registration.sensor_noise);
+  v("rectification.registration.initial_noise", rc.registration.initial_noise);
+  v("rectification.registration.annealing", rc.registration.annealing);
+  v("rectification.registration.max_iterations", rc.registration.max_iterations);
+  v("rectification.registration.cutoff", rc.registration.cutoff);
+  v("rectification.gsf.max_hypotheses", rc.gsf.max_hypotheses);
+  v("rectification.gsf.process_translation", rc.gsf.process_translation);
+  v("rectification.gsf.process_rotation", rc.gsf.process_rotation);
+  v("rectification.gsf.spawn_yaw", rc.gsf.spawn_yaw);
+  v("rectification.gsf.support_ratio", rc.gsf.support_ratio);
+  v("rectification.keep_unobserved", rc.keep_unobserved);
+  v("rectification.min_part_voxels", rc.min_part_voxels);
+  v("rectification.max_change_kl", rc.max_change_kl);
+  v("rectification.min_new_voxels", rc.min_new_voxels);
+  v("rectification.inside_mahalanobis", rc.inside_mahalanobis);
+  v("tracker.window", c.tracker.window);
+  v("tracker.distance_floor", c.tracker.distance_floor);
+  v("tracker.max_distance", c.tracker.max_distance);
+  v("tracker.min_weight", c.tracker.min_weight);
+  v("tracker.skip_penalty", c.tracker.skip_penalty);
+}
+
+// The optional 3-vectors of the workspace.
+template <typename Config, typename Visit>
+void for_each_vector(Config& c, Visit&& v) {
+  v("front_end.workspace.centre", c.front_end.workspace.centre);
+  v("front_end.workspace.box_min", c.front_end.workspace.box_min);
+  v("front_end.workspace.box_max", c.front_end.workspace.box_max);
+}
+
+constexpr const char* gate_path = "rectification.graph.gate";
+
+json::json_pointer pointer(const std::string& dotted) {
+  std::string p = "/" + dotted;
+  for (char& ch : p)
+    if (ch == '.') ch = '/';
+  return json::json_pointer(p);
+}
 
 }  // namespace
+
+json config_to_json(const IndividuatorConfig& c) {
+  json j = {{"method", to_string(c.method)}};
+  for_each_scalar(c, [&](const char* path, const auto& value) { j[pointer(path)] = value; });
+  for_each_vector(c, [&](const char* path, const std::optional<Eigen::Vector3f>& v) {
+    if (v) j[pointer(path)] = {v->x(), v->y(), v->z()};
+  });
+  j[pointer(gate_path)] = c.rectification.graph.gate == AmbiguityGate::mean_gate ? "mean_gate" : "normalized_l2";
+  return j;
+}
 
 IndividuatorConfig read_config_file(const std::string& path) {
   std::ifstream in(path);
@@ -111,109 +103,71 @@ IndividuatorConfig read_config_file(const std::string& path) {
   } catch (const json::exception& e) {
     throw io::Error(path + ": not valid JSON: " + e.what());
   }
-  const Reader r{path};
+  const auto fail = [&](const std::string& key, const std::string& what) -> io::Error {
+    return io::Error(path + ": '" + key + "' " + what);
+  };
   IndividuatorConfig c;
-  r.keys(j, "", {"method", "front_end", "rectification", "tracker"});
+  // The known leaves and the sections above them.
+  std::set<std::string> leaves = {"method", gate_path}, sections = {""};
+  const auto known = [&](const char* p, const auto&) { leaves.insert(p); };
+  for_each_scalar(c, known);
+  for_each_vector(c, known);
+  for (const std::string& leaf : leaves)
+    for (std::size_t dot = leaf.find('.'); dot != std::string::npos; dot = leaf.find('.', dot + 1))
+      sections.insert(leaf.substr(0, dot));
+  // Every key of the file must be a known leaf or section (a typo must not pass silently).
+  const auto check = [&](const auto& self, const json& node, const std::string& where) -> void {
+    if (!node.is_object()) throw fail(where.empty() ? "(top level)" : where, "must be an object");
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      const std::string key = where.empty() ? it.key() : where + "." + it.key();
+      if (sections.count(key))
+        self(self, it.value(), key);
+      else if (!leaves.count(key))
+        throw fail(key, "is not a parameter (see docs/parameters.md)");
+    }
+  };
+  check(check, j, "");
+  for_each_scalar(c, [&](const char* p, auto& value) {
+    const auto ptr = pointer(p);
+    if (!j.contains(ptr)) return;
+    const json& v = j.at(ptr);
+    using T = std::decay_t<decltype(value)>;
+    const bool ok = std::is_same_v<T, bool> ? v.is_boolean()
+                    : std::is_integral_v<T> ? v.is_number_integer() && (std::is_signed_v<T> || v.is_number_unsigned())
+                                            : v.is_number();
+    if (!ok) throw fail(p, std::is_same_v<T, bool> ? "must be true or false" : std::is_integral_v<T> ? "must be an integer" : "must be a number");
+    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+      const bool fits = v.is_number_unsigned()
+                            ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
+                            : v.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<T>::min());
+      if (!fits) throw fail(p, "is out of range");
+    }
+    value = v.get<T>();
+  });
+  for_each_vector(c, [&](const char* p, std::optional<Eigen::Vector3f>& value) {
+    const auto ptr = pointer(p);
+    if (!j.contains(ptr)) return;
+    const json& v = j.at(ptr);
+    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+      throw fail(p, "must be an array of 3 numbers");
+    value = Eigen::Vector3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
+  });
   if (j.contains("method")) {
-    std::string m;
-    r.get(j, "method", "", m);
+    if (!j["method"].is_string()) throw fail("method", "must be a string");
     try {
-      c.method = parse_method(m);
+      c.method = parse_method(j["method"].get<std::string>());
     } catch (const std::invalid_argument& e) {
-      r.fail("method", e.what());
+      throw fail("method", e.what());
     }
   }
-  if (j.contains("front_end")) {
-    const json& f = j["front_end"];
-    r.keys(f, "front_end", {"workspace", "leaf", "plane", "clustering"});
-    r.get(f, "leaf", "front_end.", c.front_end.leaf);
-    if (f.contains("workspace")) {
-      const json& w = f["workspace"];
-      r.keys(w, "front_end.workspace", {"radius", "centre", "box_min", "box_max"});
-      r.get(w, "radius", "front_end.workspace.", c.front_end.workspace.radius);
-      if (w.contains("centre")) c.front_end.workspace.centre = r.vec3(w["centre"], "front_end.workspace.centre");
-      if (w.contains("box_min")) c.front_end.workspace.box_min = r.vec3(w["box_min"], "front_end.workspace.box_min");
-      if (w.contains("box_max")) c.front_end.workspace.box_max = r.vec3(w["box_max"], "front_end.workspace.box_max");
-    }
-    if (f.contains("plane")) {
-      const json& p = f["plane"];
-      r.keys(p, "front_end.plane", {"threshold", "max_iterations", "seed", "min_inlier_fraction", "min_inliers", "reuse_fraction"});
-      r.get(p, "threshold", "front_end.plane.", c.front_end.plane.threshold);
-      r.get(p, "max_iterations", "front_end.plane.", c.front_end.plane.max_iterations);
-      r.get(p, "seed", "front_end.plane.", c.front_end.plane.seed);
-      r.get(p, "min_inlier_fraction", "front_end.plane.", c.front_end.plane.min_inlier_fraction);
-      r.get(p, "min_inliers", "front_end.plane.", c.front_end.plane.min_inliers);
-      r.get(p, "reuse_fraction", "front_end.plane.", c.front_end.plane.reuse_fraction);
-    }
-    if (f.contains("clustering")) {
-      const json& cl = f["clustering"];
-      r.keys(cl, "front_end.clustering", {"tolerance", "min_size", "max_size"});
-      r.get(cl, "tolerance", "front_end.clustering.", c.front_end.clustering.tolerance);
-      r.get(cl, "min_size", "front_end.clustering.", c.front_end.clustering.min_size);
-      r.get(cl, "max_size", "front_end.clustering.", c.front_end.clustering.max_size);
-    }
-  }
-  if (j.contains("rectification")) {
-    const json& x = j["rectification"];
-    auto& rc = c.rectification;
-    r.keys(x, "rectification", {"graph", "gmm", "registration", "gsf", "keep_unobserved", "min_part_voxels", "max_change_kl", "min_new_voxels", "inside_mahalanobis"});
-    r.get(x, "min_part_voxels", "rectification.", rc.min_part_voxels);
-    r.get(x, "keep_unobserved", "rectification.", rc.keep_unobserved);
-    r.get(x, "min_new_voxels", "rectification.", rc.min_new_voxels);
-    r.get(x, "max_change_kl", "rectification.", rc.max_change_kl);
-    r.get(x, "inside_mahalanobis", "rectification.", rc.inside_mahalanobis);
-    if (x.contains("graph")) {
-      const json& g = x["graph"];
-      r.keys(g, "rectification.graph", {"gate", "alpha", "parent_is_larger"});
-      if (g.contains("gate")) {
-        std::string gate;
-        r.get(g, "gate", "rectification.graph.", gate);
-        if (gate == "mean_gate")
-          rc.graph.gate = AmbiguityGate::mean_gate;
-        else if (gate == "normalized_l2")
-          rc.graph.gate = AmbiguityGate::normalized_l2;
-        else
-          r.fail("rectification.graph.gate", "must be \"normalized_l2\" or \"mean_gate\"");
-      }
-      r.get(g, "alpha", "rectification.graph.", rc.graph.alpha);
-      r.get(g, "parent_is_larger", "rectification.graph.", rc.graph.parent_is_larger);
-    }
-    if (x.contains("gmm")) {
-      const json& g = x["gmm"];
-      r.keys(g, "rectification.gmm", {"points_per_component", "max_components", "max_iterations", "seed"});
-      r.get(g, "points_per_component", "rectification.gmm.", rc.gmm.points_per_component);
-      r.get(g, "max_components", "rectification.gmm.", rc.gmm.max_components);
-      r.get(g, "max_iterations", "rectification.gmm.", rc.gmm.max_iterations);
-      r.get(g, "seed", "rectification.gmm.", rc.gmm.seed);
-    }
-    if (x.contains("registration")) {
-      const json& g = x["registration"];
-      r.keys(g, "rectification.registration", {"outlier_weight", "sensor_noise", "initial_noise", "annealing", "max_iterations", "cutoff"});
-      r.get(g, "outlier_weight", "rectification.registration.", rc.registration.outlier_weight);
-      r.get(g, "sensor_noise", "rectification.registration.", rc.registration.sensor_noise);
-      r.get(g, "initial_noise", "rectification.registration.", rc.registration.initial_noise);
-      r.get(g, "annealing", "rectification.registration.", rc.registration.annealing);
-      r.get(g, "max_iterations", "rectification.registration.", rc.registration.max_iterations);
-      r.get(g, "cutoff", "rectification.registration.", rc.registration.cutoff);
-    }
-    if (x.contains("gsf")) {
-      const json& g = x["gsf"];
-      r.keys(g, "rectification.gsf", {"max_hypotheses", "process_translation", "process_rotation", "spawn_yaw", "support_ratio"});
-      r.get(g, "max_hypotheses", "rectification.gsf.", rc.gsf.max_hypotheses);
-      r.get(g, "process_translation", "rectification.gsf.", rc.gsf.process_translation);
-      r.get(g, "process_rotation", "rectification.gsf.", rc.gsf.process_rotation);
-      r.get(g, "spawn_yaw", "rectification.gsf.", rc.gsf.spawn_yaw);
-      r.get(g, "support_ratio", "rectification.gsf.", rc.gsf.support_ratio);
-    }
-  }
-  if (j.contains("tracker")) {
-    const json& t = j["tracker"];
-    r.keys(t, "tracker", {"window", "distance_floor", "max_distance", "min_weight", "skip_penalty"});
-    r.get(t, "window", "tracker.", c.tracker.window);
-    r.get(t, "distance_floor", "tracker.", c.tracker.distance_floor);
-    r.get(t, "max_distance", "tracker.", c.tracker.max_distance);
-    r.get(t, "min_weight", "tracker.", c.tracker.min_weight);
-    r.get(t, "skip_penalty", "tracker.", c.tracker.skip_penalty);
+  if (j.contains(pointer(gate_path))) {
+    const json& g = j.at(pointer(gate_path));
+    if (g == "mean_gate")
+      c.rectification.graph.gate = AmbiguityGate::mean_gate;
+    else if (g == "normalized_l2")
+      c.rectification.graph.gate = AmbiguityGate::normalized_l2;
+    else
+      throw fail(gate_path, "must be \"normalized_l2\" or \"mean_gate\"");
   }
   try {
     c.validate();
