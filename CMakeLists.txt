@@ -49,8 +49,11 @@ target_include_directories(finst PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(finst PUBLIC Eigen3::Eigen ${FINST_PCL_TARGETS})
-# nlohmann_json is header-only and used in src/ alone: not part of the interface.
-target_link_libraries(finst PRIVATE $<BUILD_INTERFACE:nlohmann_json::nlohmann_json>)
+# nlohmann_json is header-only and used in src/ alone: its include folder only,
+# so that neither the installed nor the build-tree export names it (a static
+# library's private link would make every consumer look for it).
+target_include_directories(finst SYSTEM PRIVATE
+  $<TARGET_PROPERTY:nlohmann_json::nlohmann_json,INTERFACE_INCLUDE_DIRECTORIES>)
 finst_target_warnings(finst)
 
 configure_file(cmake/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/finst/version.hpp" @ONLY)

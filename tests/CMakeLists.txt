@@ -68,6 +68,16 @@ add_test(NAME finst_example_minimal
     --test-command finst_minimal "${CMAKE_CURRENT_BINARY_DIR}/example_frames")
 set_tests_properties(finst_example_minimal PROPERTIES FIXTURES_REQUIRED "finst_staged;finst_example_frames" TIMEOUT 900
   PASS_REGULAR_EXPRESSION "frame 29 \\([0-9.]+ ms\\): \\[id [0-9]+, [0-9]+ points at .*\\[id .*\\[id ")
+# The same project against the build tree (-Dfinst_DIR=<build>, no install).
+add_test(NAME finst_example_minimal_build_tree
+  COMMAND "${CMAKE_CTEST_COMMAND}" --build-and-test
+    "${PROJECT_SOURCE_DIR}/examples/minimal" "${CMAKE_CURRENT_BINARY_DIR}/example_minimal_build_tree"
+    --build-generator "${CMAKE_GENERATOR}"
+    --build-options "-Dfinst_DIR=${PROJECT_BINARY_DIR}" "-DCMAKE_BUILD_TYPE=$<CONFIG>"
+      "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}"
+    --test-command finst_minimal "${CMAKE_CURRENT_BINARY_DIR}/example_frames")
+set_tests_properties(finst_example_minimal_build_tree PROPERTIES FIXTURES_REQUIRED finst_example_frames TIMEOUT 900
+  PASS_REGULAR_EXPRESSION "frame 29 ")
 if(FINST_BUILD_EXAMPLES)
   add_test(NAME finst_example_stream COMMAND finst_stream 40 apart)
   set_tests_properties(finst_example_stream PROPERTIES TIMEOUT 300
