@@ -161,13 +161,20 @@ Runner add_report(CLI::App& app) {
       run.name = method_of(folder);
       run.frames = io::PcdSequence(folder).size();
       inputs.push_back(folder);
-      if (truth) {
-        run.score = score_folders(o->truth, folder, options);
-        for (const auto& f : run.score->per_frame) run.pmota.push_back(f.pmota);
-      }
       read_timing(run.folder / "timing.csv", run);
       run.events = read_rectification_events(run.folder / "tracks.csv");
       runs.push_back(std::move(run));
+    }
+    if (truth) {
+      std::vector<fs::path> folders;
+      for (const auto& run : runs) folders.push_back(run.folder);
+      Progress progress("finst report: scoring");
+      auto scores = score_folders(o->truth, folders, options, [&](int done, int total) { progress.update(done, total); });
+      progress.finish();
+      for (std::size_t r = 0; r < runs.size(); ++r) {
+        for (const auto& f : scores[r].per_frame) runs[r].pmota.push_back(f.pmota);
+        runs[r].score = std::move(scores[r]);
+      }
     }
     for (auto& run : runs) {  // the same method twice: tell the columns apart by folder
       const auto same = std::count_if(runs.begin(), runs.end(), [&](const RunData& r) { return r.name == run.name; });

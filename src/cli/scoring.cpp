@@ -34,22 +34,37 @@ std::uint32_t hand_label_of(const fs::path& truth_dir) {
   }
 }
 
-eval::PmotaSummary score_folders(const fs::path& truth_dir, const fs::path& result_dir,
-                                 const eval::PmotaOptions& options) {
-  const io::PcdSequence truth(truth_dir), result(result_dir);
-  if (truth.size() != result.size())
-    throw io::Error(result_dir.string() + ": " + std::to_string(result.size()) + " frames, but the truth " +
-                    truth_dir.string() + " has " + std::to_string(truth.size()));
-  eval::PmotaAccumulator acc(options);
+std::vector<eval::PmotaSummary> score_folders(const fs::path& truth_dir, const std::vector<fs::path>& result_dirs,
+                                              const eval::PmotaOptions& options,
+                                              const std::function<void(int, int)>& progress) {
+  const io::PcdSequence truth(truth_dir);
+  std::vector<io::PcdSequence> results;
+  for (const auto& dir : result_dirs) {
+    results.emplace_back(dir);
+    if (results.back().size() != truth.size())
+      throw io::Error(dir.string() + ": " + std::to_string(results.back().size()) + " frames, but the truth " +
+                      truth_dir.string() + " has " + std::to_string(truth.size()));
+  }
+  std::vector<eval::PmotaAccumulator> acc(results.size(), eval::PmotaAccumulator(options));
   for (std::size_t i = 0; i < truth.size(); ++i) {
     const auto g = labels_of(truth.path(i), "truth");
-    const auto h = labels_of(result.path(i), "a result");
-    if (g.size() != h.size())
-      throw io::Error(result.path(i).string() + ": " + std::to_string(h.size()) + " points, but its truth " +
-                      truth.path(i).string() + " has " + std::to_string(g.size()));
-    acc.add_frame(g, h);
+    for (std::size_t r = 0; r < results.size(); ++r) {
+      const auto h = labels_of(results[r].path(i), "a result");
+      if (g.size() != h.size())
+        throw io::Error(results[r].path(i).string() + ": " + std::to_string(h.size()) + " points, but its truth " +
+                        truth.path(i).string() + " has " + std::to_string(g.size()));
+      acc[r].add_frame(g, h);
+    }
+    if (progress) progress(static_cast<int>(i + 1), static_cast<int>(truth.size()));
   }
-  return acc.summary();
+  std::vector<eval::PmotaSummary> out;
+  for (const auto& a : acc) out.push_back(a.summary());
+  return out;
+}
+
+eval::PmotaSummary score_folders(const fs::path& truth_dir, const fs::path& result_dir,
+                                 const eval::PmotaOptions& options) {
+  return score_folders(truth_dir, std::vector<fs::path>{result_dir}, options).front();
 }
 
 }  // namespace finst::cli

@@ -6,6 +6,8 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <vector>
 
 namespace finst::cli {
 
@@ -18,5 +20,12 @@ std::uint32_t hand_label_of(const std::filesystem::path& truth_dir);
 /// field; otherwise io::Error naming the file.
 eval::PmotaSummary score_folders(const std::filesystem::path& truth_dir, const std::filesystem::path& result_dir,
                                  const eval::PmotaOptions& options);
+
+/// The same for several result folders in one pass over the truth (each
+/// truth frame read once); `progress(done, total)` after every frame.
+std::vector<eval::PmotaSummary> score_folders(const std::filesystem::path& truth_dir,
+                                              const std::vector<std::filesystem::path>& result_dirs,
+                                              const eval::PmotaOptions& options,
+                                              const std::function<void(int, int)>& progress = {});
 
 }  // namespace finst::cli
