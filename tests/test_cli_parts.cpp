@@ -239,8 +239,9 @@ TEST(CliReport, OnePlotPerMethodKnownScoresAndStrictHtml) {
   EXPECT_EQ(count(html, "src=\"http"), 0u);
   EXPECT_EQ(count(html, "href=\"http"), 0u);
   EXPECT_EQ(count(html, "<script"), 0u);
-  // 3 worst frames of each method, PNG bytes (base64 of the signature).
-  EXPECT_EQ(count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 6u);
+  // The worst frames of each method, at least 10 apart: of three frames, one
+  // each; PNG bytes (base64 of the PNG signature).
+  EXPECT_EQ(count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 2u);
   // The input folders are refused as the output.
   EXPECT_THROW(run_subcommand(finst::cli::add_report, {"--result", (root / "perfect").string(), "--output",
                                                        (root / "perfect").string()}),

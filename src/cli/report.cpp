@@ -112,14 +112,21 @@ const std::vector<double>* total_time(const RunData& run) {
 }
 
 // Frames to show: the `count` lowest-PMOTA scored frames (earliest first on
-// ties), or without truth the first, middle and last.
+// ties) at least 10 frames apart, or without truth the first, middle and last.
 std::vector<std::size_t> frames_to_show(const RunData& run, int count) {
   std::vector<std::size_t> frames;
   if (run.score) {
     for (std::size_t i = 0; i < run.pmota.size(); ++i)
       if (std::isfinite(run.pmota[i])) frames.push_back(i);
     std::stable_sort(frames.begin(), frames.end(), [&](std::size_t a, std::size_t b) { return run.pmota[a] < run.pmota[b]; });
-    frames.resize(std::min(frames.size(), static_cast<std::size_t>(count)));
+    // At least 10 frames apart, so that one bad stretch does not fill every thumbnail.
+    std::vector<std::size_t> chosen;
+    for (const std::size_t k : frames) {
+      if (chosen.size() == static_cast<std::size_t>(count)) break;
+      if (std::all_of(chosen.begin(), chosen.end(), [&](std::size_t c) { return (k > c ? k - c : c - k) >= 10; }))
+        chosen.push_back(k);
+    }
+    frames = std::move(chosen);
   } else if (run.frames > 0) {
     frames = {0, run.frames / 2, run.frames - 1};
     frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
@@ -188,7 +195,7 @@ Runner add_report(CLI::App& app) {
     html += "<style>\nbody{font-family:sans-serif;margin:2em;max-width:1500px}table{border-collapse:collapse}"
             "td,th{border:1px solid #bbb;padding:3px 8px;text-align:right}th{background:#eee}"
             "td.name,th.name{text-align:left}figure{display:inline-block;margin:0 1em 1em 0}"
-            "figcaption{font-size:small}img{image-rendering:pixelated}\n</style>\n</head>\n<body>\n";
+            "figcaption{font-size:small}\n</style>\n</head>\n<body>\n";
     html += "<h1>finst report</h1>\n<p>finst " + html_escape(finst::version()) + "; ";
     html += truth ? "truth <code>" + html_escape(o->truth) + "</code>" + (o->ignore_hand ? " (hand not scored)" : "")
                   : std::string("no truth given, so no PMOTA");
