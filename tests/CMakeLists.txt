@@ -59,25 +59,22 @@ set_tests_properties(finst_cli PROPERTIES TIMEOUT 600)
 add_test(NAME finst_example_frames
   COMMAND finst_cli sim --scenario apart --seed 3 --frames 30 --output "${CMAKE_CURRENT_BINARY_DIR}/example_frames")
 set_tests_properties(finst_example_frames PROPERTIES FIXTURES_SETUP finst_example_frames)
-add_test(NAME finst_example_minimal
-  COMMAND "${CMAKE_CTEST_COMMAND}" --build-and-test
-    "${PROJECT_SOURCE_DIR}/examples/minimal" "${CMAKE_CURRENT_BINARY_DIR}/example_minimal"
-    --build-generator "${CMAKE_GENERATOR}"
-    --build-options "-DCMAKE_PREFIX_PATH=${FINST_STAGING}" "-DCMAKE_BUILD_TYPE=$<CONFIG>"
-      "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}"
-    --test-command finst_minimal "${CMAKE_CURRENT_BINARY_DIR}/example_frames")
-set_tests_properties(finst_example_minimal PROPERTIES FIXTURES_REQUIRED "finst_staged;finst_example_frames" TIMEOUT 900
-  PASS_REGULAR_EXPRESSION "frame 29 \\([0-9.]+ ms\\): \\[id [0-9]+, [0-9]+ points at .*\\[id .*\\[id ")
-# The same project against the build tree (-Dfinst_DIR=<build>, no install).
-add_test(NAME finst_example_minimal_build_tree
-  COMMAND "${CMAKE_CTEST_COMMAND}" --build-and-test
-    "${PROJECT_SOURCE_DIR}/examples/minimal" "${CMAKE_CURRENT_BINARY_DIR}/example_minimal_build_tree"
-    --build-generator "${CMAKE_GENERATOR}"
-    --build-options "-Dfinst_DIR=${PROJECT_BINARY_DIR}" "-DCMAKE_BUILD_TYPE=$<CONFIG>"
-      "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}"
-    --test-command finst_minimal "${CMAKE_CURRENT_BINARY_DIR}/example_frames")
-set_tests_properties(finst_example_minimal_build_tree PROPERTIES FIXTURES_REQUIRED finst_example_frames TIMEOUT 900
-  PASS_REGULAR_EXPRESSION "frame 29 ")
+# finst_example_minimal_test(<name> <how to find finst> <fixtures> <expected output>)
+function(finst_example_minimal_test name find_option fixtures pass)
+  add_test(NAME ${name}
+    COMMAND "${CMAKE_CTEST_COMMAND}" --build-and-test
+      "${PROJECT_SOURCE_DIR}/examples/minimal" "${CMAKE_CURRENT_BINARY_DIR}/${name}"
+      --build-generator "${CMAKE_GENERATOR}"
+      --build-options "${find_option}" "-DCMAKE_BUILD_TYPE=$<CONFIG>" "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}"
+      --test-command finst_minimal "${CMAKE_CURRENT_BINARY_DIR}/example_frames")
+  set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED "${fixtures}" TIMEOUT 900 PASS_REGULAR_EXPRESSION "${pass}")
+endfunction()
+# Against the staged install: the last frame's three objects printed.
+finst_example_minimal_test(finst_example_minimal "-DCMAKE_PREFIX_PATH=${FINST_STAGING}"
+  "finst_staged;finst_example_frames" "frame 29 \\([0-9.]+ ms\\): \\[id [0-9]+, [0-9]+ points at .*\\[id .*\\[id ")
+# Against the build tree (-Dfinst_DIR=<build>, no install).
+finst_example_minimal_test(finst_example_minimal_build_tree "-Dfinst_DIR=${PROJECT_BINARY_DIR}" finst_example_frames
+  "frame 29 ")
 if(FINST_BUILD_EXAMPLES)
   add_test(NAME finst_example_stream COMMAND finst_stream 40 apart)
   set_tests_properties(finst_example_stream PROPERTIES TIMEOUT 300

@@ -4,6 +4,7 @@
 #include "commands.hpp"
 #include "config_json.hpp"
 #include "series.hpp"
+#include "text.hpp"
 
 #include "finst/eval/pmota.hpp"
 #include "finst/individuator.hpp"
@@ -18,19 +19,17 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
 namespace finst::cli {
 namespace {
 
+// A comma-separated list of flag values; empty items are ignored.
 std::vector<std::string> split_list(const std::string& s) {
   std::vector<std::string> out;
-  std::stringstream in(s);
-  std::string item;
-  while (std::getline(in, item, ','))
-    if (!item.empty()) out.push_back(item);
+  for (auto& item : split_commas(s))
+    if (!item.empty()) out.push_back(std::move(item));
   return out;
 }
 

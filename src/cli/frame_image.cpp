@@ -1,29 +1,17 @@
 // finst — images of labelled frames.
 // SPDX-License-Identifier: BSD-3-Clause
 #include "frame_image.hpp"
+#include "text.hpp"
 
 #include "finst/io/error.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <fstream>
-#include <sstream>
 #include <vector>
 
 namespace finst::cli {
 
-namespace {
-
-std::vector<std::string> csv_fields(const std::string& line) {
-  std::vector<std::string> out;
-  std::stringstream in(line);
-  std::string field;
-  while (std::getline(in, field, ',')) out.push_back(field);
-  if (!line.empty() && line.back() == ',') out.emplace_back();
-  return out;
-}
-
-}  // namespace
 
 std::map<std::size_t, FrameEvents> read_rectification_events(const std::filesystem::path& tracks_csv) {
   std::map<std::size_t, FrameEvents> out;
@@ -31,7 +19,7 @@ std::map<std::size_t, FrameEvents> read_rectification_events(const std::filesyst
   if (!in) return out;
   std::string line;
   if (!std::getline(in, line)) return out;
-  const std::vector<std::string> header = csv_fields(line);
+  const std::vector<std::string> header = split_commas(line);
   const auto column = [&](const char* name) -> std::size_t {
     const auto it = std::find(header.begin(), header.end(), name);
     if (it == header.end())
@@ -41,7 +29,7 @@ std::map<std::size_t, FrameEvents> read_rectification_events(const std::filesyst
   const std::size_t c_frame = column("frame"), c_id = column("track_id"), c_rect = column("rectified");
   for (std::size_t n = 2; std::getline(in, line); ++n) {
     if (line.empty()) continue;
-    const std::vector<std::string> f = csv_fields(line);
+    const std::vector<std::string> f = split_commas(line);
     const auto bad = [&](const std::string& why) {
       return io::Error(tracks_csv.string() + ":" + std::to_string(n) + ": " + why);
     };

@@ -7,6 +7,7 @@
 #include "scoring.hpp"
 #include "series.hpp"
 #include "svg_plot.hpp"
+#include "text.hpp"
 
 #include "finst/io/output_folder.hpp"
 #include "finst/io/pcd_sequence.hpp"
@@ -55,24 +56,23 @@ void read_timing(const fs::path& file, RunData& run) {
   if (!in) return;
   std::string line;
   if (!std::getline(in, line)) return;
-  std::stringstream header(line);
-  std::string name;
-  std::getline(header, name, ',');
-  if (name != "frame") throw io::Error(file.string() + ": the first column must be 'frame' (is it a finst run timing.csv?)");
-  while (std::getline(header, name, ',')) {
+  const std::vector<std::string> header = split_commas(line);
+  if (header.front() != "frame")
+    throw io::Error(file.string() + ": the first column must be 'frame' (is it a finst run timing.csv?)");
+  for (std::size_t j = 1; j < header.size(); ++j) {
+    std::string name = header[j];
     if (name.size() > 3 && name.compare(name.size() - 3, 3, "_ms") == 0) name.resize(name.size() - 3);
     run.stages.push_back(name);
   }
   run.stage_ms.assign(run.stages.size(), {});
   for (std::size_t n = 2; std::getline(in, line); ++n) {
     if (line.empty()) continue;
-    std::stringstream row(line);
-    std::string cell;
-    std::getline(row, cell, ',');
+    const std::vector<std::string> cells = split_commas(line);
+    if (cells.size() != header.size())
+      throw io::Error(file.string() + ":" + std::to_string(n) + ": " + std::to_string(cells.size()) + " fields, the header has " +
+                      std::to_string(header.size()));
     for (std::size_t j = 0; j < run.stages.size(); ++j) {
-      if (!std::getline(row, cell, ','))
-        throw io::Error(file.string() + ":" + std::to_string(n) + ": " + std::to_string(j + 1) + " of " +
-                        std::to_string(run.stages.size()) + " times");
+      const std::string& cell = cells[j + 1];
       char* end = nullptr;
       const double v = std::strtod(cell.c_str(), &end);
       if (end == cell.c_str() || *end != '\0')
