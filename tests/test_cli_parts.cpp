@@ -14,10 +14,10 @@
 #include <png.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <regex>
 #include <sstream>
 
 namespace {
@@ -159,6 +159,33 @@ TEST(CliPlot, TicksCoverTheRangeAtOneTwoFiveSteps) {
   EXPECT_DOUBLE_EQ(t.back(), 250);
 }
 
+// name (attr="value")* with optional white space around: the tag's name in `name`.
+bool tag_is_well_formed(const std::string& tag, std::string& name) {
+  const auto alpha = [](char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0; };
+  const auto alnum = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) != 0; };
+  const auto space = [](char c) { return std::isspace(static_cast<unsigned char>(c)) != 0; };
+  std::size_t i = 0;
+  if (tag.empty() || !alpha(tag[0])) return false;
+  while (i < tag.size() && alnum(tag[i])) ++i;
+  name = tag.substr(0, i);
+  while (i < tag.size()) {
+    if (!space(tag[i])) return false;
+    while (i < tag.size() && space(tag[i])) ++i;
+    if (i == tag.size()) return true;
+    if (!alpha(tag[i])) return false;
+    while (i < tag.size() && (alnum(tag[i]) || tag[i] == ':' || tag[i] == '-')) ++i;
+    if (tag.compare(i, 2, "=\"") != 0) return false;
+    i += 2;
+    while (i < tag.size() && tag[i] != '"') {
+      if (tag[i] == '<' || tag[i] == '>') return false;
+      ++i;
+    }
+    if (i == tag.size()) return false;
+    ++i;  // the closing quote
+  }
+  return true;
+}
+
 // Tags balanced and nested, attribute values quoted, nothing fetched from
 // outside: what a strict reader of the report needs. Returns "" or the fault.
 std::string html_fault(const std::string& html) {
@@ -178,10 +205,8 @@ std::string html_fault(const std::string& html) {
     const bool self_closing = !tag.empty() && tag.back() == '/';
     if (closing) tag.erase(0, 1);
     if (self_closing) tag.pop_back();
-    std::smatch m;
-    if (!std::regex_match(tag, m, std::regex(R"(([a-zA-Z][a-zA-Z0-9]*)((\s+[a-zA-Z][a-zA-Z0-9:-]*="[^"<>]*")*)\s*)")))
-      return "malformed tag <" + tag.substr(0, 60) + ">";
-    const std::string name = m[1];
+    std::string name;
+    if (!tag_is_well_formed(tag, name)) return "malformed tag <" + tag.substr(0, 60) + ">";
     if (closing) {
       if (open.empty() || open.back() != name) return "</" + name + "> closes " + (open.empty() ? "nothing" : open.back());
       open.pop_back();
@@ -226,14 +251,19 @@ TEST(CliReport, OnePlotPerMethodKnownScoresAndStrictHtml) {
   ss << in.rdbuf();
   const std::string html = ss.str();
   EXPECT_EQ(html_fault(html), "");
+  // The checker itself: each of these is caught.
+  EXPECT_NE(html_fault("<p><b>x</p></b>"), "");
+  EXPECT_NE(html_fault("<img src=x>"), "");
+  EXPECT_NE(html_fault("<div><svg></svg>"), "");
   EXPECT_EQ(count(html, "class=\"plot pmota\""), 2u);   // Fig. 10, one per method
   EXPECT_EQ(count(html, "class=\"plot timing\""), 1u);  // the run without timing.csv says so
   EXPECT_NE(html.find("no timing.csv"), std::string::npos);
   // Table I rows: every point right (IDs differ, the matching is per frame) → 1; nothing found → 0.
-  EXPECT_TRUE(std::regex_search(html, std::regex("<td class=\"name\">proposed</td><td>1.0000</td><td>0.0000</td>"
-                                                 "<td>1.0000</td><td>0</td><td>4.00</td><td>1.63</td><td>6.00</td>")))
+  EXPECT_NE(html.find("<td class=\"name\">proposed</td><td>1.0000</td><td>0.0000</td>"
+                      "<td>1.0000</td><td>0</td><td>4.00</td><td>1.63</td><td>6.00</td>"),
+            std::string::npos)
       << html.substr(0, 3000);
-  EXPECT_TRUE(std::regex_search(html, std::regex("<td class=\"name\">location_only</td><td>0.0000</td>")));
+  EXPECT_NE(html.find("<td class=\"name\">location_only</td><td>0.0000</td>"), std::string::npos);
   EXPECT_NE(printed.find("proposed"), std::string::npos);
   // Offline: images inline, nothing fetched.
   EXPECT_EQ(count(html, "src=\"http"), 0u);

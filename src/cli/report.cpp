@@ -91,8 +91,9 @@ const char* method_colour(const std::string& name) {
 
 constexpr const char* stage_colours[] = {"#000000", "#1f77b4", "#17becf", "#bcbd22", "#9467bd", "#d62728", "#ff7f0e", "#8c564b"};
 
-std::string fixed(double v, int digits) {
-  if (!std::isfinite(v)) return "–";
+// A number for the table; "–" (HTML) or "-" (the terminal's table) when there is none.
+std::string fixed(double v, int digits, const char* none = "–") {
+  if (!std::isfinite(v)) return none;
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
@@ -216,9 +217,9 @@ Runner add_report(CLI::App& app) {
               "</td><td>" + fixed(pp, 4) + "</td><td>" + idsw + "</td><td>" + fixed(t.mean(), 2) + "</td><td>" +
               fixed(t.stddev(), 2) + "</td><td>" + fixed(t.quantile(0.99), 2) + "</td><td>" + std::to_string(run.frames) +
               "</td><td class=\"name\"><code>" + html_escape(run.folder.string()) + "</code></td></tr>\n";
-      std::printf("%-24s %8s %7s %8s %5s %9s %7s %7s\n", run.name.c_str(), fixed(pm, 4).c_str(), fixed(ps, 4).c_str(),
-                  fixed(pp, 4).c_str(), idsw.c_str(), fixed(t.mean(), 2).c_str(), fixed(t.stddev(), 2).c_str(),
-                  fixed(t.quantile(0.99), 2).c_str());
+      std::printf("%-24s %8s %7s %8s %5s %9s %7s %7s\n", run.name.c_str(), fixed(pm, 4, "-").c_str(),
+                  fixed(ps, 4, "-").c_str(), fixed(pp, 4, "-").c_str(), run.score ? idsw.c_str() : "-",
+                  fixed(t.mean(), 2, "-").c_str(), fixed(t.stddev(), 2, "-").c_str(), fixed(t.quantile(0.99), 2, "-").c_str());
     }
     html += "</table>\n<p>PMOTA: eq 11 per frame, mean and population std over the frames with truth objects; pooled: "
             "over all points of all frames. Time: the whole <code>process()</code> call per frame, from timing.csv.</p>\n";
