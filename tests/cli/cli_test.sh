@@ -96,6 +96,15 @@ for f in "$dir/result"/*.pcd "$dir/result/tracks.csv"; do cmp -s "$f" "$dir/r12/
 [ "$contents" = "$(cd "$dir/seq" && find . -type f -exec md5sum {} + | sort | md5sum)" ] \
   && ok "no run wrote into its input folder" || { echo "FAIL: the input folder's files changed"; failures=$((failures + 1)); }
 
+# Progress: on a terminal only (script(1) gives the command one), never when piped.
+if command -v script >/dev/null 2>&1; then
+  tty_out=$(script -qec "'$finst' sim --scenario apart --seed 2 --frames 30 --output '$dir/tty_seq'" /dev/null 2>&1)
+  grep -q "frame 30/30" <<<"$tty_out" && grep -q "frames/s" <<<"$tty_out" && grep -q "ETA" <<<"$tty_out" \
+    && ok "progress on a terminal: frame i/N, frames/s, ETA" || { echo "FAIL: no progress on a terminal"; failures=$((failures + 1)); }
+  piped_err=$("$finst" sim --scenario apart --seed 2 --frames 30 --output "$dir/tty_seq" 2>&1 >/dev/null | cat)
+  [ -z "$piped_err" ] && ok "no progress when piped" || { echo "FAIL: progress when piped: $piped_err"; failures=$((failures + 1)); }
+fi
+
 # What a user sees (#8): render and report.
 check "render beside the truth" 0 "3 images" -- \
   "$finst" render --input "$dir/result" --truth "$dir/seq" --output "$dir/png" --every 10
