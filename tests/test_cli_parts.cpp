@@ -272,6 +272,12 @@ TEST(CliReport, OnePlotPerMethodKnownScoresAndStrictHtml) {
   // The worst frames of each method, at least 10 apart: of three frames, one
   // each; PNG bytes (base64 of the PNG signature).
   EXPECT_EQ(count(html, "src=\"data:image/png;base64,iVBORw0KGgo"), 2u);
+  // Two runs of one method are told apart by their folders.
+  testing::internal::CaptureStdout();
+  ASSERT_EQ(0, run_subcommand(finst::cli::add_report, {"--result", (root / "perfect").string(), "--result",
+                                                       (root / "perfect").string(), "--output", (root / "twice").string()}));
+  const std::string twice = testing::internal::GetCapturedStdout();
+  EXPECT_EQ(count(twice, "proposed (perfect)"), 2u) << twice;
   // The input folders are refused as the output.
   EXPECT_THROW(run_subcommand(finst::cli::add_report, {"--result", (root / "perfect").string(), "--output",
                                                        (root / "perfect").string()}),

@@ -184,10 +184,11 @@ Runner add_report(CLI::App& app) {
         runs[r].score = std::move(scores[r]);
       }
     }
-    for (auto& run : runs) {  // the same method twice: tell the columns apart by folder
-      const auto same = std::count_if(runs.begin(), runs.end(), [&](const RunData& r) { return r.name == run.name; });
-      if (same > 1) run.name += " (" + run.folder.filename().string() + ")";
-    }
+    // The same method twice: tell the runs apart by folder (counted before any is renamed).
+    std::map<std::string, int> uses;
+    for (const auto& run : runs) ++uses[run.name];
+    for (auto& run : runs)
+      if (uses[run.name] > 1) run.name += " (" + run.folder.filename().string() + ")";
     io::prepare_output_folder(o->output, inputs);
     const fs::path html_path = fs::path(o->output) / "report.html";
 
