@@ -106,7 +106,8 @@ struct StageTimings {
 };
 
 /// What the ambiguity graph decided in a frame (the proposed method; all
-/// zero with the other methods and on the first frame's empty graph).
+/// zero with the other methods). On a sequence's first frame every candidate
+/// is new: there are no previous objects.
 struct GraphDecision {
   int previous_objects = 0;    ///< true objects of the last frame(s) in the graph
   int candidates = 0;          ///< this frame's segments
