@@ -72,9 +72,13 @@ endfunction()
 # Against the staged install: the last frame's three objects printed.
 finst_example_minimal_test(finst_example_minimal "-DCMAKE_PREFIX_PATH=${FINST_STAGING}"
   "finst_staged;finst_example_frames" "frame 29 \\([0-9.]+ ms\\): \\[id [0-9]+, [0-9]+ points at .*\\[id .*\\[id ")
-# Against the build tree (-Dfinst_DIR=<build>, no install).
-finst_example_minimal_test(finst_example_minimal_build_tree "-Dfinst_DIR=${PROJECT_BINARY_DIR}" finst_example_frames
-  "frame 29 ")
+# Against the build tree (-Dfinst_DIR=<build>, no install); not again under the
+# sanitizers, where each downstream build takes minutes and this one tests
+# only the package files.
+if(NOT FINST_SANITIZE)
+  finst_example_minimal_test(finst_example_minimal_build_tree "-Dfinst_DIR=${PROJECT_BINARY_DIR}" finst_example_frames
+    "frame 29 ")
+endif()
 if(FINST_BUILD_EXAMPLES)
   add_test(NAME finst_example_stream COMMAND finst_stream 40 apart)
   set_tests_properties(finst_example_stream PROPERTIES TIMEOUT 300
