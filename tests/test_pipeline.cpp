@@ -53,10 +53,37 @@ TEST(Pipeline, ObjectsThatNeverTouchAreTrackedPerfectly) {
     acc.add_frame(truth, r.labels);
   }
   const auto s = acc.summary();
-  // Measured 0.989: every error is a point of an object's lowest few
-  // millimetres, which depth noise makes indistinguishable from the table
-  // (misses), or table just in front of a face (false positives).
-  EXPECT_GE(s.pmota_mean, 0.985);
+  // The bar for objects that never touch. The errors left are points
+  // where a face meets the table (BandRecovery).
+  std::printf("three objects in lanes: PMOTA %.4f\n", s.pmota_mean);
+  EXPECT_GE(s.pmota_mean, 0.99);
+  EXPECT_EQ(s.totals.id_switches, 0u);
+  EXPECT_EQ(s.totals.mismatches, 0u);
+}
+
+// The same bar on a scenario seed no parameter was chosen on: three
+// boxes or cylinders of random sizes sliding and turning apart.
+TEST(Pipeline, ApartScenarioOfAHeldOutSeedScoresAtLeast099) {
+  finst::sim::ScenarioConfig sc;
+  sc.kind = finst::sim::ScenarioKind::apart;
+  sc.seed = 11;
+  sc.frames = 60;
+  const finst::sim::Scenario scenario(sc);
+  finst::IndividuatorConfig config;
+  config.method = finst::Method::location_only;
+  finst::Individuator<pcl::PointXYZRGBL> individuator(config);
+  finst::eval::PmotaAccumulator acc;
+  finst::sim::Renderer renderer;
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  for (int k = 0; k < sc.frames; ++k) {
+    scenario.render_frame(k, renderer, cloud);
+    std::vector<std::uint32_t> truth(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) truth[i] = cloud[i].label;
+    acc.add_frame(truth, individuator.process(cloud).labels);
+  }
+  const auto s = acc.summary();
+  std::printf("apart, seed 11: PMOTA %.4f\n", s.pmota_mean);
+  EXPECT_GE(s.pmota_mean, 0.99);
   EXPECT_EQ(s.totals.id_switches, 0u);
   EXPECT_EQ(s.totals.mismatches, 0u);
 }

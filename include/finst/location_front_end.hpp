@@ -15,6 +15,8 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstdint>
 #include <optional>
@@ -26,20 +28,33 @@ namespace finst {
 /// removes the lowest centimetre of every object standing on the table. Band
 /// points next to a segment (within the clustering tolerance of one of its
 /// voxels) are given back to it when they stand clearly above the table
-/// (`height_margin`), or lie over the segment's footprint on the table (the
-/// convex hull of its voxels projected on the plane, grown by
-/// `footprint_margin`) — the bottom of its side faces. The table just in front
-/// of a face lies outside the footprint: with a margin of 3 mm a strip of it
-/// was taken (measured), with 0 almost none.
+/// (`height_margin`), or when their camera ray meets the table inside the
+/// segment's footprint — the bottom of its side faces, whatever their measured
+/// height (depth noise moves a point along its ray, not across it: a face
+/// point measured below the plane still has its ray end under the object, a
+/// table point in front of a face still has its ray end in front of it). The
+/// footprint is the convex hull of the segment's voxels projected on the table
+/// with its outward bias removed (`fit_footprint`: `edge_band`,
+/// `edge_merge_deg`), grown by `footprint_margin`.
 struct BandRecovery {
   bool enabled = true;
   float height_margin = 0.005f;     ///< [m] ~2.5σ of the depth noise at 1 m
-  float footprint_margin = 0.0f;  ///< [m]
+  float footprint_margin = 0.0f;    ///< [m] grows the footprint (negative: shrinks it)
+  float edge_band = 0.004f;         ///< [m] voxels this far inside a footprint side place it
+  float edge_merge_deg = 10.0f;     ///< [deg] hull edges turning less than this are one side
+  /// [m] The camera centre in the cloud's frame: the origin for clouds in the
+  /// camera frame, as RGB-D drivers give them.
+  std::array<float, 3> viewpoint{0, 0, 0};
   void validate() const {
     if (!(height_margin >= 0) || !std::isfinite(height_margin))
       throw std::invalid_argument("finst::BandRecovery: height_margin must be finite and >= 0");
-    if (!(footprint_margin >= 0) || !std::isfinite(footprint_margin))
-      throw std::invalid_argument("finst::BandRecovery: footprint_margin must be finite and >= 0");
+    if (!std::isfinite(footprint_margin) || std::abs(footprint_margin) > 0.05f)
+      throw std::invalid_argument("finst::BandRecovery: footprint_margin must be within ±0.05 m");
+    if (!(edge_band >= 0) || !std::isfinite(edge_band))
+      throw std::invalid_argument("finst::BandRecovery: edge_band must be finite and >= 0");
+    if (!(edge_merge_deg >= 0 && edge_merge_deg < 90))
+      throw std::invalid_argument("finst::BandRecovery: edge_merge_deg must be in [0, 90)");
+    if (!std::all_of(viewpoint.begin(), viewpoint.end(), [](float x) { return std::isfinite(x); })) throw std::invalid_argument("finst::BandRecovery: viewpoint must be finite");
   }
 };
 
@@ -229,17 +244,19 @@ class LocationFrontEnd {
     }
     near_start[f.voxels.size()] = static_cast<int>(near.size());
     if (!any) return;
-    // Footprints: each segment's voxels projected onto the table, as a hull.
+    // Footprints: each segment's voxels projected onto the table.
     Eigen::Vector3f e1 = plane.normal.unitOrthogonal(), e2 = plane.normal.cross(e1);
-    std::vector<std::vector<Eigen::Vector2f>> hulls(f.segments.size());
+    std::vector<Footprint> footprints(f.segments.size());
     for (std::size_t c = 0; c < f.segments.size(); ++c) {
       std::vector<Eigen::Vector2f> pts;
       for (const int v : f.segments[c].voxels) {
         const Eigen::Vector3f& q = f.voxels.centroids[static_cast<std::size_t>(v)];
         pts.emplace_back(e1.dot(q), e2.dot(q));
       }
-      hulls[c] = convex_hull(std::move(pts));
+      footprints[c] = fit_footprint(pts, params_.band.edge_band, params_.band.edge_merge_deg);
     }
+    const Eigen::Vector3f eye(params_.band.viewpoint[0], params_.band.viewpoint[1], params_.band.viewpoint[2]);
+    const float eye_height = plane.distance(eye);
     const float tol2 = params_.clustering.tolerance * params_.clustering.tolerance;
     bool added = false;
     for (std::size_t k = 0; k < f.voxels.points.size(); ++k) {
@@ -249,7 +266,7 @@ class LocationFrontEnd {
       const auto& p = cloud[static_cast<std::size_t>(i)];
       const Eigen::Vector3f q(p.x, p.y, p.z);
       const float height = plane.distance(q);
-      if (height <= 0) continue;  // on or under the table
+      if (height < -threshold) continue;
       // The nearest segment voxel within the clustering tolerance.
       float best = tol2;
       int best_voxel = -1;
@@ -260,10 +277,14 @@ class LocationFrontEnd {
       }
       if (best_voxel < 0) continue;
       const std::uint32_t c = voxel_segment[static_cast<std::size_t>(best_voxel)];
-      // Clearly above the table, or over the segment's footprint.
-      const bool above = height > params_.band.height_margin;
-      if (!above && inside_distance(hulls[c - 1], Eigen::Vector2f(e1.dot(q), e2.dot(q))) < -params_.band.footprint_margin)
-        continue;
+      // Clearly above the table, or its ray ends over the segment's footprint
+      // (the ray eye → q meets the plane at eye + t (q − eye)).
+      if (!(height > params_.band.height_margin)) {
+        const float drop = eye_height - height;
+        if (!(eye_height > 0 && drop > 0)) continue;  // a ray that never meets the table from above
+        const Eigen::Vector3f x = eye + (eye_height / drop) * (q - eye);
+        if (footprints[c - 1].inside_distance(Eigen::Vector2f(e1.dot(x), e2.dot(x))) < -params_.band.footprint_margin) continue;
+      }
       f.labels[static_cast<std::size_t>(i)] = c;
       f.segments[c - 1].points.push_back(i);
       added = true;

@@ -4,6 +4,7 @@
 
 #include "finst/io/error.hpp"
 
+#include <array>
 #include <cstdint>
 #include <fstream>
 #include <limits>
@@ -35,6 +36,8 @@ void for_each_scalar(Config& c, Visit&& v) {
   v("front_end.band.enabled", fe.band.enabled);
   v("front_end.band.height_margin", fe.band.height_margin);
   v("front_end.band.footprint_margin", fe.band.footprint_margin);
+  v("front_end.band.edge_band", fe.band.edge_band);
+  v("front_end.band.edge_merge_deg", fe.band.edge_merge_deg);
   auto& rc = c.rectification;
   v("rectification.graph.alpha", rc.graph.alpha);
   v("rectification.graph.parent_is_larger", rc.graph.parent_is_larger);
@@ -65,13 +68,19 @@ void for_each_scalar(Config& c, Visit&& v) {
   v("tracker.skip_penalty", c.tracker.skip_penalty);
 }
 
-// The optional 3-vectors of the workspace.
+// The 3-vectors: the workspace's optional ones and the band's viewpoint.
 template <typename Config, typename Visit>
 void for_each_vector(Config& c, Visit&& v) {
   v("front_end.workspace.centre", c.front_end.workspace.centre);
   v("front_end.workspace.box_min", c.front_end.workspace.box_min);
   v("front_end.workspace.box_max", c.front_end.workspace.box_max);
+  v("front_end.band.viewpoint", c.front_end.band.viewpoint);
 }
+
+std::optional<Eigen::Vector3f> vector_of(const std::optional<Eigen::Vector3f>& v) { return v; }
+std::optional<Eigen::Vector3f> vector_of(const std::array<float, 3>& v) { return Eigen::Vector3f(v[0], v[1], v[2]); }
+void assign(std::optional<Eigen::Vector3f>& to, const Eigen::Vector3f& v) { to = v; }
+void assign(std::array<float, 3>& to, const Eigen::Vector3f& v) { to = {v.x(), v.y(), v.z()}; }
 
 constexpr const char* gate_path = "rectification.graph.gate";
 
@@ -87,8 +96,8 @@ json::json_pointer pointer(const std::string& dotted) {
 json config_to_json(const IndividuatorConfig& c) {
   json j = {{"method", to_string(c.method)}};
   for_each_scalar(c, [&](const char* path, const auto& value) { j[pointer(path)] = value; });
-  for_each_vector(c, [&](const char* path, const std::optional<Eigen::Vector3f>& v) {
-    if (v) j[pointer(path)] = {v->x(), v->y(), v->z()};
+  for_each_vector(c, [&](const char* path, const auto& value) {
+    if (const auto v = vector_of(value)) j[pointer(path)] = {v->x(), v->y(), v->z()};
   });
   j[pointer(gate_path)] = c.rectification.graph.gate == AmbiguityGate::mean_gate ? "mean_gate" : "normalized_l2";
   return j;
@@ -144,13 +153,13 @@ IndividuatorConfig read_config_file(const std::string& path) {
     }
     value = v.get<T>();
   });
-  for_each_vector(c, [&](const char* p, std::optional<Eigen::Vector3f>& value) {
+  for_each_vector(c, [&](const char* p, auto& value) {
     const auto ptr = pointer(p);
     if (!j.contains(ptr)) return;
     const json& v = j.at(ptr);
     if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
       throw fail(p, "must be an array of 3 numbers");
-    value = Eigen::Vector3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
+    assign(value, Eigen::Vector3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>()));
   });
   if (j.contains("method")) {
     if (!j["method"].is_string()) throw fail("method", "must be a string");

@@ -4,6 +4,7 @@
 #include "scoring.hpp"
 
 #include "finst/io/error.hpp"
+#include "finst/io/output_folder.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -30,6 +31,11 @@ Runner add_eval(CLI::App& app) {
   app.add_option("--json", o->json, "Write metrics.json here");
   app.add_option("--csv", o->csv, "Write per-frame scores here");
   return [o] {
+    // Checked before scoring (minutes on long sequences), and never inside the inputs.
+    for (const std::string* file : {&o->json, &o->csv})
+      if (!file->empty()) io::check_output_file(*file, {o->truth, o->result});
+    if (!o->json.empty() && !o->csv.empty() && fs::weakly_canonical(fs::absolute(o->json)) == fs::weakly_canonical(fs::absolute(o->csv)))
+      throw io::Error(o->json + ": given as both --json and --csv");
     eval::PmotaOptions options;
     options.ignore_labels = o->ignore;
     if (o->ignore_hand) options.ignore_labels.push_back(hand_label_of(o->truth));

@@ -44,4 +44,18 @@ void prepare_output_folder(const fs::path& out, const std::vector<fs::path>& inp
   if (!marker) throw Error(out.string() + ": cannot write into the output folder");
 }
 
+void check_output_file(const fs::path& file, const std::vector<fs::path>& inputs) {
+  std::error_code ec;
+  const fs::path target = fs::weakly_canonical(fs::absolute(file), ec);
+  if (ec) throw Error(file.string() + ": cannot resolve the output file: " + ec.message());
+  for (const auto& in : inputs) {
+    const fs::path source = fs::weakly_canonical(fs::absolute(in), ec);
+    if (ec) continue;
+    if (is_within(target, source))
+      throw Error(file.string() + ": " + (target == source ? "is the input " : "lies in the input folder ") + in.string() +
+                  "; finst never writes into its input, write it elsewhere");
+  }
+  if (fs::is_directory(target, ec)) throw Error(file.string() + ": is a folder, not a file to write");
+}
+
 }  // namespace finst::io

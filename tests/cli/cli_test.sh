@@ -52,6 +52,17 @@ check "truth against itself scores 1" 0 "PMOTA mean 1.0000" -- \
   "$finst" eval --truth "$dir/seq" --result "$dir/seq" --json "$dir/self.json"
 grep -q '"pmota_mean": 1.0' "$dir/self.json" && ok "metrics.json" || { echo "FAIL: metrics.json"; failures=$((failures + 1)); }
 check "eval of the run" 0 "PMOTA mean" -- "$finst" eval --truth "$dir/seq" --result "$dir/result" --ignore-hand
+check "eval's --json inside the truth folder is refused" 1 "lies in the input folder" -- \
+  "$finst" eval --truth "$dir/seq" --result "$dir/result" --json "$dir/seq/metrics.json"
+check "eval's --csv inside the result folder is refused" 1 "lies in the input folder" -- \
+  "$finst" eval --truth "$dir/seq" --result "$dir/result" --csv "$dir/result/scores.csv"
+check "eval's --csv onto a frame of the result is refused" 1 "lies in the input folder" -- \
+  "$finst" eval --truth "$dir/seq" --result "$dir/result" --csv "$dir/result/frame_00000.pcd"
+check "eval's --json and --csv on one file is refused" 1 "both --json and --csv" -- \
+  "$finst" eval --truth "$dir/seq" --result "$dir/result" --json "$dir/m.out" --csv "$dir/m.out"
+after=$(cd "$dir/seq" && find . -type f -exec md5sum {} + | sort | md5sum)
+[ "$contents" = "$after" ] && [ ! -e "$dir/result/scores.csv" ] && ok "eval wrote nothing into its inputs" ||
+  { echo "FAIL: eval wrote into an input"; failures=$((failures + 1)); }
 check "a bad config key is named" 1 "front_end.leef" -- bash -c \
   "echo '{\"front_end\": {\"leef\": 0.02}}' > '$dir/bad.json'; '$finst' run --input '$dir/seq' --output '$dir/r2' --config '$dir/bad.json'"
 check "an absurd parameter is refused" 1 "window" -- bash -c \

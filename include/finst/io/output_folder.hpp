@@ -20,4 +20,10 @@ inline constexpr const char* output_marker = ".finst-output";
 /// reused: its outputs are replaced.
 void prepare_output_folder(const std::filesystem::path& out, const std::vector<std::filesystem::path>& inputs);
 
+/// Checks a single output file a tool was told to write (as `finst eval
+/// --json`): throws Error when it lies in one of the `inputs` folders (or
+/// below one), is one of the `inputs`, or exists and is a folder. The file
+/// itself, named by the user as an output, may be replaced.
+void check_output_file(const std::filesystem::path& file, const std::vector<std::filesystem::path>& inputs);
+
 }  // namespace finst::io
