@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <vector>
 
 namespace finst::cli {
@@ -103,6 +104,16 @@ Image frame_figure(const pcl::PointCloud<pcl::PointXYZRGBL>& result, const std::
                     std::to_string(result.height));
   const Image left = labelled_image(*truth, {}, "TRUTH", truth_source);
   return side_by_side(left, right, 4);
+}
+
+Image sequence_figure(const io::PcdSequence& result, const io::PcdSequence* truth,
+                      const std::map<std::size_t, FrameEvents>& events, std::size_t k) {
+  const auto frame = io::read_frame<pcl::PointXYZRGBL>(result.path(k));
+  std::optional<io::Frame<pcl::PointXYZRGBL>> truth_frame;
+  if (truth) truth_frame = io::read_frame<pcl::PointXYZRGBL>(truth->path(k));
+  const auto ev = events.find(k);
+  return frame_figure(*frame.cloud, result.path(k).string(), truth_frame ? truth_frame->cloud.get() : nullptr,
+                      truth ? truth->path(k).string() : std::string(), ev == events.end() ? FrameEvents{} : ev->second);
 }
 
 }  // namespace finst::cli

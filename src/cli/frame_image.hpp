@@ -6,6 +6,8 @@
 
 #include "image.hpp"
 
+#include "finst/io/pcd_sequence.hpp"
+
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
@@ -45,6 +47,11 @@ Image labelled_image(const pcl::PointCloud<pcl::PointXYZRGBL>& cloud, const Fram
 Image frame_figure(const pcl::PointCloud<pcl::PointXYZRGBL>& result, const std::string& result_source,
                    const pcl::PointCloud<pcl::PointXYZRGBL>* truth, const std::string& truth_source,
                    const FrameEvents& events);
+
+/// frame_figure of frame k of a result sequence, beside frame k of `truth`
+/// when given, with the events `tracks.csv` recorded for frame k.
+Image sequence_figure(const io::PcdSequence& result, const io::PcdSequence* truth,
+                      const std::map<std::size_t, FrameEvents>& events, std::size_t k);
 
 /// Text scale for an image `width` pixels wide: 1 up to 400, then 2, ...
 int text_scale(int width);

@@ -40,13 +40,7 @@ Runner add_render(CLI::App& app) {
     Progress progress("finst render");
     std::size_t images = 0;
     for (std::size_t i = 0; i < seq.size(); i += static_cast<std::size_t>(o->every)) {
-      const auto frame = io::read_frame<pcl::PointXYZRGBL>(seq.path(i));
-      std::optional<io::Frame<pcl::PointXYZRGBL>> truth_frame;
-      if (truth) truth_frame = io::read_frame<pcl::PointXYZRGBL>(truth->path(i));
-      const auto ev = events.find(i);
-      const Image image = frame_figure(*frame.cloud, seq.path(i).string(), truth_frame ? truth_frame->cloud.get() : nullptr,
-                                       truth ? truth->path(i).string() : std::string(),
-                                       ev == events.end() ? FrameEvents{} : ev->second);
+      const Image image = sequence_figure(seq, truth ? &*truth : nullptr, events, i);
       write_png(fs::path(o->output) / (seq.path(i).stem().string() + ".png"), image);
       ++images;
       progress.update(static_cast<int>(i + 1), static_cast<int>(seq.size()));

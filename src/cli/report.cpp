@@ -255,18 +255,11 @@ Runner add_report(CLI::App& app) {
       const io::PcdSequence seq(run.folder);
       html += "<h3>" + html_escape(run.name) + "</h3>\n";
       for (const std::size_t k : frames_to_show(run, o->worst)) {
-        const auto frame = io::read_frame<pcl::PointXYZRGBL>(seq.path(k));
-        if (frame.cloud->height <= 1) {
+        if (io::read_pcd_info(seq.path(k)).height <= 1) {
           html += "<p>frame " + std::to_string(k) + ": not organized, no image.</p>\n";
           continue;
         }
-        std::optional<io::Frame<pcl::PointXYZRGBL>> truth_frame;
-        if (truth) truth_frame = io::read_frame<pcl::PointXYZRGBL>(truth->path(k));
-        const auto ev = run.events.find(k);
-        const Image figure = frame_figure(*frame.cloud, seq.path(k).string(),
-                                          truth_frame ? truth_frame->cloud.get() : nullptr,
-                                          truth ? truth->path(k).string() : std::string(),
-                                          ev == run.events.end() ? FrameEvents{} : ev->second);
+        const Image figure = sequence_figure(seq, truth ? &*truth : nullptr, run.events, k);
         const Image thumb = downscale(figure, (figure.width + 719) / 720);
         html += "<figure><img alt=\"frame " + std::to_string(k) + "\" width=\"" + std::to_string(thumb.width) +
                 "\" height=\"" + std::to_string(thumb.height) + "\" src=\"data:image/png;base64," +
