@@ -239,6 +239,22 @@ TEST(OutputFolder, NeverInsideTheInputAndNeverOverAForeignFolder) {
   EXPECT_EQ(std::ifstream(in / "frame.pcd").get(), 'x');
 }
 
+TEST(OutputFolder, AnOutputFileNeverInAnInputFolder) {
+  const fs::path root = scratch("outfile");
+  const fs::path truth = root / "truth", result = root / "result";
+  fs::create_directories(truth);
+  fs::create_directories(result);
+  std::ofstream(result / "frame.pcd") << "x";
+  expect_error([&] { finst::io::check_output_file(truth / "m.json", {truth, result}); }, "m.json", "lies in the input folder");
+  expect_error([&] { finst::io::check_output_file(result / "frame.pcd", {truth, result}); }, "frame.pcd", "input folder");
+  expect_error([&] { finst::io::check_output_file(result / ".." / "result" / "s.csv", {truth, result}); }, "s.csv",
+               "input folder");
+  expect_error([&] { finst::io::check_output_file(truth, {result}); }, "truth", "is a folder");
+  EXPECT_NO_THROW(finst::io::check_output_file(root / "m.json", {truth, result}));
+  EXPECT_NO_THROW(finst::io::check_output_file(root / "truth_scores.csv", {truth, result}));  // a sibling, not inside
+  EXPECT_EQ(std::ifstream(result / "frame.pcd").get(), 'x');
+}
+
 }  // namespace
 
 namespace {

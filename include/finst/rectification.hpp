@@ -33,8 +33,8 @@ struct RectificationParams {
   /// Objects not seen stay known to the ambiguity graph for this many frames
   /// (with their last Gaussian and model): one hidden under the hand is found
   /// again when the hand's segment takes it in. 0 (the paper): only the last
-  /// frame's. Measured on stacking: 30 lifts seeds 4 and 6 from 0.42 to 0.77
-  /// but costs 0.11 on seeds 1-3 and 0.03 on occluding (docs/results.md).
+  /// frame's. Measured on stacking: 30 lifts seed 4 from 0.13 to 0.85 but
+  /// costs 0.15-0.17 on seeds 2 and 3 (docs/results.md, Table I).
   int keep_unobserved = 0;
   int min_part_voxels = 5;   ///< an object given fewer voxels of the segment is occluded there
   /// An object "does not change substantially" between frames (constraint 1)

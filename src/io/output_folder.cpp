@@ -17,19 +17,28 @@ bool is_within(const fs::path& inner, const fs::path& outer) {
   }
   return true;
 }
+
+// The canonical form of the output `out`; throws Error when it is one of the
+// inputs or lies inside one, worded by `refusal(out is that input, input)`.
+template <typename Refusal>
+fs::path outside_inputs(const fs::path& out, const std::vector<fs::path>& inputs, const char* what, Refusal&& refusal) {
+  std::error_code ec;
+  const fs::path target = fs::weakly_canonical(fs::absolute(out), ec);
+  if (ec) throw Error(out.string() + ": cannot resolve the output " + what + ": " + ec.message());
+  for (const auto& in : inputs) {
+    const fs::path source = fs::weakly_canonical(fs::absolute(in), ec);
+    if (!ec && is_within(target, source)) throw Error(out.string() + ": " + refusal(target == source, in.string()));
+  }
+  return target;
+}
 }  // namespace
 
 void prepare_output_folder(const fs::path& out, const std::vector<fs::path>& inputs) {
+  const fs::path target = outside_inputs(out, inputs, "folder", [](bool same, const std::string& in) {
+    return std::string("the output folder is ") + (same ? "the" : "inside the") + " input folder " + in +
+           "; finst never writes into its input, choose another --output";
+  });
   std::error_code ec;
-  const fs::path target = fs::weakly_canonical(fs::absolute(out), ec);
-  if (ec) throw Error(out.string() + ": cannot resolve the output folder: " + ec.message());
-  for (const auto& in : inputs) {
-    const fs::path source = fs::weakly_canonical(fs::absolute(in), ec);
-    if (ec) continue;
-    if (is_within(target, source))
-      throw Error(out.string() + ": the output folder is " + (target == source ? "the" : "inside the") +
-                  " input folder " + in.string() + "; finst never writes into its input, choose another --output");
-  }
   if (fs::exists(target, ec)) {
     if (!fs::is_directory(target, ec)) throw Error(out.string() + ": exists and is not a folder");
     const bool empty = fs::directory_iterator(target, ec) == fs::directory_iterator();
@@ -45,16 +54,11 @@ void prepare_output_folder(const fs::path& out, const std::vector<fs::path>& inp
 }
 
 void check_output_file(const fs::path& file, const std::vector<fs::path>& inputs) {
+  const fs::path target = outside_inputs(file, inputs, "file", [](bool same, const std::string& in) {
+    return std::string(same ? "is the input " : "lies in the input folder ") + in +
+           "; finst never writes into its input, write it elsewhere";
+  });
   std::error_code ec;
-  const fs::path target = fs::weakly_canonical(fs::absolute(file), ec);
-  if (ec) throw Error(file.string() + ": cannot resolve the output file: " + ec.message());
-  for (const auto& in : inputs) {
-    const fs::path source = fs::weakly_canonical(fs::absolute(in), ec);
-    if (ec) continue;
-    if (is_within(target, source))
-      throw Error(file.string() + ": " + (target == source ? "is the input " : "lies in the input folder ") + in.string() +
-                  "; finst never writes into its input, write it elsewhere");
-  }
   if (fs::is_directory(target, ec)) throw Error(file.string() + ": is a folder, not a file to write");
 }
 
