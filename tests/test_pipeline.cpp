@@ -163,6 +163,58 @@ std::pair<int, int> box_kept_whole(finst::Method method) {
   return {split, whole};
 }
 
+// A board standing in front of a box hides nearly half of it for ten frames,
+// then is gone: the box's segment grows 1.9× from one frame to the next.
+pcl::PointCloud<pcl::PointXYZRGBL> uncover_frame(int k, finst::sim::Renderer& renderer) {
+  finst::sim::Scene scene;
+  scene.primitives.push_back(Primitive::box(V3(0.0, 0.05, 0.03), Eigen::Matrix3d::Identity(), V3(0.12, 0.08, 0.06), 1, {200, 40, 40}));
+  if (k < 10)
+    scene.primitives.push_back(Primitive::box(V3(-0.035, -0.03, 0.175), Eigen::Matrix3d::Identity(), V3(0.06, 0.015, 0.35), 2, {40, 200, 40}));
+  return render(scene, 4000 + static_cast<std::uint64_t>(k), renderer);
+}
+
+// The box's track IDs in frames 10–19 (after the board left), and whether
+// every frame gave all of its labelled points one ID.
+std::pair<std::set<std::uint32_t>, bool> uncovered_box_ids(double max_split_growth) {
+  finst::IndividuatorConfig config;
+  config.rectification.max_split_growth = max_split_growth;
+  finst::Individuator<pcl::PointXYZRGBL> individuator(config);
+  finst::sim::Renderer renderer;
+  std::set<std::uint32_t> all;
+  bool one_per_frame = true;
+  std::size_t half = 0, full = 0;
+  for (int k = 0; k < 20; ++k) {
+    const auto cloud = uncover_frame(k, renderer);
+    const finst::FrameResult r = individuator.process(cloud);
+    std::set<std::uint32_t> ids;
+    std::size_t points = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if (cloud[i].label == 1) ++points, ids.insert(r.labels[i]);
+    ids.erase(0);
+    if (k == 9) half = points;
+    if (k == 10) full = points;
+    if (k >= 10) {
+      all.insert(ids.begin(), ids.end());
+      one_per_frame = one_per_frame && ids.size() == 1;
+    }
+  }
+  // The scene does uncover the box at once: it grows past the default limit.
+  EXPECT_GT(static_cast<double>(full), finst::RectificationParams{}.max_split_growth * static_cast<double>(half));
+  return {all, one_per_frame};
+}
+
+TEST(Pipeline, AnUncoveredObjectIsKeptWhole) {
+  // The box grew beyond its parent (dKL > max_change_kl) by more than
+  // max_split_growth: it is the box seen more, one track.
+  const auto [ids, whole] = uncovered_box_ids(finst::RectificationParams{}.max_split_growth);
+  EXPECT_TRUE(whole);
+  EXPECT_EQ(ids.size(), 1u);
+  // Without the growth limit the half-box model explains half of it and the
+  // other half becomes a new object.
+  const auto [ids_off, whole_off] = uncovered_box_ids(1e9);
+  EXPECT_FALSE(whole_off && ids_off.size() == 1);
+}
+
 TEST(Pipeline, RectificationMergesAnObjectSplitByOcclusion) {
   const auto [split_l, whole_l] = box_kept_whole(finst::Method::location_only);
   const auto [split_p, whole_p] = box_kept_whole(finst::Method::proposed);

@@ -202,10 +202,11 @@ class Individuator {
       // a while (occluded): an object hidden under the hand must still be
       // known when the hand's segment swallows it.
       std::vector<Previous> next;
-      for (std::size_t k = 0; k < objects.size(); ++k) next.push_back(Previous{objects[k].gaussian, std::move(objects[k].memory)});
+      for (std::size_t k = 0; k < objects.size(); ++k)
+        next.push_back(Previous{objects[k].gaussian, std::move(objects[k].memory), 0, false, r.objects[k].points.size()});
       for (auto& old : previous_)
         if (!old.taken && old.unseen + 1 <= config_.rectification.keep_unobserved)
-          next.push_back(Previous{std::move(old.gaussian), std::move(old.memory), old.unseen + 1});
+          next.push_back(Previous{std::move(old.gaussian), std::move(old.memory), old.unseen + 1, false, old.points});
       previous_ = std::move(next);
     }
     std::sort(r.objects.begin(), r.objects.end(), [](const TrackedObject& a, const TrackedObject& b) {
@@ -257,6 +258,7 @@ class Individuator {
     FeatureMemory memory;
     int unseen = 0;      // frames since it was last an object of a frame
     bool taken = false;  // this frame made an object of it
+    std::size_t points = 0;  // input points it had then
   };
 
   std::vector<Eigen::Vector3f> centroids_of(const FrontEndFrame& f, const std::vector<int>& voxels) const {
@@ -443,8 +445,12 @@ class Individuator {
           Previous& parent = previous_[static_cast<std::size_t>(cand.parent)];
           // A candidate that grew well beyond its one parent holds something
           // more (an object picked up from a pile, say): split it by the
-          // parent's features; what the parent does not explain is new.
-          if (kl_divergence(f.segments[c].gaussian, parent.gaussian) > config_.rectification.max_change_kl &&
+          // parent's features; what the parent does not explain is new. One
+          // that grew to many times its parent's points is the parent seen
+          // more (uncovered), not split by a model of the sliver it was.
+          const auto& rc = config_.rectification;
+          if (kl_divergence(f.segments[c].gaussian, parent.gaussian) > rc.max_change_kl &&
+              static_cast<double>(f.segments[c].points.size()) <= rc.max_split_growth * static_cast<double>(parent.points) &&
               !parent.memory.clear_points.empty()) {
             split(f, f.segments[c].voxels, f.segments[c].points, {&parent}, out);
           } else {

@@ -19,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
 #include <optional>
 #include <stdexcept>
 #include <vector>
@@ -42,7 +43,13 @@ struct RectificationParams {
   /// union is farther from the object they came from are individuals (a pile
   /// taken apart); a matched candidate farther from its parent is split by
   /// the parent's features (it picked something up).
-  double max_change_kl = 3.0;
+  /// Measured on the training seeds (docs/results.md): 3 (the first choice)
+  /// left a hand that took an object in as one track; 0.5 with
+  /// max_split_growth 1.5 lifted unstacking from −0.34 to 0.67.
+  double max_change_kl = 0.5;
+  /// … unless it holds more than this many times the parent's input points:
+  /// then it is the parent uncovered (the hand lifted off it), kept whole.
+  double max_split_growth = 1.5;
   int min_new_voxels = 30;  ///< outlier voxels form a new candidate from this many (per cluster) …
   double inside_mahalanobis = 0.0;  ///< … when their mean lies farther than this from every part's Gaussian (0: always)
   void validate() const {
@@ -54,6 +61,8 @@ struct RectificationParams {
       throw std::invalid_argument("finst::RectificationParams: keep_unobserved must be in [0, 100000]");
     if (min_part_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_part_voxels must be >= 1");
     if (!(max_change_kl >= 0)) throw std::invalid_argument("finst::RectificationParams: max_change_kl must be >= 0");
+    if (!(max_split_growth >= 1) || std::isnan(max_split_growth))
+      throw std::invalid_argument("finst::RectificationParams: max_split_growth must be >= 1");
     if (!(inside_mahalanobis >= 0) || !std::isfinite(inside_mahalanobis))
       throw std::invalid_argument("finst::RectificationParams: inside_mahalanobis must be finite and >= 0");
     if (min_new_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_new_voxels must be >= 1");

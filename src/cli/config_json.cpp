@@ -59,6 +59,7 @@ void for_each_scalar(Config& c, Visit&& v) {
   v("rectification.keep_unobserved", rc.keep_unobserved);
   v("rectification.min_part_voxels", rc.min_part_voxels);
   v("rectification.max_change_kl", rc.max_change_kl);
+  v("rectification.max_split_growth", rc.max_split_growth);
   v("rectification.min_new_voxels", rc.min_new_voxels);
   v("rectification.inside_mahalanobis", rc.inside_mahalanobis);
   v("tracker.window", c.tracker.window);
