@@ -177,4 +177,46 @@ TEST(AmbiguityGraph, EmptyAndDegenerate) {
   EXPECT_THROW(finst::ambiguity_test(one, one, bad), std::invalid_argument);
 }
 
+// The box set down on the base (stacking): previous base B (0) and box b
+// (1); one candidate x of both. B → x is cheap (x looks like B, a little
+// larger), x → b dear. The second cut keeps B → x and drops x → b: b is
+// unobserved, x a clear match — the box would leave the graph. rescue_lost
+// makes x falsely merged, of B and b.
+TEST(AmbiguityGraph, RescueLostMakesTheCandidateThatCouldHoldALostObjectMerged) {
+  const AmbiguityArcs first = arcs_of(2, 1, {{0, 0, 0.06}}, {{0, 1, 2.4}});
+  auto a = finst::classify(finst::second_cut(first));
+  ASSERT_TRUE(a.unobserved[1]);
+  ASSERT_EQ(a.candidates[0].kind, CandidateKind::matched);
+  finst::rescue_lost(first, a);
+  EXPECT_FALSE(a.unobserved[1]);
+  EXPECT_EQ(a.candidates[0].kind, CandidateKind::merged);
+  EXPECT_EQ(a.candidates[0].parts, (std::vector<int>{0, 1}));
+  EXPECT_EQ(a.candidates[0].parent, -1);
+  EXPECT_DOUBLE_EQ(a.cost, 0.06 + 2.4);
+  // Two lost objects in one candidate: both become its parts.
+  const AmbiguityArcs two = arcs_of(3, 1, {{0, 0, 0.06}}, {{0, 1, 2.4}, {0, 2, 3.0}});
+  auto m = finst::classify(finst::second_cut(two));
+  ASSERT_TRUE(m.unobserved[1] && m.unobserved[2]);
+  finst::rescue_lost(two, m);
+  EXPECT_EQ(m.candidates[0].kind, CandidateKind::merged);
+  EXPECT_EQ(m.candidates[0].parts, (std::vector<int>{0, 1, 2}));
+  EXPECT_FALSE(m.unobserved[1] || m.unobserved[2]);
+}
+
+TEST(AmbiguityGraph, RescueLostLeavesPartsOfASeparatedObjectAndObjectsOutOfReach) {
+  // A → x, A → y (A falsely separated); x → b. The cut keeps A → x: b is
+  // unobserved, and x, a part of A, does not take it.
+  const AmbiguityArcs first = arcs_of(2, 2, {{0, 0, 0.1}, {0, 1, 0.1}}, {{0, 1, 1.0}});
+  auto a = finst::classify(finst::second_cut(first));
+  ASSERT_TRUE(a.unobserved[1]);
+  finst::rescue_lost(first, a);
+  EXPECT_TRUE(a.unobserved[1]);
+  EXPECT_EQ(a.candidates[0].kind, CandidateKind::separated_part);
+  // An object no candidate reached in the first cut stays unobserved; ambiguity_test applies the rescue.
+  const std::vector<G> previous{blob({0, 0, 1}, {0.02, 0.02, 0.02}), blob({0.5, 0, 1}, {0.02, 0.02, 0.02})};
+  const std::vector<G> current{blob({0.002, 0, 1}, {0.02, 0.02, 0.02})};
+  EXPECT_TRUE(finst::ambiguity_test(previous, current).unobserved[1]);
+  EXPECT_EQ(finst::ambiguity_test(previous, current).candidates[0].kind, CandidateKind::matched);
+}
+
 }  // namespace

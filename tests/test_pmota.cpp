@@ -1,6 +1,8 @@
 // PMOTA (eq 11, SPEC §7) on hand-made label sequences with known answers,
-// and the assignment it relies on against brute force.
+// the assignment it relies on against brute force, and the seen-apart
+// ceiling on a hand-made pile taken apart.
 #include "finst/eval/pmota.hpp"
+#include "finst/eval/seen_apart.hpp"
 
 #include <gtest/gtest.h>
 
@@ -181,6 +183,53 @@ TEST(Pmota, DoubleCountingOption) {
 TEST(Pmota, SizeMismatchIsAnError) {
   PmotaAccumulator acc;
   EXPECT_THROW(acc.add_frame(Labels(3, 1), Labels(4, 1)), std::invalid_argument);
+}
+
+// A pile of three objects (10, 20, 30 points) and the hand (label 9): what
+// the seen-apart ideal labels, frame by frame, from truth and segments.
+TEST(SeenApart, APileIsOneObjectUntilItsPartsAreSeenApart) {
+  finst::eval::SeenApart ideal({9});
+  const Labels truth = concat({block(1, 10), block(2, 20), block(3, 30), block(9, 5), block(0, 5)});
+  const auto segments = [](std::uint32_t s1, std::uint32_t s2, std::uint32_t s3, std::uint32_t hand) {
+    return concat({block(s1, 10), block(s2, 20), block(s3, 30), block(hand, 5), block(0, 5)});
+  };
+  const auto expect = [&](std::uint32_t l1, std::uint32_t l2, std::uint32_t l3) {
+    return concat({block(l1, 10), block(l2, 20), block(l3, 30), block(0, 10)});
+  };
+  // Together from the start: one individual under the lowest label; the hand is not an object.
+  EXPECT_EQ(ideal.label(truth, segments(1, 1, 1, 1)), expect(1, 1, 1));
+  // Object 3 lifted off with the hand: known from now on.
+  EXPECT_EQ(ideal.label(truth, segments(2, 2, 1, 1)), expect(1, 1, 3));
+  // Put back in contact: still known apart; 1 and 2 have never been apart.
+  EXPECT_EQ(ideal.label(truth, segments(1, 1, 1, 0)), expect(1, 1, 3));
+  // Object 2 taken off: all three known.
+  EXPECT_EQ(ideal.label(truth, segments(1, 2, 1, 2)), expect(1, 2, 3));
+  EXPECT_EQ(ideal.label(truth, segments(1, 1, 1, 1)), expect(1, 2, 3));
+}
+
+TEST(SeenApart, HiddenMembersStayWithTheirGroupAndNewcomersJoinWhatTheyAreSeenWith) {
+  finst::eval::SeenApart ideal;
+  const Labels truth = concat({block(1, 10), block(2, 10), block(3, 10), block(4, 10)});
+  const auto segments = [](std::uint32_t s1, std::uint32_t s2, std::uint32_t s3, std::uint32_t s4) {
+    return concat({block(s1, 10), block(s2, 10), block(s3, 10), block(s4, 10)});
+  };
+  // 1, 2, 3 together; 4 in no segment yet: not known, background.
+  EXPECT_EQ(ideal.label(truth, segments(5, 5, 5, 0)), concat({block(1, 30), block(0, 10)}));
+  // 1 in no segment while 2 and 3 are seen apart: 2 keeps the group (with 1), 3 leaves it.
+  // The ideal labels every point of an object it knows, in a segment or not.
+  EXPECT_EQ(ideal.label(truth, segments(0, 5, 6, 0)), concat({block(1, 20), block(3, 10), block(0, 10)}));
+  EXPECT_EQ(ideal.label(truth, segments(5, 5, 6, 0)), concat({block(1, 20), block(3, 10), block(0, 10)}));
+  // 4 first seen in contact with 3: one individual with it.
+  EXPECT_EQ(ideal.label(truth, segments(5, 5, 6, 6)), concat({block(1, 20), block(3, 20)}));
+  EXPECT_THROW(ideal.label(truth, Labels(3, 0)), std::invalid_argument);
+}
+
+// The ideal's labels scored: the pile frame of three equal objects scores 1/3.
+TEST(SeenApart, ThreeEqualObjectsNeverSeenApartScoreAThird) {
+  finst::eval::SeenApart ideal;
+  PmotaAccumulator acc;
+  const Labels truth = concat({block(1, 30), block(2, 30), block(3, 30)});
+  EXPECT_NEAR(acc.add_frame(truth, ideal.label(truth, Labels(90, 1))).pmota, 1.0 / 3.0, 1e-12);
 }
 
 }  // namespace

@@ -44,6 +44,13 @@ struct AmbiguityParams {
   /// neighbour decide the direction by noise, and a grasped object vanishes
   /// into the hand's segment (measured on the stacking scenario: docs/results.md).
   bool parent_is_larger = true;
+  /// A previous object the second cut leaves without an arc, though a
+  /// candidate could hold it (the first cut kept an arc from that candidate
+  /// to it), is taken to be in that candidate, which becomes falsely merged:
+  /// the box set down on another, whose own arc to their joint segment was
+  /// the cheaper. Off: such an object is unobserved and leaves the graph
+  /// (the paper). Measured on the stacking scenario (docs/results.md).
+  bool rescue_lost = true;
   void validate() const {
     if (!(alpha > 0 && alpha < 1)) throw std::invalid_argument("finst::AmbiguityParams: alpha must be in (0, 1)");
   }
@@ -195,11 +202,53 @@ inline Ambiguity classify(const AmbiguityArcs& arcs) {
   return a;
 }
 
-/// The whole ambiguity test: arcs, first cut, second cut, classification.
+/// `rescue_lost`: every previous object `a` calls unobserved that has an arc
+/// from a candidate in `first_cut` (the arcs before the second cut) becomes
+/// a part of the candidate of the cheapest such arc, when that candidate is
+/// matched (it becomes merged, of its parent and this object) or merged;
+/// the arc is restored in `a.arcs`. Objects taken from candidates of other
+/// kinds stay unobserved.
+inline void rescue_lost(const AmbiguityArcs& first_cut, Ambiguity& a) {
+  const double inf = AmbiguityArcs::none();
+  for (Eigen::Index p = 0; p < first_cut.previous(); ++p) {
+    if (!a.unobserved[static_cast<std::size_t>(p)]) continue;
+    Eigen::Index best = -1;
+    for (Eigen::Index c = 0; c < first_cut.current(); ++c)
+      if (first_cut.up(c, p) < inf && (best < 0 || first_cut.up(c, p) < first_cut.up(best, p))) best = c;
+    if (best < 0) continue;
+    auto& cand = a.candidates[static_cast<std::size_t>(best)];
+    if (cand.kind == CandidateKind::matched) {
+      // Its parent reached it by a down arc or an up arc; either way it is now one of two parts.
+      a.arcs.down(cand.parent, best) = inf;
+      a.arcs.up(best, cand.parent) = first_cut.up(best, cand.parent) < inf ? first_cut.up(best, cand.parent) : first_cut.down(cand.parent, best);
+      cand.parts = {cand.parent, static_cast<int>(p)};
+      cand.parent = -1;
+      cand.kind = CandidateKind::merged;
+    } else if (cand.kind == CandidateKind::merged) {
+      cand.parts.push_back(static_cast<int>(p));
+    } else {
+      continue;
+    }
+    a.arcs.up(best, p) = first_cut.up(best, p);
+    a.unobserved[static_cast<std::size_t>(p)] = false;
+  }
+  a.cost = 0;
+  for (Eigen::Index i = 0; i < a.arcs.previous(); ++i)
+    for (Eigen::Index j = 0; j < a.arcs.current(); ++j) {
+      if (a.arcs.down(i, j) < inf) a.cost += a.arcs.down(i, j);
+      if (a.arcs.up(j, i) < inf) a.cost += a.arcs.up(j, i);
+    }
+}
+
+/// The whole ambiguity test: arcs, first cut, second cut, classification
+/// (and `rescue_lost` when set).
 template <typename Scalar>
 Ambiguity ambiguity_test(const std::vector<Gaussian<Scalar, 3>>& previous, const std::vector<Gaussian<Scalar, 3>>& current,
                          const AmbiguityParams& params = {}) {
-  return classify(second_cut(build_ambiguity_arcs(previous, current, params)));
+  const AmbiguityArcs first = build_ambiguity_arcs(previous, current, params);
+  Ambiguity a = classify(second_cut(first));
+  if (params.rescue_lost) rescue_lost(first, a);
+  return a;
 }
 
 }  // namespace finst

@@ -7,6 +7,7 @@
 #include "text.hpp"
 
 #include "finst/eval/pmota.hpp"
+#include "finst/eval/seen_apart.hpp"
 #include "finst/individuator.hpp"
 #include "finst/io/error.hpp"
 #include "finst/sim/scenario.hpp"
@@ -46,7 +47,7 @@ Runner add_bench(CLI::App& app) {
     std::string scenarios = "stacking,unstacking,occluding", seeds = "4,5,6", methods = "location,proposed,feature";
     std::string config, json;
     int frames = 300;
-    bool score_hand = false;
+    bool score_hand = false, ceiling = false;
   };
   auto o = std::make_shared<Options>();
   app.add_option("--scenarios", o->scenarios, "Comma-separated scenarios")->capture_default_str();
@@ -56,6 +57,9 @@ Runner add_bench(CLI::App& app) {
   app.add_option("--config", o->config, "Parameters (JSON, as finst run --config); the method is set per column");
   app.add_option("--json", o->json, "Also write the table as JSON to this file");
   app.add_flag("--score-hand", o->score_hand, "Score the hand as an object (the paper does not annotate it)");
+  app.add_flag("--ceiling", o->ceiling,
+               "Also score the seen-apart ceiling: an ideal method that learns each object the first time the front end "
+               "sees it in a segment of its own (docs/results.md)");
   return [o]() -> int {
     std::vector<sim::ScenarioKind> kinds;
     for (const auto& s : split_list(o->scenarios)) {
@@ -91,6 +95,7 @@ Runner add_bench(CLI::App& app) {
                 "ms/frame", "std", "p99", "IDsw", seeds.size(), o->frames, o->score_hand ? "scored" : "not scored");
     for (const auto kind : kinds) {
       std::vector<Cell> cells(methods.size());
+      Cell ceiling;
       for (const auto seed : seeds) {
         sim::ScenarioConfig sc;
         sc.kind = kind;
@@ -107,6 +112,9 @@ Runner add_bench(CLI::App& app) {
           runs.push_back(std::make_unique<Individuator<pcl::PointXYZRGBL>>(c));
           scores.emplace_back(po);
         }
+        LocationFrontEnd front_end(base.front_end);
+        eval::SeenApart seen_apart(po.ignore_labels);
+        eval::PmotaAccumulator ceiling_score(po);
         sim::Renderer renderer;
         pcl::PointCloud<pcl::PointXYZRGBL> cloud;
         std::vector<std::uint32_t> truth;
@@ -122,6 +130,7 @@ Runner add_bench(CLI::App& app) {
             cells[m].time_ms.values.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
             scores[m].add_frame(truth, r.labels);
           }
+          if (o->ceiling) ceiling_score.add_frame(truth, seen_apart.label(truth, front_end.process(cloud).labels));
           progress.update(k + 1, o->frames);
         }
         progress.finish();
@@ -131,6 +140,8 @@ Runner add_bench(CLI::App& app) {
             if (!std::isnan(f.pmota)) cells[m].pmota.values.push_back(f.pmota);
           cells[m].id_switches += s.totals.id_switches;
         }
+        for (const auto& f : ceiling_score.summary().per_frame)
+          if (!std::isnan(f.pmota)) ceiling.pmota.values.push_back(f.pmota);
       }
       for (std::size_t m = 0; m < methods.size(); ++m) {
         const Cell& c = cells[m];
@@ -145,6 +156,15 @@ Runner add_bench(CLI::App& app) {
                        {"ms_p99", c.time_ms.quantile(0.99)},
                        {"id_switches", c.id_switches},
                        {"frames", c.time_ms.values.size()}});
+      }
+      if (o->ceiling) {
+        std::printf("%-11s %-9s %8.4f %7.4f %9s %8s %8s %6s\n", sim::to_string(kind), "ceiling", ceiling.pmota.mean(),
+                    ceiling.pmota.stddev(), "-", "-", "-", "-");
+        out.push_back({{"scenario", sim::to_string(kind)},
+                       {"method", "seen-apart ceiling"},
+                       {"pmota_mean", ceiling.pmota.mean()},
+                       {"pmota_std", ceiling.pmota.stddev()},
+                       {"frames", ceiling.pmota.values.size()}});
       }
       std::fflush(stdout);
     }

@@ -41,6 +41,7 @@ void for_each_scalar(Config& c, Visit&& v) {
   auto& rc = c.rectification;
   v("rectification.graph.alpha", rc.graph.alpha);
   v("rectification.graph.parent_is_larger", rc.graph.parent_is_larger);
+  v("rectification.graph.rescue_lost", rc.graph.rescue_lost);
   v("rectification.gmm.points_per_component", rc.gmm.points_per_component);
   v("rectification.gmm.max_components", rc.gmm.max_components);
   v("rectification.gmm.max_iterations", rc.gmm.max_iterations);

@@ -144,6 +144,7 @@ check "report into a result folder is refused" 1 "input folder" -- "$finst" repo
 check "report into a folder finst did not make is refused" 1 "not empty" -- "$finst" report --result "$dir/result" --output "$dir/mixed"
 
 check "bench prints Table I" 0 "proposed" -- "$finst" bench --scenarios apart --seeds 7 --frames 30
+check "bench --ceiling: objects never in contact are all known at once" 0 "ceiling  *1\.0000" -- "$finst" bench --scenarios apart --seeds 7 --frames 30 --methods location --ceiling
 check "bench refuses a bad seed list" 1 "--seeds" -- "$finst" bench --seeds 1,x --frames 30
 check "bench refuses too few frames" 1 "" -- "$finst" bench --scenarios apart --seeds 1 --frames 3
 
