@@ -12,6 +12,7 @@
 // the part of a target that no such method can meet. Independent of PCL.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <map>
 #include <set>
