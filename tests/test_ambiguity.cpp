@@ -219,4 +219,38 @@ TEST(AmbiguityGraph, RescueLostLeavesPartsOfASeparatedObjectAndObjectsOutOfReach
   EXPECT_EQ(finst::ambiguity_test(previous, current).candidates[0].kind, CandidateKind::matched);
 }
 
+// A box lost into the hand's segment beyond the gate: the hand (0) is
+// matched to candidate x, the box (1) has no arc. x holds 8 points within
+// 3σ of the box's Gaussian; candidate y (new) holds 20, but a new candidate
+// is not an object's segment seen before.
+TEST(AmbiguityGraph, RescueContainedTakesALostObjectIntoTheMatchedCandidateThatHoldsIt) {
+  const std::vector<G> previous{blob({0, 0, 1}, {0.1, 0.03, 0.03}), blob({0.25, 0, 1}, {0.01, 0.01, 0.01})};
+  std::vector<std::vector<Eigen::Vector3f>> points(2);
+  for (int k = 0; k < 50; ++k) points[0].emplace_back(-0.2f + 0.008f * k, 0.0f, 1.0f);  // the hand, up to x = 0.19
+  for (int k = 0; k < 8; ++k) points[0].emplace_back(0.24f + 0.0025f * k, 0.005f, 1.0f);  // the box's points in it
+  for (int k = 0; k < 20; ++k) points[1].emplace_back(0.25f, 0.0f, 1.0f);
+  const auto of = [&](std::size_t c) -> const std::vector<Eigen::Vector3f>& { return points[c]; };
+  const AmbiguityArcs arcs = arcs_of(2, 2, {{0, 0, 0.05}}, {});
+  auto a = finst::classify(finst::second_cut(arcs));
+  ASSERT_TRUE(a.unobserved[1]);
+  ASSERT_EQ(a.candidates[1].kind, CandidateKind::new_object);
+  auto strict = a;
+  finst::rescue_contained(previous, of, 3.0, 9, strict);  // 8 points are too few
+  EXPECT_TRUE(strict.unobserved[1]);
+  EXPECT_EQ(strict.candidates[0].kind, CandidateKind::matched);
+  auto off = a;
+  finst::rescue_contained(previous, of, 0.0, 5, off);
+  EXPECT_TRUE(off.unobserved[1]);
+  finst::rescue_contained(previous, of, 3.0, 5, a);
+  EXPECT_FALSE(a.unobserved[1]);
+  EXPECT_EQ(a.candidates[0].kind, CandidateKind::merged);
+  EXPECT_EQ(a.candidates[0].parts, (std::vector<int>{0, 1}));
+  EXPECT_EQ(a.candidates[1].kind, CandidateKind::new_object);
+  // The hand's own points lie beyond 3σ of the box: the box's Gaussian is what decides.
+  std::vector<std::vector<Eigen::Vector3f>> far{std::vector<Eigen::Vector3f>(points[0].begin(), points[0].begin() + 50), {}};
+  auto b = finst::classify(finst::second_cut(arcs));
+  finst::rescue_contained(previous, [&](std::size_t c) { return far[c]; }, 3.0, 5, b);
+  EXPECT_TRUE(b.unobserved[1]);
+}
+
 }  // namespace

@@ -202,6 +202,25 @@ inline Ambiguity classify(const AmbiguityArcs& arcs) {
   return a;
 }
 
+/// Makes previous object `p` a part of candidate `c` when `c` is matched (it
+/// becomes merged, of its parent and `p`) or merged; returns false, changing
+/// nothing, for candidates of other kinds. `p` is observed after it. Arcs and
+/// cost are left to the caller.
+inline bool take_into(Ambiguity& a, int c, int p) {
+  auto& cand = a.candidates[static_cast<std::size_t>(c)];
+  if (cand.kind == CandidateKind::matched) {
+    cand.parts = {cand.parent, p};
+    cand.parent = -1;
+    cand.kind = CandidateKind::merged;
+  } else if (cand.kind == CandidateKind::merged) {
+    cand.parts.push_back(p);
+  } else {
+    return false;
+  }
+  a.unobserved[static_cast<std::size_t>(p)] = false;
+  return true;
+}
+
 /// `rescue_lost`: every previous object `a` calls unobserved that has an arc
 /// from a candidate in `first_cut` (the arcs before the second cut) becomes
 /// a part of the candidate of the cheapest such arc, when that candidate is
@@ -216,21 +235,13 @@ inline void rescue_lost(const AmbiguityArcs& first_cut, Ambiguity& a) {
     for (Eigen::Index c = 0; c < first_cut.current(); ++c)
       if (first_cut.up(c, p) < inf && (best < 0 || first_cut.up(c, p) < first_cut.up(best, p))) best = c;
     if (best < 0) continue;
-    auto& cand = a.candidates[static_cast<std::size_t>(best)];
+    const auto& cand = a.candidates[static_cast<std::size_t>(best)];
     if (cand.kind == CandidateKind::matched) {
       // Its parent reached it by a down arc or an up arc; either way it is now one of two parts.
       a.arcs.down(cand.parent, best) = inf;
       a.arcs.up(best, cand.parent) = first_cut.up(best, cand.parent) < inf ? first_cut.up(best, cand.parent) : first_cut.down(cand.parent, best);
-      cand.parts = {cand.parent, static_cast<int>(p)};
-      cand.parent = -1;
-      cand.kind = CandidateKind::merged;
-    } else if (cand.kind == CandidateKind::merged) {
-      cand.parts.push_back(static_cast<int>(p));
-    } else {
-      continue;
     }
-    a.arcs.up(best, p) = first_cut.up(best, p);
-    a.unobserved[static_cast<std::size_t>(p)] = false;
+    if (take_into(a, static_cast<int>(best), static_cast<int>(p))) a.arcs.up(best, p) = first_cut.up(best, p);
   }
   a.cost = 0;
   for (Eigen::Index i = 0; i < a.arcs.previous(); ++i)
@@ -238,6 +249,31 @@ inline void rescue_lost(const AmbiguityArcs& first_cut, Ambiguity& a) {
       if (a.arcs.down(i, j) < inf) a.cost += a.arcs.down(i, j);
       if (a.arcs.up(j, i) < inf) a.cost += a.arcs.up(j, i);
     }
+}
+
+/// Every previous object `a` calls unobserved whose Gaussian `previous[p]`
+/// holds at least `min_points` of the points of a matched or merged
+/// candidate within Mahalanobis distance `mahalanobis` becomes a part of the
+/// candidate holding the most (take_into): it went into another object's
+/// segment beyond the first cut's gate. `points_of(c)` gives candidate c's
+/// points (a range of Eigen 3-vectors).
+template <typename Scalar, typename PointsOf>
+void rescue_contained(const std::vector<Gaussian<Scalar, 3>>& previous, PointsOf&& points_of, double mahalanobis, int min_points,
+                      Ambiguity& a) {
+  const double r2 = mahalanobis * mahalanobis;
+  if (!(r2 > 0)) return;
+  for (std::size_t p = 0; p < previous.size() && p < a.unobserved.size(); ++p) {
+    if (!a.unobserved[p]) continue;
+    int best = -1, most = min_points - 1;
+    for (std::size_t c = 0; c < a.candidates.size(); ++c) {
+      const CandidateKind kind = a.candidates[c].kind;
+      if (kind != CandidateKind::matched && kind != CandidateKind::merged) continue;
+      int inside = 0;
+      for (const auto& x : points_of(c)) inside += double(previous[p].mahalanobis_squared(x.template cast<Scalar>())) <= r2;
+      if (inside > most) most = inside, best = static_cast<int>(c);
+    }
+    if (best >= 0) take_into(a, best, static_cast<int>(p));
+  }
 }
 
 /// The whole ambiguity test: arcs, first cut, second cut, classification

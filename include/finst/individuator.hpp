@@ -421,7 +421,10 @@ class Individuator {
     std::vector<Gaussian<double, 3>> before, now;
     for (const auto& p : previous_) before.push_back(p.gaussian);
     for (const auto& s : f.segments) now.push_back(s.gaussian);
-    const Ambiguity a = ambiguity_test(before, now, config_.rectification.graph);
+    Ambiguity a = ambiguity_test(before, now, config_.rectification.graph);
+    rescue_contained(
+        before, [&](std::size_t c) { return centroids_of(f, f.segments[c].voxels); }, config_.rectification.contain_mahalanobis,
+        config_.rectification.min_part_voxels, a);
     decision_ = GraphDecision{};
     decision_.previous_objects = static_cast<int>(before.size());
     decision_.candidates = static_cast<int>(now.size());

@@ -50,6 +50,12 @@ struct RectificationParams {
   /// … unless it holds more than this many times the parent's input points:
   /// then it is the parent uncovered (the hand lifted off it), kept whole.
   double max_split_growth = 1.5;
+  /// A previous object the ambiguity graph leaves unobserved, whose Gaussian
+  /// holds at least min_part_voxels voxels of a matched or merged candidate
+  /// within this Mahalanobis distance, is taken to be in that candidate (it
+  /// went into another object's segment beyond the graph's gate: a box at
+  /// the hand's fingers). 0: off.
+  double contain_mahalanobis = 3.0;
   int min_new_voxels = 30;  ///< outlier voxels form a new candidate from this many (per cluster) …
   double inside_mahalanobis = 0.0;  ///< … when their mean lies farther than this from every part's Gaussian (0: always)
   void validate() const {
@@ -65,6 +71,8 @@ struct RectificationParams {
       throw std::invalid_argument("finst::RectificationParams: max_split_growth must be >= 1");
     if (!(inside_mahalanobis >= 0) || !std::isfinite(inside_mahalanobis))
       throw std::invalid_argument("finst::RectificationParams: inside_mahalanobis must be finite and >= 0");
+    if (!(contain_mahalanobis >= 0) || !std::isfinite(contain_mahalanobis))
+      throw std::invalid_argument("finst::RectificationParams: contain_mahalanobis must be finite and >= 0");
     if (min_new_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_new_voxels must be >= 1");
   }
 };

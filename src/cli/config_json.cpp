@@ -63,6 +63,7 @@ void for_each_scalar(Config& c, Visit&& v) {
   v("rectification.max_split_growth", rc.max_split_growth);
   v("rectification.min_new_voxels", rc.min_new_voxels);
   v("rectification.inside_mahalanobis", rc.inside_mahalanobis);
+  v("rectification.contain_mahalanobis", rc.contain_mahalanobis);
   v("tracker.window", c.tracker.window);
   v("tracker.distance_floor", c.tracker.distance_floor);
   v("tracker.max_distance", c.tracker.max_distance);
