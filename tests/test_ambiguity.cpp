@@ -253,4 +253,40 @@ TEST(AmbiguityGraph, RescueContainedTakesALostObjectIntoTheMatchedCandidateThatH
   EXPECT_TRUE(b.unobserved[1]);
 }
 
+// Previous A, B, C; segments x, y, z; fragments g, h, k (candidates 3–5).
+// A → x, A → g: g joins x and A is matched to x. B → y, z, h: h joins z (the
+// cheaper arc from B) and B stays separated into y, z. C → k: only a fragment
+// holds C, which is unobserved; k is background.
+TEST(AmbiguityGraph, FoldFragmentsJoinsAPartOfAnObjectToItsSegmentAndDropsTheRest) {
+  const AmbiguityArcs arcs =
+      arcs_of(3, 6, {{0, 0, 0.1}, {0, 3, 0.4}, {1, 1, 0.3}, {1, 2, 0.2}, {1, 4, 0.5}, {2, 5, 0.1}}, {});
+  const auto cut = finst::classify(finst::second_cut(arcs));
+  ASSERT_EQ(cut.separated[0], (std::vector<int>{0, 3}));
+  ASSERT_EQ(cut.separated[1], (std::vector<int>{1, 2, 4}));
+  ASSERT_EQ(cut.candidates[5].kind, CandidateKind::matched);
+  auto a = cut;
+  EXPECT_EQ(finst::fold_fragments(a, 3), (std::vector<int>{0, 2, -1}));
+  EXPECT_EQ(a.candidates[0].kind, CandidateKind::matched);
+  EXPECT_EQ(a.candidates[0].parent, 0);
+  EXPECT_TRUE(a.separated[0].empty());
+  EXPECT_FALSE(a.unobserved[0]);
+  EXPECT_EQ(a.separated[1], (std::vector<int>{1, 2}));
+  EXPECT_EQ(a.candidates[1].kind, CandidateKind::separated_part);
+  EXPECT_TRUE(a.unobserved[2]);
+  for (int c = 3; c < 6; ++c) EXPECT_EQ(a.candidates[static_cast<std::size_t>(c)].kind, CandidateKind::new_object);
+  // A fragment that may not join its object is background; the object is matched to its segment all the same.
+  auto b = cut;
+  EXPECT_EQ(finst::fold_fragments(b, 3, [](std::size_t g, std::size_t) { return g != 0; }), (std::vector<int>{-1, 2, -1}));
+  EXPECT_EQ(b.candidates[0].kind, CandidateKind::matched);
+  // Only fragments as parts: the object is unobserved.
+  auto c = finst::classify(finst::second_cut(arcs_of(1, 3, {{0, 1, 0.1}, {0, 2, 0.2}}, {})));
+  EXPECT_EQ(finst::fold_fragments(c, 1), (std::vector<int>{-1, -1}));
+  EXPECT_TRUE(c.unobserved[0]);
+  EXPECT_TRUE(c.separated[0].empty());
+  // No fragments: nothing changes.
+  auto d = cut;
+  EXPECT_TRUE(finst::fold_fragments(d, 6).empty());
+  EXPECT_EQ(d.separated, cut.separated);
+}
+
 }  // namespace

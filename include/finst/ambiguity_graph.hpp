@@ -18,6 +18,7 @@
 
 #include <Eigen/Core>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -285,6 +286,58 @@ Ambiguity ambiguity_test(const std::vector<Gaussian<Scalar, 3>>& previous, const
   Ambiguity a = classify(second_cut(first));
   if (params.rescue_lost) rescue_lost(first, a);
   return a;
+}
+
+/// Candidates from `first_fragment` on are fragments: clusters too small to
+/// be objects by themselves (a sliver an occluder cut off an object). Folds
+/// them out of `a`: a fragment that is a part of a falsely separated
+/// previous object with another, non-fragment part joins the one of those
+/// parts its arc from the object is cheapest to (eq 8; ties to the lower
+/// id), and the object is matched to that part if it is its only part left.
+/// Every other fragment is background and keeps no arc in the
+/// classification; a previous object that only fragments held is
+/// unobserved. `may_join(g, p)` (g counts from 0 at first_fragment) says
+/// whether fragment g may join previous object p's part at all (it was a
+/// part of p in the last frame, say); one that may not is background.
+/// Returns, per fragment, the candidate it joins or −1.
+template <typename MayJoin>
+std::vector<int> fold_fragments(Ambiguity& a, std::size_t first_fragment, MayJoin&& may_join) {
+  const std::size_t n = a.candidates.size();
+  std::vector<int> joins(n > first_fragment ? n - first_fragment : 0, -1);
+  const auto is_fragment = [&](int c) { return static_cast<std::size_t>(c) >= first_fragment; };
+  for (std::size_t p = 0; p < a.separated.size(); ++p) {
+    auto& children = a.separated[p];
+    if (std::none_of(children.begin(), children.end(), is_fragment)) continue;
+    std::vector<int> kept;
+    for (const int c : children)
+      if (!is_fragment(c)) kept.push_back(c);
+    int heir = -1;
+    for (const int c : kept)
+      if (heir < 0 || a.arcs.down(static_cast<Eigen::Index>(p), c) < a.arcs.down(static_cast<Eigen::Index>(p), heir)) heir = c;
+    for (const int c : children)
+      if (is_fragment(c) && heir >= 0 && may_join(static_cast<std::size_t>(c) - first_fragment, p))
+        joins[static_cast<std::size_t>(c) - first_fragment] = heir;
+    if (kept.empty()) {
+      a.unobserved[p] = true;
+      children.clear();
+    } else if (kept.size() == 1) {
+      a.candidates[static_cast<std::size_t>(heir)] = Ambiguity::Candidate{CandidateKind::matched, static_cast<int>(p), {}};
+      children.clear();
+    } else {
+      children = std::move(kept);
+    }
+  }
+  for (std::size_t c = first_fragment; c < n; ++c) {
+    const auto& cand = a.candidates[c];
+    if (cand.kind == CandidateKind::matched) a.unobserved[static_cast<std::size_t>(cand.parent)] = true;
+    if (cand.kind == CandidateKind::merged)
+      for (const int p : cand.parts) a.unobserved[static_cast<std::size_t>(p)] = true;
+    a.candidates[c] = Ambiguity::Candidate{};
+  }
+  return joins;
+}
+inline std::vector<int> fold_fragments(Ambiguity& a, std::size_t first_fragment) {
+  return fold_fragments(a, first_fragment, [](std::size_t, std::size_t) { return true; });
 }
 
 }  // namespace finst

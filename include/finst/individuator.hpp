@@ -204,9 +204,17 @@ class Individuator {
       std::vector<Previous> next;
       for (std::size_t k = 0; k < objects.size(); ++k)
         next.push_back(Previous{objects[k].gaussian, std::move(objects[k].memory), 0, false, r.objects[k].points.size()});
-      for (auto& old : previous_)
-        if (!old.taken && old.unseen + 1 <= config_.rectification.keep_unobserved)
-          next.push_back(Previous{std::move(old.gaussian), std::move(old.memory), old.unseen + 1, false, old.points});
+      std::vector<Lost> lost;
+      for (auto& old : previous_) {
+        if (old.taken) continue;
+        if (old.unseen + 1 <= config_.rectification.keep_unobserved)
+          next.push_back(Previous{old.gaussian, std::move(old.memory), old.unseen + 1, false, old.points});
+        else if (config_.rectification.join_fragments)
+          lost.push_back(Lost{std::move(old.gaussian), 0});
+      }
+      for (auto& l : lost_)
+        if (++l.frames < config_.rectification.lost_frames) lost.push_back(std::move(l));
+      lost_ = std::move(lost);
       previous_ = std::move(next);
     }
     std::sort(r.objects.begin(), r.objects.end(), [](const TrackedObject& a, const TrackedObject& b) {
@@ -242,6 +250,7 @@ class Individuator {
     front_end_.reset();
     tracker_.reset();
     previous_.clear();
+    lost_.clear();
   }
 
  private:
@@ -415,20 +424,80 @@ class Individuator {
     return joins.size();
   }
 
+  // Clusters of the object voxels no segment holds (too small to be one):
+  // the fragments the ambiguity graph may give back to an object.
+  std::vector<Segment> fragments_of(const FrontEndFrame& f) const {
+    std::vector<char> in_segment(f.voxels.size(), 0);
+    for (const auto& s : f.segments)
+      for (const int v : s.voxels) in_segment[static_cast<std::size_t>(v)] = 1;
+    std::vector<int> loose;
+    for (const int v : f.object_voxels)
+      if (!in_segment[static_cast<std::size_t>(v)]) loose.push_back(v);
+    if (loose.empty()) return {};
+    ClusteringParams cp = config_.front_end.clustering;
+    cp.min_size = 1;
+    cp.max_size = std::max<std::size_t>(config_.front_end.clustering.min_size, 2) - 1;
+    const Clusters clusters = euclidean_clusters(centroids_of(f, loose), cp);
+    std::vector<Segment> out;
+    std::vector<int> fragment_of_voxel(f.voxels.size(), -1);
+    for (const auto& cluster : clusters.clusters) {
+      std::vector<int> voxels;
+      for (const int k : cluster) {
+        const int v = loose[static_cast<std::size_t>(k)];
+        voxels.push_back(v);
+        fragment_of_voxel[static_cast<std::size_t>(v)] = static_cast<int>(out.size());
+      }
+      Gaussian<double, 3> g = gaussian_of(centroids_of(f, voxels));
+      out.push_back(Segment{std::move(voxels), {}, std::move(g)});
+    }
+    for (std::size_t k = 0; k < f.voxels.points.size(); ++k) {
+      const int g = fragment_of_voxel[static_cast<std::size_t>(f.voxels.voxel_of[k])];
+      if (g >= 0) out[static_cast<std::size_t>(g)].points.push_back(f.voxels.points[k]);  // ascending: input order
+    }
+    return out;
+  }
+
   // The proposed method: ambiguity graph against the last frame's true
   // objects, then merge the falsely separated, split the falsely merged.
   std::vector<Object> rectify(FrontEndFrame& f) {
+    const std::size_t segments = f.segments.size();
+    std::vector<Segment> fragments;
+    // Fragments, but none where an object was lost of late: it may be that object.
+    if (config_.rectification.join_fragments && !previous_.empty())
+      for (auto& g : fragments_of(f)) {
+        const bool near_lost = std::any_of(lost_.begin(), lost_.end(), [&](const Lost& l) {
+          return l.gaussian.mahalanobis_squared(g.gaussian.mean()) <= 9.0;  // 3σ
+        });
+        if (!near_lost) fragments.push_back(std::move(g));
+      }
     std::vector<Gaussian<double, 3>> before, now;
     for (const auto& p : previous_) before.push_back(p.gaussian);
     for (const auto& s : f.segments) now.push_back(s.gaussian);
+    for (const auto& s : fragments) now.push_back(s.gaussian);
     Ambiguity a = ambiguity_test(before, now, config_.rectification.graph);
+    if (!fragments.empty()) {
+      const std::vector<int> joins = fold_fragments(a, segments);
+      std::vector<bool> grown(segments, false);
+      for (std::size_t g = 0; g < fragments.size(); ++g) {
+        if (joins[g] < 0) continue;
+        Segment& s = f.segments[static_cast<std::size_t>(joins[g])];
+        s.voxels.insert(s.voxels.end(), fragments[g].voxels.begin(), fragments[g].voxels.end());
+        const auto middle = s.points.insert(s.points.end(), fragments[g].points.begin(), fragments[g].points.end());
+        std::inplace_merge(s.points.begin(), middle, s.points.end());
+        grown[static_cast<std::size_t>(joins[g])] = true;
+      }
+      for (std::size_t c = 0; c < segments; ++c)
+        if (grown[c]) f.segments[c].gaussian = gaussian_of(centroids_of(f, f.segments[c].voxels));
+    }
     rescue_contained(
-        before, [&](std::size_t c) { return centroids_of(f, f.segments[c].voxels); }, config_.rectification.contain_mahalanobis,
-        config_.rectification.min_part_voxels, a);
+        before,
+        [&](std::size_t c) { return c < segments ? centroids_of(f, f.segments[c].voxels) : std::vector<Eigen::Vector3f>{}; },
+        config_.rectification.contain_mahalanobis, config_.rectification.min_part_voxels, a);
     decision_ = GraphDecision{};
     decision_.previous_objects = static_cast<int>(before.size());
-    decision_.candidates = static_cast<int>(now.size());
-    for (const auto& cand : a.candidates) {
+    decision_.candidates = static_cast<int>(segments);
+    for (std::size_t c = 0; c < segments; ++c) {
+      const auto& cand = a.candidates[c];
       decision_.clear += cand.kind == CandidateKind::matched;
       decision_.new_objects += cand.kind == CandidateKind::new_object;
       decision_.separated_parts += cand.kind == CandidateKind::separated_part;
@@ -553,6 +622,13 @@ class Individuator {
   LocationFrontEnd front_end_;
   Imft<double> tracker_;
   std::vector<Previous> previous_;
+  // Objects lost from the graph of late (their last Gaussian, frames since):
+  // no fragment near one joins another object.
+  struct Lost {
+    Gaussian<double, 3> gaussian;
+    int frames = 0;
+  };
+  std::vector<Lost> lost_;
   // This frame's cloud, the voxel of each of its points (−1: none), and
   // split()'s scratch: the sorted voxels of the segment it works on.
   const Cloud* cloud_ = nullptr;
