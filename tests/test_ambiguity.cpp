@@ -290,3 +290,40 @@ TEST(AmbiguityGraph, FoldFragmentsJoinsAPartOfAnObjectToItsSegmentAndDropsTheRes
 }
 
 }  // namespace
+
+#include "finst/occlusion.hpp"
+
+namespace {
+
+// Seen from the origin: a point 2 cm before another on its line of sight
+// hides it; one beside the line (a fixed angle), or at the same depth, or
+// behind, does not.
+TEST(Occlusion, APointNearerOnTheLineOfSightHidesAnother) {
+  const Eigen::Vector3f eye = Eigen::Vector3f::Zero();
+  const std::vector<Eigen::Vector3f> back{{0.0f, 0.0f, 1.0f}};
+  const float tol = 0.02f;
+  EXPECT_TRUE(finst::occludes({{0.0f, 0.0f, 0.9f}}, back, eye, tol));
+  EXPECT_TRUE(finst::occludes({{0.015f, 0.0f, 0.9f}}, back, eye, tol));    // 1.67 cm off at 1 m: within
+  EXPECT_FALSE(finst::occludes({{0.025f, 0.0f, 0.9f}}, back, eye, tol));   // 2.8 cm off at 1 m
+  EXPECT_FALSE(finst::occludes({{0.0f, 0.0f, 0.99f}}, back, eye, tol));    // nearer by less than the tolerance
+  EXPECT_FALSE(finst::occludes({{0.0f, 0.0f, 1.1f}}, back, eye, tol));     // behind
+  EXPECT_FALSE(finst::occludes({{0.0f, 0.0f, -0.5f}}, back, eye, tol));    // behind the eye
+  EXPECT_FALSE(finst::occludes({}, back, eye, tol));
+  // The eye moved: the same pair is side by side.
+  EXPECT_FALSE(finst::occludes({{0.0f, 0.0f, 0.9f}}, back, Eigen::Vector3f(1.0f, 0.0f, 0.95f), tol));
+  // Two boxes side by side on a table seen from above and aside hide nothing of each other;
+  // a hand 10 cm above one hides it.
+  std::vector<Eigen::Vector3f> box, beside, hand;
+  for (int i = 0; i < 5; ++i)
+    for (int j = 0; j < 5; ++j) {
+      box.emplace_back(0.01f * i, 0.01f * j, 1.0f);
+      beside.emplace_back(0.08f + 0.01f * i, 0.01f * j, 1.0f);
+      hand.emplace_back(0.01f * i, 0.01f * j, 0.9f);
+    }
+  EXPECT_FALSE(finst::occludes(beside, box, eye, tol));
+  EXPECT_FALSE(finst::occludes(box, beside, eye, tol));
+  EXPECT_TRUE(finst::occludes(hand, box, eye, tol));
+  EXPECT_FALSE(finst::occludes(box, hand, eye, tol));
+}
+
+}  // namespace

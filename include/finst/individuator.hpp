@@ -10,6 +10,7 @@
 
 #include "finst/imft.hpp"
 #include "finst/location_front_end.hpp"
+#include "finst/occlusion.hpp"
 #include "finst/rectification.hpp"
 
 #include <pcl/point_cloud.h>
@@ -204,17 +205,9 @@ class Individuator {
       std::vector<Previous> next;
       for (std::size_t k = 0; k < objects.size(); ++k)
         next.push_back(Previous{objects[k].gaussian, std::move(objects[k].memory), 0, false, r.objects[k].points.size()});
-      std::vector<Lost> lost;
-      for (auto& old : previous_) {
-        if (old.taken) continue;
-        if (old.unseen + 1 <= config_.rectification.keep_unobserved)
-          next.push_back(Previous{old.gaussian, std::move(old.memory), old.unseen + 1, false, old.points});
-        else if (config_.rectification.join_fragments)
-          lost.push_back(Lost{std::move(old.gaussian), 0});
-      }
-      for (auto& l : lost_)
-        if (++l.frames < config_.rectification.lost_frames) lost.push_back(std::move(l));
-      lost_ = std::move(lost);
+      for (auto& old : previous_)
+        if (!old.taken && old.unseen + 1 <= config_.rectification.keep_unobserved)
+          next.push_back(Previous{std::move(old.gaussian), std::move(old.memory), old.unseen + 1, false, old.points});
       previous_ = std::move(next);
     }
     std::sort(r.objects.begin(), r.objects.end(), [](const TrackedObject& a, const TrackedObject& b) {
@@ -250,7 +243,6 @@ class Individuator {
     front_end_.reset();
     tracker_.reset();
     previous_.clear();
-    lost_.clear();
   }
 
  private:
@@ -462,21 +454,21 @@ class Individuator {
   std::vector<Object> rectify(FrontEndFrame& f) {
     const std::size_t segments = f.segments.size();
     std::vector<Segment> fragments;
-    // Fragments, but none where an object was lost of late: it may be that object.
-    if (config_.rectification.join_fragments && !previous_.empty())
-      for (auto& g : fragments_of(f)) {
-        const bool near_lost = std::any_of(lost_.begin(), lost_.end(), [&](const Lost& l) {
-          return l.gaussian.mahalanobis_squared(g.gaussian.mean()) <= 9.0;  // 3σ
-        });
-        if (!near_lost) fragments.push_back(std::move(g));
-      }
+    if (config_.rectification.join_fragments && !previous_.empty()) fragments = fragments_of(f);
     std::vector<Gaussian<double, 3>> before, now;
     for (const auto& p : previous_) before.push_back(p.gaussian);
     for (const auto& s : f.segments) now.push_back(s.gaussian);
     for (const auto& s : fragments) now.push_back(s.gaussian);
     Ambiguity a = ambiguity_test(before, now, config_.rectification.graph);
     if (!fragments.empty()) {
-      const std::vector<int> joins = fold_fragments(a, segments);
+      std::vector<int> joins = fold_fragments(a, segments);
+      // A fragment its segment hides in part (the hand over what it holds) is not a part of it.
+      const auto& vp = config_.front_end.band.viewpoint;
+      const Eigen::Vector3f eye(vp[0], vp[1], vp[2]);
+      for (std::size_t g = 0; g < fragments.size(); ++g)
+        if (joins[g] >= 0 && occludes(centroids_of(f, f.segments[static_cast<std::size_t>(joins[g])].voxels),
+                                      centroids_of(f, fragments[g].voxels), eye, config_.front_end.clustering.tolerance))
+          joins[g] = -1;
       std::vector<bool> grown(segments, false);
       for (std::size_t g = 0; g < fragments.size(); ++g) {
         if (joins[g] < 0) continue;
@@ -622,13 +614,6 @@ class Individuator {
   LocationFrontEnd front_end_;
   Imft<double> tracker_;
   std::vector<Previous> previous_;
-  // Objects lost from the graph of late (their last Gaussian, frames since):
-  // no fragment near one joins another object.
-  struct Lost {
-    Gaussian<double, 3> gaussian;
-    int frames = 0;
-  };
-  std::vector<Lost> lost_;
   // This frame's cloud, the voxel of each of its points (−1: none), and
   // split()'s scratch: the sorted voxels of the segment it works on.
   const Cloud* cloud_ = nullptr;

@@ -59,18 +59,14 @@ struct RectificationParams {
   /// Clusters of object voxels too small to be segments (below
   /// clustering.min_size, dropped as clutter by location-only) enter the
   /// ambiguity graph as fragments: one that is a part of a previous object
-  /// seen in a segment as well joins that segment (the sliver an occluder
-  /// cuts off an object stays the object's, so its Gaussian still covers it
-  /// when the sliver grows into a segment of its own). Fragments are never
-  /// objects by themselves. Off (the default, and the paper): they are
-  /// background. Measured (docs/results.md): on lifts occluding by 0.02-0.03
-  /// on most seeds, but a sliver of a box hidden under the hand can join the
-  /// hand, and stacking seed 15 falls from 0.92 to 0.54.
-  bool join_fragments = false;
-  /// … except a fragment within 3σ of the last Gaussian of an object that
-  /// left the graph less than this many frames ago: it may be that object,
-  /// hidden (a box under the hand), and is left background.
-  int lost_frames = 30;
+  /// seen in a segment as well joins that segment, unless the segment hides
+  /// part of it from the sensor (the hand over the box it holds). The sliver
+  /// an occluder cuts off an object stays the object's, so its Gaussian still
+  /// covers it when the sliver grows into a segment of its own. Fragments are
+  /// never objects by themselves. Off: they are background (the paper).
+  /// Measured (docs/results.md): occluding +0.015-0.035 on 10 of 12 seeds,
+  /// stacking unchanged.
+  bool join_fragments = true;
   int min_new_voxels = 30;  ///< outlier voxels form a new candidate from this many (per cluster) …
   double inside_mahalanobis = 0.0;  ///< … when their mean lies farther than this from every part's Gaussian (0: always)
   void validate() const {
@@ -88,8 +84,6 @@ struct RectificationParams {
       throw std::invalid_argument("finst::RectificationParams: inside_mahalanobis must be finite and >= 0");
     if (!(contain_mahalanobis >= 0) || !std::isfinite(contain_mahalanobis))
       throw std::invalid_argument("finst::RectificationParams: contain_mahalanobis must be finite and >= 0");
-    if (lost_frames < 0 || lost_frames > 100000)
-      throw std::invalid_argument("finst::RectificationParams: lost_frames must be in [0, 100000]");
     if (min_new_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_new_voxels must be >= 1");
   }
 };

@@ -65,7 +65,6 @@ void for_each_scalar(Config& c, Visit&& v) {
   v("rectification.inside_mahalanobis", rc.inside_mahalanobis);
   v("rectification.contain_mahalanobis", rc.contain_mahalanobis);
   v("rectification.join_fragments", rc.join_fragments);
-  v("rectification.lost_frames", rc.lost_frames);
   v("tracker.window", c.tracker.window);
   v("tracker.distance_floor", c.tracker.distance_floor);
   v("tracker.max_distance", c.tracker.max_distance);
