@@ -1,12 +1,15 @@
 // Tests of ambiguity_graph.hpp: the paper's Fig. 4 example built from
-// Gaussians, the multiple-solution case of Fig. 7, and random graphs against
-// a brute-force minimum-cost solution.
+// Gaussians, the multiple-solution case of Fig. 7, random graphs against a
+// brute-force minimum-cost solution, the rescues and fragments; and of
+// occlusion.hpp, the line-of-sight test fragments are vetoed by.
 #include "finst/ambiguity_graph.hpp"
+#include "finst/occlusion.hpp"
 #include "finst/rng.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -274,9 +277,16 @@ TEST(AmbiguityGraph, FoldFragmentsJoinsAPartOfAnObjectToItsSegmentAndDropsTheRes
   EXPECT_EQ(a.candidates[1].kind, CandidateKind::separated_part);
   EXPECT_TRUE(a.unobserved[2]);
   for (int c = 3; c < 6; ++c) EXPECT_EQ(a.candidates[static_cast<std::size_t>(c)].kind, CandidateKind::new_object);
-  // A fragment that may not join its object is background; the object is matched to its segment all the same.
+  // A fragment that may not join the segment it would join (x) is background; its object is matched to x all the same.
   auto b = cut;
-  EXPECT_EQ(finst::fold_fragments(b, 3, [](std::size_t g, std::size_t) { return g != 0; }), (std::vector<int>{-1, 2, -1}));
+  std::vector<std::pair<std::size_t, int>> asked;
+  EXPECT_EQ(finst::fold_fragments(b, 3,
+                                  [&](std::size_t g, int c) {
+                                    asked.emplace_back(g, c);
+                                    return c != 0;
+                                  }),
+            (std::vector<int>{-1, 2, -1}));
+  EXPECT_EQ(asked, (std::vector<std::pair<std::size_t, int>>{{0, 0}, {1, 2}}));
   EXPECT_EQ(b.candidates[0].kind, CandidateKind::matched);
   // Only fragments as parts: the object is unobserved.
   auto c = finst::classify(finst::second_cut(arcs_of(1, 3, {{0, 1, 0.1}, {0, 2, 0.2}}, {})));
@@ -288,12 +298,6 @@ TEST(AmbiguityGraph, FoldFragmentsJoinsAPartOfAnObjectToItsSegmentAndDropsTheRes
   EXPECT_TRUE(finst::fold_fragments(d, 6).empty());
   EXPECT_EQ(d.separated, cut.separated);
 }
-
-}  // namespace
-
-#include "finst/occlusion.hpp"
-
-namespace {
 
 // Seen from the origin: a point 2 cm before another on its line of sight
 // hides it; one beside the line (a fixed angle), or at the same depth, or

@@ -296,9 +296,10 @@ Ambiguity ambiguity_test(const std::vector<Gaussian<Scalar, 3>>& previous, const
 /// id), and the object is matched to that part if it is its only part left.
 /// Every other fragment is background and keeps no arc in the
 /// classification; a previous object that only fragments held is
-/// unobserved. `may_join(g, p)` (g counts from 0 at first_fragment) says
-/// whether fragment g may join previous object p's part at all (it was a
-/// part of p in the last frame, say); one that may not is background.
+/// unobserved. `may_join(g, c)` (g counts from 0 at first_fragment) says
+/// whether fragment g may join candidate c, the part it would join (c does
+/// not hide it from the sensor, say); one that may not is background, and
+/// the object's classification is the same either way.
 /// Returns, per fragment, the candidate it joins or −1.
 template <typename MayJoin>
 std::vector<int> fold_fragments(Ambiguity& a, std::size_t first_fragment, MayJoin&& may_join) {
@@ -315,7 +316,7 @@ std::vector<int> fold_fragments(Ambiguity& a, std::size_t first_fragment, MayJoi
     for (const int c : kept)
       if (heir < 0 || a.arcs.down(static_cast<Eigen::Index>(p), c) < a.arcs.down(static_cast<Eigen::Index>(p), heir)) heir = c;
     for (const int c : children)
-      if (is_fragment(c) && heir >= 0 && may_join(static_cast<std::size_t>(c) - first_fragment, p))
+      if (is_fragment(c) && heir >= 0 && may_join(static_cast<std::size_t>(c) - first_fragment, heir))
         joins[static_cast<std::size_t>(c) - first_fragment] = heir;
     if (kept.empty()) {
       a.unobserved[p] = true;

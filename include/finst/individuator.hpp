@@ -461,14 +461,15 @@ class Individuator {
     for (const auto& s : fragments) now.push_back(s.gaussian);
     Ambiguity a = ambiguity_test(before, now, config_.rectification.graph);
     if (!fragments.empty()) {
-      std::vector<int> joins = fold_fragments(a, segments);
       // A fragment its segment hides in part (the hand over what it holds) is not a part of it.
       const auto& vp = config_.front_end.band.viewpoint;
       const Eigen::Vector3f eye(vp[0], vp[1], vp[2]);
-      for (std::size_t g = 0; g < fragments.size(); ++g)
-        if (joins[g] >= 0 && occludes(centroids_of(f, f.segments[static_cast<std::size_t>(joins[g])].voxels),
-                                      centroids_of(f, fragments[g].voxels), eye, config_.front_end.clustering.tolerance))
-          joins[g] = -1;
+      std::vector<std::vector<Eigen::Vector3f>> heir_points(segments);
+      const std::vector<int> joins = fold_fragments(a, segments, [&](std::size_t g, int c) {
+        auto& front = heir_points[static_cast<std::size_t>(c)];
+        if (front.empty()) front = centroids_of(f, f.segments[static_cast<std::size_t>(c)].voxels);
+        return !occludes(front, centroids_of(f, fragments[g].voxels), eye, config_.front_end.clustering.tolerance);
+      });
       std::vector<bool> grown(segments, false);
       for (std::size_t g = 0; g < fragments.size(); ++g) {
         if (joins[g] < 0) continue;

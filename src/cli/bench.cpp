@@ -35,8 +35,8 @@ std::vector<std::string> split_list(const std::string& s) {
 }
 
 struct Cell {
-  Series pmota;     // per scored frame, all seeds
-  Series time_ms;   // per frame, all seeds
+  Series pmota;    // per scored frame, all seeds
+  Series time_ms;  // per frame, all seeds
   std::size_t id_switches = 0;
 };
 
@@ -47,19 +47,26 @@ Runner add_bench(CLI::App& app) {
     std::string scenarios = "stacking,unstacking,occluding", seeds = "4,5,6", methods = "location,proposed,feature";
     std::string config, json;
     int frames = 300;
+    int objects = 3;
     bool score_hand = false, ceiling = false;
   };
   auto o = std::make_shared<Options>();
   app.add_option("--scenarios", o->scenarios, "Comma-separated scenarios")->capture_default_str();
-  app.add_option("--seeds", o->seeds, "Comma-separated seeds (1-3 tune the defaults; use others to test)")->capture_default_str();
-  app.add_option("--methods", o->methods, "Comma-separated methods: location, proposed, feature")->capture_default_str();
+  app.add_option("--seeds", o->seeds, "Comma-separated seeds (1-3 tune the defaults; use others to test)")
+      ->capture_default_str();
+  app.add_option("--methods", o->methods, "Comma-separated methods: location, proposed, feature")
+      ->capture_default_str();
   app.add_option("--frames", o->frames, "Frames per sequence (>= 30)")->capture_default_str();
+  app.add_option("--objects", o->objects, "Objects on the table (a scenario variation; unstacking needs >= 3)")
+      ->check(CLI::Range(2, 8))
+      ->capture_default_str();
   app.add_option("--config", o->config, "Parameters (JSON, as finst run --config); the method is set per column");
   app.add_option("--json", o->json, "Also write the table as JSON to this file");
   app.add_flag("--score-hand", o->score_hand, "Score the hand as an object (the paper does not annotate it)");
-  app.add_flag("--ceiling", o->ceiling,
-               "Also score the seen-apart ceiling: an ideal method that learns each object the first time the front end "
-               "sees it in a segment of its own (docs/results.md)");
+  app.add_flag(
+      "--ceiling", o->ceiling,
+      "Also score the seen-apart ceiling: an ideal method that learns each object the first time the front end "
+      "sees it in a segment of its own (docs/results.md)");
   return [o]() -> int {
     std::vector<sim::ScenarioKind> kinds;
     for (const auto& s : split_list(o->scenarios)) {
@@ -88,11 +95,13 @@ Runner add_bench(CLI::App& app) {
         throw io::Error(std::string("--methods: ") + e.what());
       }
     }
-    if (kinds.empty() || seeds.empty() || methods.empty()) throw io::Error("--scenarios, --seeds and --methods must not be empty");
+    if (kinds.empty() || seeds.empty() || methods.empty())
+      throw io::Error("--scenarios, --seeds and --methods must not be empty");
     const IndividuatorConfig base = o->config.empty() ? IndividuatorConfig{} : read_config_file(o->config);
     nlohmann::json out = nlohmann::json::array();
-    std::printf("%-11s %-9s %8s %7s %9s %8s %8s %6s  (%zu seeds, %d frames each, hand %s)\n", "scenario", "method", "PMOTA", "std",
-                "ms/frame", "std", "p99", "IDsw", seeds.size(), o->frames, o->score_hand ? "scored" : "not scored");
+    std::printf("%-11s %-9s %8s %7s %9s %8s %8s %6s  (%zu seeds, %d frames, %d objects each, hand %s)\n", "scenario",
+                "method", "PMOTA", "std", "ms/frame", "std", "p99", "IDsw", seeds.size(), o->frames, o->objects,
+                o->score_hand ? "scored" : "not scored");
     for (const auto kind : kinds) {
       std::vector<Cell> cells(methods.size());
       Cell ceiling;
@@ -101,7 +110,14 @@ Runner add_bench(CLI::App& app) {
         sc.kind = kind;
         sc.seed = seed;
         sc.frames = o->frames;
-        const sim::Scenario scenario(sc);
+        sc.objects = o->objects;
+        std::unique_ptr<const sim::Scenario> made;
+        try {
+          made = std::make_unique<const sim::Scenario>(sc);
+        } catch (const std::invalid_argument& e) {
+          throw io::Error(std::string("--objects: ") + e.what());
+        }
+        const sim::Scenario& scenario = *made;
         std::vector<std::unique_ptr<Individuator<pcl::PointXYZRGBL>>> runs;
         std::vector<eval::PmotaAccumulator> scores;
         eval::PmotaOptions po;
@@ -145,8 +161,9 @@ Runner add_bench(CLI::App& app) {
       }
       for (std::size_t m = 0; m < methods.size(); ++m) {
         const Cell& c = cells[m];
-        std::printf("%-11s %-9s %8.4f %7.4f %9.2f %8.2f %8.2f %6zu\n", sim::to_string(kind), to_string(methods[m]), c.pmota.mean(),
-                    c.pmota.stddev(), c.time_ms.mean(), c.time_ms.stddev(), c.time_ms.quantile(0.99), c.id_switches);
+        std::printf("%-11s %-9s %8.4f %7.4f %9.2f %8.2f %8.2f %6zu\n", sim::to_string(kind), to_string(methods[m]),
+                    c.pmota.mean(), c.pmota.stddev(), c.time_ms.mean(), c.time_ms.stddev(), c.time_ms.quantile(0.99),
+                    c.id_switches);
         out.push_back({{"scenario", sim::to_string(kind)},
                        {"method", to_string(methods[m])},
                        {"pmota_mean", c.pmota.mean()},
@@ -170,7 +187,13 @@ Runner add_bench(CLI::App& app) {
     }
     if (!o->json.empty()) {
       std::ofstream f(o->json);
-      f << nlohmann::json{{"seeds", seeds}, {"frames", o->frames}, {"hand_scored", o->score_hand}, {"rows", out}}.dump(2) << '\n';
+      f << nlohmann::json{{"seeds", seeds},
+                          {"frames", o->frames},
+                          {"objects", o->objects},
+                          {"hand_scored", o->score_hand},
+                          {"rows", out}}
+               .dump(2)
+        << '\n';
       if (!f) throw io::Error(o->json + ": cannot write");
     }
     return 0;
