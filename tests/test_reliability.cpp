@@ -43,7 +43,7 @@ Cloud table_scene(int width = 320, int height = 240, std::uint64_t seed = 1) {
 
 std::size_t finite_points(const Cloud& c) {
   std::size_t n = 0;
-  for (const auto& p : c) n += std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+  for (const auto& p : c) n += finst::detail::finite_xyz(p);
   return n;
 }
 

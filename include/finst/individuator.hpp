@@ -161,9 +161,7 @@ class Individuator {
 
   FrameResult process(const Cloud& cloud) {
     using clock = std::chrono::steady_clock;
-    const auto ms = [](clock::time_point a, clock::time_point b) {
-      return std::chrono::duration<double, std::milli>(b - a).count();
-    };
+    const auto ms = detail::ms_between;
     const auto t0 = clock::now();
     FrontEndFrame f = front_end_.process(cloud);
     const auto t1 = clock::now();
@@ -442,10 +440,8 @@ class Individuator {
       Gaussian<double, 3> g = gaussian_of(centroids_of(f, voxels));
       out.push_back(Segment{std::move(voxels), {}, std::move(g)});
     }
-    for (std::size_t k = 0; k < f.voxels.points.size(); ++k) {
-      const int g = fragment_of_voxel[static_cast<std::size_t>(f.voxels.voxel_of[k])];
-      if (g >= 0) out[static_cast<std::size_t>(g)].points.push_back(f.voxels.points[k]);  // ascending: input order
-    }
+    auto points = f.voxels.points_of_parts([&](std::size_t v) { return fragment_of_voxel[v]; }, out.size());
+    for (std::size_t g = 0; g < out.size(); ++g) out[g].points = std::move(points[g]);
     return out;
   }
 

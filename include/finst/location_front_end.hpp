@@ -92,6 +92,13 @@ struct FrontEndTimings {
   double total_ms = 0;
 };
 
+namespace detail {
+/// Milliseconds from a to b.
+inline double ms_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
+  return std::chrono::duration<double, std::milli>(b - a).count();
+}
+}  // namespace detail
+
 struct FrontEndFrame {
   VoxelGrid voxels;            ///< of the cropped points
   std::optional<Plane> table;  ///< none when no table is in view
@@ -122,9 +129,7 @@ class LocationFrontEnd {
   template <typename Cloud>
   FrontEndFrame process(const Cloud& cloud) {
     using clock = std::chrono::steady_clock;
-    const auto ms = [](clock::time_point a, clock::time_point b) {
-      return std::chrono::duration<double, std::milli>(b - a).count();
-    };
+    const auto ms = detail::ms_between;
     const auto t0 = clock::now();
     FrontEndFrame f;
     f.labels.assign(cloud.size(), 0);
@@ -156,31 +161,27 @@ class LocationFrontEnd {
     const Clusters clusters = euclidean_clusters(object_points, params_.clustering);
     const auto t4 = clock::now();
     const double eps = static_cast<double>(params_.leaf) * params_.leaf / 12.0;
-    // Segment of every voxel (0 = none), then of every input point, in one pass.
+    // Segment of every voxel (0 = none), then the input points of every segment.
     std::vector<std::uint32_t> voxel_segment(f.voxels.size(), 0);
     f.segments.reserve(clusters.clusters.size());
     for (std::size_t c = 0; c < clusters.clusters.size(); ++c) {
       std::vector<int> voxels;
       voxels.reserve(clusters.clusters[c].size());
-      std::size_t points = 0;
       for (const int k : clusters.clusters[c]) {
         const int v = f.object_voxels[static_cast<std::size_t>(k)];
         voxels.push_back(v);
         voxel_segment[static_cast<std::size_t>(v)] = static_cast<std::uint32_t>(c + 1);
-        points += f.voxels.count(static_cast<std::size_t>(v));
       }
       auto g = detail::fit_gaussian_by<double, 3>(
           voxels.size(), [&](std::size_t k) -> const Eigen::Vector3f& { return f.voxels.centroids[static_cast<std::size_t>(voxels[k])]; },
           eps);
       f.segments.push_back(Segment{std::move(voxels), {}, std::move(g)});
-      f.segments.back().points.reserve(points);
     }
-    for (std::size_t k = 0; k < f.voxels.points.size(); ++k) {
-      const std::uint32_t c = voxel_segment[static_cast<std::size_t>(f.voxels.voxel_of[k])];
-      if (c == 0) continue;
-      const int i = f.voxels.points[k];
-      f.labels[static_cast<std::size_t>(i)] = c;
-      f.segments[c - 1].points.push_back(i);  // ascending: the crop keeps input order
+    auto points = f.voxels.points_of_parts([&](std::size_t v) { return static_cast<int>(voxel_segment[v]) - 1; },
+                                           f.segments.size());  // ascending: the crop keeps input order
+    for (std::size_t c = 0; c < f.segments.size(); ++c) {
+      for (const int i : points[c]) f.labels[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(c + 1);
+      f.segments[c].points = std::move(points[c]);
     }
     if (params_.band.enabled && f.table && !f.segments.empty()) recover_band(cloud, f, voxel_segment);
     const auto t5 = clock::now();

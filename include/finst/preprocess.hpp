@@ -102,6 +102,17 @@ struct VoxelGrid {
   std::vector<int> voxel_of;           ///< per entry of `points`: its voxel
   std::size_t size() const { return centroids.size(); }
   std::size_t count(std::size_t v) const { return static_cast<std::size_t>(counts[v]); }
+  /// Per part, the input indices of the voxels `part_of(v)` gives it (a
+  /// part below `parts`, or −1: none), in input order.
+  template <typename PartOf>
+  std::vector<std::vector<int>> points_of_parts(PartOf&& part_of, std::size_t parts) const {
+    std::vector<std::vector<int>> out(parts);
+    for (std::size_t k = 0; k < points.size(); ++k) {
+      const int q = part_of(static_cast<std::size_t>(voxel_of[k]));
+      if (q >= 0) out[static_cast<std::size_t>(q)].push_back(points[k]);
+    }
+    return out;
+  }
   /// Per voxel, its input indices in input order (built on demand).
   std::vector<std::vector<int>> members() const {
     std::vector<std::vector<int>> m(size());
