@@ -13,6 +13,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -320,12 +321,80 @@ TEST(GaussianSumFilter, RecoversATurnThatTrapsSingleHypothesisRegistration) {
   EXPECT_LT(filtered, 1.0);
 }
 
+/// Spawns per step of one track through `scenes` (each the L of
+/// gsf_yaw_error, turned and cut as given), with respawn_after = `quiet`;
+/// the yaw errors [deg] of the MAP pose in `errors`.
+std::vector<int> gsf_spawns(const std::vector<std::pair<double, bool>>& scenes, int quiet, std::vector<double>* errors = nullptr) {
+  finst::Rng rng(31);
+  const V3 centre(0.02, -0.01, 0.02);
+  const auto l_shape = [&]() {
+    Points p = box_surface(centre, V3(0.10, 0.03, 0.04), 0.004, rng, {0, 1, 2, 3, 5});
+    for (const auto& q : box_surface(centre + V3(0.035, 0.035, 0), V3(0.03, 0.04, 0.04), 0.004, rng, {0, 1, 3, 5})) p.push_back(q);
+    return p;
+  };
+  const Points model_points = l_shape();
+  finst::GmmParams converged;
+  converged.max_iterations = 50;
+  finst::ModelTrack track = finst::start_model_track(finst::fit_gmm(model_points, converged), model_points.size(), at(model_points));
+  finst::GsfParams params;
+  params.respawn_after = quiet;
+  finst::RegistrationParams reg;
+  reg.sensor_noise = reg.initial_noise = 0.001;
+  std::vector<int> spawns;
+  double yaw = 0;
+  for (const auto& [turn_deg, cut] : scenes) {
+    yaw += turn_deg;
+    RigidPose<double> turn;
+    turn.rotation = Eigen::AngleAxisd(yaw * kDeg, V3::UnitZ()).toRotationMatrix();
+    turn.translation = centre - turn.rotation * centre;
+    Points scene;
+    for (const auto& q : l_shape())  // cut: the far half of the bar hidden, the corner with the foot seen
+      if (!cut || q.x() > centre.x() + 0.015) scene.push_back(q);
+    scene = moved(scene, turn);
+    const auto step = finst::gsf_step({&track}, scene.size(), at(scene), V3::UnitZ(), params, reg);
+    spawns.push_back(step.spawned[0]);
+    if (errors) errors->push_back(finst::rotation_error(step.poses[0], turn) / kDeg);
+  }
+  return spawns;
+}
+
+TEST(GaussianSumFilter, ASpawnThatFindsNothingBetterWaitsBeforeTheNext) {
+  // Half the object hidden, not turned: the model explains too few points,
+  // so the filter is unsure every frame; the yaw perturbations never win.
+  const std::vector<std::pair<double, bool>> hidden(6, {0.0, true});
+  std::vector<double> always_error, waiting_error;
+  const std::vector<int> always = gsf_spawns(hidden, 0, &always_error);
+  for (const int n : always) EXPECT_GT(n, 0);  // SPEC §4: whenever unsure
+  const std::vector<int> waiting = gsf_spawns(hidden, 3, &waiting_error);
+  EXPECT_EQ(waiting, (std::vector<int>{always[0], 0, 0, 0, always[4], 0}));
+  // The spawns skipped would have found nothing: the pose is as good without them
+  // (a few degrees off either way: half the model has no points to hold it).
+  for (std::size_t k = 0; k < hidden.size(); ++k) {
+    EXPECT_LT(waiting_error[k], 5.0);
+    EXPECT_NEAR(waiting_error[k], always_error[k], 0.5);
+  }
+}
+
+TEST(GaussianSumFilter, ASpawnThatWinsAllowsTheNextAtOnce) {
+  // Turned 100° in one frame, then 100° more the next: each time a spawned
+  // hypothesis is what explains the points, so waiting does not apply.
+  std::vector<double> errors;
+  const std::vector<int> spawns = gsf_spawns({{100.0, false}, {100.0, false}}, 1000, &errors);
+  ASSERT_EQ(spawns.size(), 2u);
+  EXPECT_GT(spawns[0], 0);
+  EXPECT_GT(spawns[1], 0);
+  for (const double e : errors) EXPECT_LT(e, 1.0);
+}
+
 TEST(GaussianSumFilter, RejectsAbsurdParameters) {
   finst::GsfParams p;
   p.max_hypotheses = 0;
   EXPECT_THROW(p.validate(), std::invalid_argument);
   p = {};
   p.process_rotation = -1;
+  EXPECT_THROW(p.validate(), std::invalid_argument);
+  p = {};
+  p.respawn_after = -1;
   EXPECT_THROW(p.validate(), std::invalid_argument);
 }
 

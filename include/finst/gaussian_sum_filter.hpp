@@ -7,7 +7,8 @@
 // Per frame: predict (constant velocity), refine every hypothesis by GMM
 // registration (gmm_registration.hpp) started at its mean, reweight by the
 // registration likelihood (log domain), spawn yaw perturbations about the
-// table normal when unsure, prune, merge, and report the most probable
+// table normal when unsure (not again for a while after a spawn that found
+// no other mode), prune, merge, and report the most probable
 // hypothesis — never the mixture mean (averaging rotation modes is
 // meaningless). Independent of PCL.
 #pragma once
@@ -39,6 +40,16 @@ struct GsfParams {
   double support_ratio = 0.7;     ///< … or explains less than this share of the points its own points gave it
   double prune_weight = 1e-3;
   double merge_distance = 4.0;    ///< hypotheses within this Mahalanobis distance are merged
+  /// After a spawn that found no other mode (no spawned hypothesis ended the
+  /// most probable more than spawn_yaw / 2 from where it was spawned: the
+  /// object fits badly because it bends or is hidden in part, not because it
+  /// turned), spawn again only this many filter steps (frames the object is
+  /// split in) later.
+  /// 0: whenever unsure (SPEC §4). A spawn that wins allows the next at once.
+  /// Measured on the training seeds (docs/results.md): unstacking 29 → 16 ms
+  /// per frame, every score within 0.001 (the hand, split by its parts'
+  /// models every frame, was unsure in all of them).
+  int respawn_after = 30;
   void validate() const {
     if (max_hypotheses < 1 || max_hypotheses > 64) throw std::invalid_argument("finst::GsfParams: max_hypotheses must be in [1, 64]");
     for (const double v : {process_translation, process_rotation, measurement_translation, measurement_rotation})
@@ -49,6 +60,7 @@ struct GsfParams {
     if (!(support_ratio >= 0 && support_ratio <= 1)) throw std::invalid_argument("finst::GsfParams: support_ratio must be in [0, 1]");
     if (!(prune_weight >= 0 && prune_weight < 1)) throw std::invalid_argument("finst::GsfParams: prune_weight must be in [0, 1)");
     if (!(merge_distance >= 0) || !std::isfinite(merge_distance)) throw std::invalid_argument("finst::GsfParams: merge_distance must be >= 0");
+    if (respawn_after < 0 || respawn_after > 100000) throw std::invalid_argument("finst::GsfParams: respawn_after must be in [0, 100000]");
   }
 };
 
@@ -67,6 +79,7 @@ struct ModelTrack {
   double reference_support = 0;  ///< responsibility mass the model's own points give it
   std::vector<PoseHypothesis> hypotheses{PoseHypothesis{}};
   RigidPose<double> velocity;  ///< last frame-to-frame motion, for the prediction
+  int quiet = 0;               ///< frames before the filter may spawn again (GsfParams::respawn_after)
 
   const PoseHypothesis& map() const { return hypotheses[map_index()]; }
   PoseHypothesis& map() { return hypotheses[map_index()]; }
@@ -191,7 +204,12 @@ GsfStep gsf_step(const std::vector<ModelTrack*>& tracks, std::size_t n, PointAt&
     std::size_t top = static_cast<std::size_t>(std::max_element(log_w.begin(), log_w.end()) - log_w.begin());
     const bool fits = std::isfinite(fit[top]) && fit[top] >= tracks[i]->reference_fit - params.fit_margin &&
                       support[top] >= params.support_ratio * tracks[i]->reference_support;
-    if ((hs[top].weight <= params.confident_weight || !fits) && static_cast<int>(hs.size()) < params.max_hypotheses) {
+    const std::size_t before_spawn = hs.size();
+    const RigidPose<double> spawn_base = hs[top].pose;
+    int& quiet = tracks[i]->quiet;
+    const bool may_spawn = quiet == 0;
+    if (quiet > 0) --quiet;
+    if ((hs[top].weight <= params.confident_weight || !fits) && static_cast<int>(hs.size()) < params.max_hypotheses && may_spawn) {
       const Eigen::Vector3d centre = hs[top].pose * tracks[i]->model.moment_matched().mean();
       const RigidPose<double> base = hs[top].pose;
       const double base_log_w = log_w[top];
@@ -206,6 +224,7 @@ GsfStep gsf_step(const std::vector<ModelTrack*>& tracks, std::size_t n, PointAt&
     }
     // 5. Prune, then merge hypotheses that have become one.
     std::vector<PoseHypothesis> kept;
+    std::vector<bool> kept_spawned;
     std::vector<std::size_t> order(hs.size());
     for (std::size_t h = 0; h < hs.size(); ++h) order[h] = h;
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return hs[a].weight > hs[b].weight; });
@@ -224,7 +243,16 @@ GsfStep gsf_step(const std::vector<ModelTrack*>& tracks, std::size_t n, PointAt&
           break;
         }
       }
-      if (!merged && static_cast<int>(kept.size()) < params.max_hypotheses) kept.push_back(hs[h]);
+      if (!merged && static_cast<int>(kept.size()) < params.max_hypotheses)
+        kept.push_back(hs[h]), kept_spawned.push_back(h >= before_spawn);
+    }
+    if (hs.size() > before_spawn) {
+      // Found another mode: a spawned hypothesis is the most probable and did
+      // not slide back to where the unperturbed one was.
+      const std::size_t map = static_cast<std::size_t>(
+          std::max_element(kept.begin(), kept.end(), [](const auto& a, const auto& b) { return a.weight < b.weight; }) - kept.begin());
+      const bool found = kept_spawned[map] && (kept[map].pose * spawn_base.inverse()).angle() > 0.5 * params.spawn_yaw;
+      quiet = found ? 0 : params.respawn_after;
     }
     double sum = 0;
     for (const auto& k : kept) sum += k.weight;

@@ -56,6 +56,7 @@ void for_each_scalar(Config& c, Visit&& v) {
   v("rectification.gsf.process_translation", rc.gsf.process_translation);
   v("rectification.gsf.process_rotation", rc.gsf.process_rotation);
   v("rectification.gsf.spawn_yaw", rc.gsf.spawn_yaw);
+  v("rectification.gsf.respawn_after", rc.gsf.respawn_after);
   v("rectification.gsf.support_ratio", rc.gsf.support_ratio);
   v("rectification.keep_unobserved", rc.keep_unobserved);
   v("rectification.min_part_voxels", rc.min_part_voxels);
