@@ -272,6 +272,14 @@ TEST(GmmRegistration, FewPointsAndOneComponentMoveOnlyTheTranslation) {
 
 // ---- Gaussian sum filter ----
 
+/// An L-shaped object: a 10×3 cm bar with a 3×4 cm foot at one end, 4 cm
+/// tall, sampled every 4 mm (noise-free).
+Points l_shape_points(const V3& centre, finst::Rng& rng) {
+  Points p = box_surface(centre, V3(0.10, 0.03, 0.04), 0.004, rng, {0, 1, 2, 3, 5});
+  for (const auto& q : box_surface(centre + V3(0.035, 0.035, 0), V3(0.03, 0.04, 0.04), 0.004, rng, {0, 1, 3, 5})) p.push_back(q);
+  return p;
+}
+
 /// Error [deg] of the GSF's MAP pose after one step on an L-shaped object
 /// (a 10×3 cm bar with a 3×4 cm foot at one end, 4 cm tall, noise-free) turned
 /// by `yaw` degrees about the table normal, with at most `h` hypotheses and a
@@ -279,11 +287,7 @@ TEST(GmmRegistration, FewPointsAndOneComponentMoveOnlyTheTranslation) {
 double gsf_yaw_error(double yaw, int h, int* spawned = nullptr) {
   finst::Rng rng(31);
   const V3 centre(0.02, -0.01, 0.02);
-  const auto l_shape = [&]() {
-    Points p = box_surface(centre, V3(0.10, 0.03, 0.04), 0.004, rng, {0, 1, 2, 3, 5});
-    for (const auto& q : box_surface(centre + V3(0.035, 0.035, 0), V3(0.03, 0.04, 0.04), 0.004, rng, {0, 1, 3, 5})) p.push_back(q);
-    return p;
-  };
+  const auto l_shape = [&]() { return l_shape_points(centre, rng); };
   const Points model_points = l_shape();
   RigidPose<double> turn;
   turn.rotation = Eigen::AngleAxisd(yaw * kDeg, V3::UnitZ()).toRotationMatrix();
@@ -327,11 +331,7 @@ TEST(GaussianSumFilter, RecoversATurnThatTrapsSingleHypothesisRegistration) {
 std::vector<int> gsf_spawns(const std::vector<std::pair<double, bool>>& scenes, int quiet, std::vector<double>* errors = nullptr) {
   finst::Rng rng(31);
   const V3 centre(0.02, -0.01, 0.02);
-  const auto l_shape = [&]() {
-    Points p = box_surface(centre, V3(0.10, 0.03, 0.04), 0.004, rng, {0, 1, 2, 3, 5});
-    for (const auto& q : box_surface(centre + V3(0.035, 0.035, 0), V3(0.03, 0.04, 0.04), 0.004, rng, {0, 1, 3, 5})) p.push_back(q);
-    return p;
-  };
+  const auto l_shape = [&]() { return l_shape_points(centre, rng); };
   const Points model_points = l_shape();
   finst::GmmParams converged;
   converged.max_iterations = 50;
