@@ -79,7 +79,7 @@ struct ModelTrack {
   double reference_support = 0;  ///< responsibility mass the model's own points give it
   std::vector<PoseHypothesis> hypotheses{PoseHypothesis{}};
   RigidPose<double> velocity;  ///< last frame-to-frame motion, for the prediction
-  int quiet = 0;               ///< frames before the filter may spawn again (GsfParams::respawn_after)
+  int quiet = 0;               ///< filter steps before it may spawn again (GsfParams::respawn_after)
 
   const PoseHypothesis& map() const { return hypotheses[map_index()]; }
   PoseHypothesis& map() { return hypotheses[map_index()]; }
@@ -205,13 +205,12 @@ GsfStep gsf_step(const std::vector<ModelTrack*>& tracks, std::size_t n, PointAt&
     const bool fits = std::isfinite(fit[top]) && fit[top] >= tracks[i]->reference_fit - params.fit_margin &&
                       support[top] >= params.support_ratio * tracks[i]->reference_support;
     const std::size_t before_spawn = hs.size();
-    const RigidPose<double> spawn_base = hs[top].pose;
+    const RigidPose<double> base = hs[top].pose;
     int& quiet = tracks[i]->quiet;
     const bool may_spawn = quiet == 0;
     if (quiet > 0) --quiet;
     if ((hs[top].weight <= params.confident_weight || !fits) && static_cast<int>(hs.size()) < params.max_hypotheses && may_spawn) {
-      const Eigen::Vector3d centre = hs[top].pose * tracks[i]->model.moment_matched().mean();
-      const RigidPose<double> base = hs[top].pose;
+      const Eigen::Vector3d centre = base * tracks[i]->model.moment_matched().mean();
       const double base_log_w = log_w[top];
       for (const double k : {1.0, -1.0, 2.0, -2.0}) {
         if (static_cast<int>(hs.size()) >= params.max_hypotheses) break;
@@ -251,7 +250,7 @@ GsfStep gsf_step(const std::vector<ModelTrack*>& tracks, std::size_t n, PointAt&
       // not slide back to where the unperturbed one was.
       const std::size_t map = static_cast<std::size_t>(
           std::max_element(kept.begin(), kept.end(), [](const auto& a, const auto& b) { return a.weight < b.weight; }) - kept.begin());
-      const bool found = kept_spawned[map] && (kept[map].pose * spawn_base.inverse()).angle() > 0.5 * params.spawn_yaw;
+      const bool found = kept_spawned[map] && (kept[map].pose * base.inverse()).angle() > 0.5 * params.spawn_yaw;
       quiet = found ? 0 : params.respawn_after;
     }
     double sum = 0;
