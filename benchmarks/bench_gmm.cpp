@@ -6,6 +6,7 @@
 #include "finst/gmm.hpp"
 #include "finst/gmm_registration.hpp"
 #include "finst/rng.hpp"
+#include "finst/voxel_grid.hpp"
 
 #include <benchmark/benchmark.h>
 
@@ -48,7 +49,7 @@ void BM_FitGmm(benchmark::State& state) {
   p.max_components = static_cast<int>(state.range(1));
   p.points_per_component = 1;  // K = max_components
   finst::GmmFitReport report;
-  for (auto _ : state) benchmark::DoNotOptimize(finst::fit_gmm(pts, p, &report));
+  for (auto _ : state) benchmark::DoNotOptimize(finst::fit_gmm(pts, finst::voxel_variance(0.01f), p, &report));
   state.counters["points"] = static_cast<double>(pts.size());
   state.counters["iterations"] = report.iterations;
 }
@@ -63,7 +64,7 @@ void BM_RegisterTwoTouchingBoxes(benchmark::State& state) {
   finst::GmmParams gp;
   gp.max_components = static_cast<int>(state.range(1));
   gp.points_per_component = 1;
-  const auto ga = finst::fit_gmm(a, gp), gb = finst::fit_gmm(b, gp);
+  const auto ga = finst::fit_gmm(a, finst::voxel_variance(0.01f), gp), gb = finst::fit_gmm(b, finst::voxel_variance(0.01f), gp);
   finst::RigidPose<double> motion;
   motion.rotation = Eigen::AngleAxisd(5 * 3.14159265358979 / 180, V3::UnitZ()).toRotationMatrix();
   motion.translation = V3(0.01, 0, 0);

@@ -3,8 +3,9 @@ include(GoogleTest)
 
 # Few executables on purpose: each PCL-including translation unit is costly.
 # finst_core_tests: Eigen-only modules. finst_pcl_tests: PCL adaptors and I/O.
-add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp test_pmota.cpp test_imft.cpp test_gmm.cpp test_ambiguity.cpp
-  test_footprint.cpp)
+add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp test_pmota.cpp test_imft.cpp test_gmm.cpp
+  test_gmm_registration.cpp test_gaussian_sum_filter.cpp test_rng.cpp test_ambiguity.cpp
+  test_footprint.cpp test_parameter_table.cpp test_rectification.cpp)
 target_link_libraries(finst_core_tests PRIVATE finst::finst GTest::gtest_main)
 finst_target_warnings(finst_core_tests)
 gtest_discover_tests(finst_core_tests DISCOVERY_TIMEOUT 60)
@@ -19,7 +20,7 @@ target_link_libraries(finst_pcl_tests PRIVATE finst::finst finst_cli_core GTest:
 finst_target_warnings(finst_pcl_tests)
 # Real frames for oracle tests (SPEC §9); the tests skip when it is absent.
 target_compile_definitions(finst_pcl_tests PRIVATE
-  FINST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+  FINST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data" FINST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(finst_pcl_tests DISCOVERY_TIMEOUT 60)
 
 # Consumer test: install finst into a staging prefix, then configure, build and

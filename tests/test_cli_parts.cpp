@@ -9,16 +9,21 @@
 #include "svg_plot.hpp"
 
 #include "finst/io/pcd_sequence.hpp"
+#include "finst/parameter_table.hpp"
 
 #include <gtest/gtest.h>
 #include <png.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <iterator>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace {
 namespace fs = std::filesystem;
@@ -325,6 +330,65 @@ TEST(CliConfig, EveryParameterRoundTripsAndTyposAreNamed) {
   EXPECT_NE(error_of(R"({"tracker": {"window": 10000000000}})").find("'tracker.window' is out of range"), std::string::npos);
   EXPECT_NE(error_of(R"({"front_end": 3})").find("'front_end' must be an object"), std::string::npos);
   EXPECT_NE(error_of(R"({"tracker": {"window": 0}})").find("window"), std::string::npos);  // validated
+}
+
+// Every parameter of the table (parameter_table.hpp) round-trips through
+// --config and run.json, and docs/parameters.md shows each one: its JSON
+// block is the defaults, and the section of its top-level key has a row.
+TEST(CliConfig, EveryParameterOfTheTableIsReadWrittenAndDocumented) {
+  const fs::path root = fresh_folder("config_table");
+  write_text(root / "c.json", R"({"rectification": {"registration": {"min_support": 2.5}, "gsf": {"merge_distance": 3},
+    "gmm": {"tolerance": 0.001}}, "sensor": {"viewpoint": [0.1, 0, 0]}})");
+  const finst::IndividuatorConfig c = finst::cli::read_config_file((root / "c.json").string());
+  EXPECT_EQ(c.rectification.registration.min_support, 2.5);
+  EXPECT_EQ(c.rectification.gsf.merge_distance, 3.0);
+  EXPECT_EQ(c.rectification.gmm.tolerance, 0.001);
+  EXPECT_FLOAT_EQ(c.sensor.viewpoint[0], 0.1f);
+  const nlohmann::json defaults = finst::cli::config_to_json(finst::IndividuatorConfig{});
+  std::vector<std::string> paths;
+  const finst::IndividuatorConfig defaults_config;
+  finst::for_each_parameter(defaults_config, [&](const std::string& path, const auto&) { paths.push_back(path); });
+  std::size_t written = 0;
+  for (const auto& path : paths) {
+    std::string ptr = "/" + path;
+    std::replace(ptr.begin(), ptr.end(), '.', '/');
+    written += defaults.contains(nlohmann::json::json_pointer(ptr));
+  }
+  EXPECT_EQ(written, paths.size() - 3);  // all but the workspace's unset centre, box_min, box_max
+  // The docs page.
+  std::ifstream in(std::string(FINST_SOURCE_DIR) + "/docs/parameters.md");
+  ASSERT_TRUE(in) << "docs/parameters.md";
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t open = doc.find("```json\n"), close = doc.find("```", open + 8);
+  ASSERT_NE(open, std::string::npos);
+  const nlohmann::json shown = nlohmann::json::parse(doc.substr(open + 8, close - open - 8));
+  // Same keys, same values (numbers to 6 digits, as the page writes them).
+  const auto same = [](const auto& self, const nlohmann::json& a, const nlohmann::json& b, const std::string& where) -> void {
+    if (a.is_number() && b.is_number()) {
+      const double x = a.get<double>(), y = b.get<double>();
+      EXPECT_LE(std::abs(x - y), 1e-5 * std::max(std::abs(x), std::abs(y))) << where;
+    } else if (a.is_object() && b.is_object()) {
+      for (auto it = a.begin(); it != a.end(); ++it) {
+        EXPECT_TRUE(b.contains(it.key())) << where << "." << it.key() << " is not on the page";
+        if (b.contains(it.key())) self(self, it.value(), b[it.key()], where + "." + it.key());
+      }
+      for (auto it = b.begin(); it != b.end(); ++it) EXPECT_TRUE(a.contains(it.key())) << where << "." << it.key() << " is no parameter";
+    } else if (a.is_array() && b.is_array() && a.size() == b.size()) {
+      for (std::size_t k = 0; k < a.size(); ++k) self(self, a[k], b[k], where);
+    } else {
+      EXPECT_EQ(a, b) << where;
+    }
+  };
+  same(same, defaults, shown, "");
+  for (const auto& path : paths) {
+    const std::string top = path.substr(0, path.find('.'));
+    const std::size_t section = doc.find("## `" + top + "`");
+    ASSERT_NE(section, std::string::npos) << "no section for " << top;
+    if (top == path) continue;
+    const std::size_t end = doc.find("\n## ", section + 1);
+    const std::string rest = path.substr(top.size() + 1);
+    EXPECT_NE(doc.substr(section, end - section).find("| `" + rest + "`"), std::string::npos) << path << " has no row";
+  }
 }
 
 }  // namespace

@@ -120,6 +120,39 @@ inline RigidPose<double> turned(const RigidPose<double>& pose, const Eigen::Vect
   return r * pose;
 }
 
+/// Step 5 of gsf_step: the hypotheses `hs`, heaviest first, without those
+/// lighter than prune_weight (but the heaviest) and with those within
+/// merge_distance of a heavier one merged into it (the heavier keeps its
+/// pose: modes are not averaged), at most max_hypotheses. `spawned` receives,
+/// per hypothesis kept, whether it was spawned this step (at or after
+/// `first_spawned`). Weights are not renormalised.
+inline std::vector<PoseHypothesis> prune_and_merge(const std::vector<PoseHypothesis>& hs, std::size_t first_spawned, const GsfParams& params,
+                                                   std::vector<bool>& spawned) {
+  std::vector<PoseHypothesis> kept;
+  spawned.clear();
+  std::vector<std::size_t> order(hs.size());
+  for (std::size_t h = 0; h < hs.size(); ++h) order[h] = h;
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return hs[a].weight > hs[b].weight; });
+  for (const std::size_t h : order) {
+    if (!kept.empty() && hs[h].weight < params.prune_weight) continue;
+    bool merged = false;
+    for (auto& k : kept) {
+      Eigen::Matrix<double, 6, 1> d;
+      d.head<3>() = hs[h].pose.translation - k.pose.translation;
+      const Eigen::AngleAxisd aa(k.pose.rotation.transpose() * hs[h].pose.rotation);
+      d.tail<3>() = aa.axis() * aa.angle();
+      const Eigen::Matrix<double, 6, 6> s = hs[h].covariance + k.covariance;
+      if (std::sqrt(d.dot(s.ldlt().solve(d))) < params.merge_distance) {
+        k.weight += hs[h].weight;
+        merged = true;
+        break;
+      }
+    }
+    if (!merged && static_cast<int>(kept.size()) < params.max_hypotheses) kept.push_back(hs[h]), spawned.push_back(h >= first_spawned);
+  }
+  return kept;
+}
+
 }  // namespace detail
 
 /// What one filter step decided, per object.
@@ -128,6 +161,33 @@ struct GsfStep {
   RegistrationResult registration;       ///< the joint registration at those poses
   std::vector<int> spawned;              ///< hypotheses spawned, per object
 };
+
+namespace detail {
+/// Step 6 of gsf_step: every object's MAP pose settled by one joint
+/// registration at the sensor's noise (its result is the step's), the MAP
+/// hypothesis moved there, and the motion since `previous` taken as the
+/// velocity unless it is a jump (a recovered mode, not motion).
+template <typename PointAt>
+void settle_map_poses(const std::vector<ModelTrack*>& tracks, const std::vector<const Gmm<double, 3>*>& models,
+                      const std::vector<RigidPose<double>>& previous, std::size_t n, PointAt&& point, const GsfParams& params,
+                      const RegistrationParams& registration, GsfStep& out) {
+  const std::size_t count = tracks.size();
+  for (std::size_t i = 0; i < count; ++i) out.poses.push_back(tracks[i]->map().pose);
+  RegistrationParams settle = registration;
+  settle.initial_noise = settle.sensor_noise;
+  out.registration = register_gmms(models, out.poses, n, point, settle);
+  for (std::size_t i = 0; i < count; ++i) {
+    out.poses[i] = out.registration.poses[i];
+    // Keep the MAP hypothesis at the settled pose; the motion since the last
+    // frame is the velocity, unless it is a jump (a recovered mode, not motion).
+    tracks[i]->map().pose = out.poses[i];
+    const RigidPose<double> v = out.poses[i] * previous[i].inverse();
+    const Eigen::Vector3d c = previous[i] * tracks[i]->model.moment_matched().mean();
+    const bool jump = (v * c - c).norm() > 3 * params.process_translation || v.angle() > 3 * params.process_rotation;
+    tracks[i]->velocity = jump ? RigidPose<double>{} : v;
+  }
+}
+}  // namespace detail
 
 /// One frame of the filter for the objects `tracks` merged in the segment of
 /// `n` points `point(k)`; `up` is the table normal (yaw axis).
@@ -222,29 +282,8 @@ GsfStep gsf_step(const std::vector<ModelTrack*>& tracks, std::size_t n, PointAt&
       normalise();
     }
     // 5. Prune, then merge hypotheses that have become one.
-    std::vector<PoseHypothesis> kept;
     std::vector<bool> kept_spawned;
-    std::vector<std::size_t> order(hs.size());
-    for (std::size_t h = 0; h < hs.size(); ++h) order[h] = h;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return hs[a].weight > hs[b].weight; });
-    for (const std::size_t h : order) {
-      if (!kept.empty() && hs[h].weight < params.prune_weight) continue;
-      bool merged = false;
-      for (auto& k : kept) {
-        Eigen::Matrix<double, 6, 1> d;
-        d.head<3>() = hs[h].pose.translation - k.pose.translation;
-        const Eigen::AngleAxisd aa(k.pose.rotation.transpose() * hs[h].pose.rotation);
-        d.tail<3>() = aa.axis() * aa.angle();
-        const Eigen::Matrix<double, 6, 6> s = hs[h].covariance + k.covariance;
-        if (std::sqrt(d.dot(s.ldlt().solve(d))) < params.merge_distance) {
-          k.weight += hs[h].weight;  // the heavier keeps its pose: modes are not averaged
-          merged = true;
-          break;
-        }
-      }
-      if (!merged && static_cast<int>(kept.size()) < params.max_hypotheses)
-        kept.push_back(hs[h]), kept_spawned.push_back(h >= before_spawn);
-    }
+    std::vector<PoseHypothesis> kept = detail::prune_and_merge(hs, before_spawn, params, kept_spawned);
     if (hs.size() > before_spawn) {
       // Found another mode: a spawned hypothesis is the most probable and did
       // not slide back to where the unperturbed one was.
@@ -259,20 +298,7 @@ GsfStep gsf_step(const std::vector<ModelTrack*>& tracks, std::size_t n, PointAt&
     hs = std::move(kept);
   }
   // 6. The MAP poses; the joint registration at them gives the labels' responsibilities.
-  for (std::size_t i = 0; i < count; ++i) out.poses.push_back(tracks[i]->map().pose);
-  RegistrationParams settle = registration;
-  settle.initial_noise = settle.sensor_noise;
-  out.registration = register_gmms(models, out.poses, n, point, settle);
-  for (std::size_t i = 0; i < count; ++i) {
-    out.poses[i] = out.registration.poses[i];
-    // Keep the MAP hypothesis at the settled pose; the motion since the last
-    // frame is the velocity, unless it is a jump (a recovered mode, not motion).
-    tracks[i]->map().pose = out.poses[i];
-    const RigidPose<double> v = out.poses[i] * previous[i].inverse();
-    const Eigen::Vector3d c = previous[i] * tracks[i]->model.moment_matched().mean();
-    const bool jump = (v * c - c).norm() > 3 * params.process_translation || v.angle() > 3 * params.process_rotation;
-    tracks[i]->velocity = jump ? RigidPose<double>{} : v;
-  }
+  detail::settle_map_poses(tracks, models, previous, n, point, params, registration, out);
   return out;
 }
 

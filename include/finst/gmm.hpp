@@ -29,7 +29,6 @@ struct GmmParams {
   int max_components = 16;
   int max_iterations = 20;        ///< EM iterations at most (on surfaces 50 were often reached unconverged: bench_gmm)
   double tolerance = 1e-4;        ///< [nats] stop when the mean log-likelihood per point gains less
-  double eps = 1e-4 / 12.0;       ///< [m²] added to every covariance: leaf²/12 for a 10 mm grid
   double min_weight = 1e-3;       ///< components lighter than this are pruned
   std::uint64_t seed = 1;         ///< k-means++ seeding
   void validate() const {
@@ -39,7 +38,6 @@ struct GmmParams {
     if (max_iterations < 0 || max_iterations > 100000)
       throw std::invalid_argument("finst::GmmParams: max_iterations must be in [0, 100000]");
     if (!(tolerance >= 0) || !std::isfinite(tolerance)) throw std::invalid_argument("finst::GmmParams: tolerance must be finite and >= 0");
-    if (!(eps > 0) || !std::isfinite(eps)) throw std::invalid_argument("finst::GmmParams: eps must be finite and > 0");
     if (!(min_weight >= 0 && min_weight < 1)) throw std::invalid_argument("finst::GmmParams: min_weight must be in [0, 1)");
   }
   /// The number of components SPEC §4 gives an object of n points.
@@ -190,10 +188,14 @@ struct GmmFitReport {
 
 namespace detail {
 
+inline void check_gmm_eps(double eps) {
+  if (!(eps > 0) || !std::isfinite(eps)) throw std::invalid_argument("finst::fit_gmm: eps must be finite and > 0");
+}
+
 /// One EM run from hard assignments `label` (one per point, in [0, k)).
 template <typename Scalar, int Dim, typename PointAt>
-Gmm<Scalar, Dim> em_from_labels(std::size_t n, PointAt&& point, std::vector<int> label, int k, const GmmParams& params,
-                                GmmFitReport* report, const Gmm<Scalar, Dim>* start = nullptr) {
+Gmm<Scalar, Dim> em_from_labels(std::size_t n, PointAt&& point, std::vector<int> label, int k, double eps,
+                                const GmmParams& params, GmmFitReport* report, const Gmm<Scalar, Dim>* start = nullptr) {
   using V = Eigen::Matrix<double, Dim, 1>;
   using M = Eigen::Matrix<double, Dim, Dim>;
   using G = Gaussian<Scalar, Dim>;
@@ -226,7 +228,7 @@ Gmm<Scalar, Dim> em_from_labels(std::size_t n, PointAt&& point, std::vector<int>
       const V mean = s1[um] / sum[um];
       M cov = s2[um] / sum[um] - mean * mean.transpose();
       cov = (0.5 * (cov + cov.transpose())).eval();
-      cov.diagonal().array() += params.eps;
+      cov.diagonal().array() += eps;
       w.push_back(static_cast<Scalar>(sum[um]));
       comps.emplace_back((mean + shift).template cast<Scalar>(), cov.template cast<Scalar>(),
                          static_cast<std::size_t>(std::lround(sum[um])));
@@ -286,11 +288,15 @@ Gmm<Scalar, Dim> em_from_labels(std::size_t n, PointAt&& point, std::vector<int>
 /// Fits a GMM to `n` points given by an accessor `point(i)` (any fixed-size
 /// Eigen vector of dimension Dim): K = params.components_for(n) (fewer when
 /// there are fewer distinct points), k-means++ seeding with params.seed, a few
-/// k-means steps, then EM. Throws std::invalid_argument for no point or a
-/// non-finite coordinate.
+/// k-means steps, then EM. `eps` [m²] is added to every covariance: the
+/// variance the points' quantization hides (voxel_variance(leaf) for voxel
+/// centroids). Throws std::invalid_argument for no point, a non-finite
+/// coordinate or eps not finite and > 0.
 template <typename Scalar = double, int Dim = 3, typename PointAt>
-Gmm<Scalar, Dim> fit_gmm_by(std::size_t n, PointAt&& point, const GmmParams& params = {}, GmmFitReport* report = nullptr) {
+Gmm<Scalar, Dim> fit_gmm_by(std::size_t n, PointAt&& point, double eps, const GmmParams& params = {},
+                            GmmFitReport* report = nullptr) {
   params.validate();
+  detail::check_gmm_eps(eps);
   if (n == 0) throw std::invalid_argument("finst::fit_gmm: no points");
   using V = Eigen::Matrix<double, Dim, 1>;
   for (std::size_t i = 0; i < n; ++i)
@@ -335,14 +341,14 @@ Gmm<Scalar, Dim> fit_gmm_by(std::size_t n, PointAt&& point, const GmmParams& par
     for (std::size_t c = 0; c < centres.size(); ++c)
       if (count[c] > 0) centres[c] = sum[c] / count[c];
   }
-  return detail::em_from_labels<Scalar, Dim>(n, point, std::move(label), static_cast<int>(centres.size()), params, report);
+  return detail::em_from_labels<Scalar, Dim>(n, point, std::move(label), static_cast<int>(centres.size()), eps, params, report);
 }
 
 /// fit_gmm_by over a random-access range of fixed-size Eigen vectors.
 template <typename Scalar = double, int Dim = 3, typename Range>
-Gmm<Scalar, Dim> fit_gmm(const Range& points, const GmmParams& params = {}, GmmFitReport* report = nullptr) {
+Gmm<Scalar, Dim> fit_gmm(const Range& points, double eps, const GmmParams& params = {}, GmmFitReport* report = nullptr) {
   return fit_gmm_by<Scalar, Dim>(
-      static_cast<std::size_t>(std::size(points)), [&](std::size_t i) -> const auto& { return points[i]; }, params, report);
+      static_cast<std::size_t>(std::size(points)), [&](std::size_t i) -> const auto& { return points[i]; }, eps, params, report);
 }
 
 /// Refreshes `model` from new points of the same object: EM started from the
@@ -350,14 +356,15 @@ Gmm<Scalar, Dim> fit_gmm(const Range& points, const GmmParams& params = {}, GmmF
 /// reduced to params.max_components. The model follows rotation,
 /// deformation and partial views without a new k-means start.
 template <typename Scalar, int Dim, typename PointAt>
-Gmm<Scalar, Dim> refresh_gmm_by(const Gmm<Scalar, Dim>& model, std::size_t n, PointAt&& point, const GmmParams& params = {},
-                                GmmFitReport* report = nullptr) {
+Gmm<Scalar, Dim> refresh_gmm_by(const Gmm<Scalar, Dim>& model, std::size_t n, PointAt&& point, double eps,
+                                const GmmParams& params = {}, GmmFitReport* report = nullptr) {
   params.validate();
+  detail::check_gmm_eps(eps);
   if (n == 0) throw std::invalid_argument("finst::refresh_gmm: no points");
-  if (model.empty()) return fit_gmm_by<Scalar, Dim>(n, point, params, report);
+  if (model.empty()) return fit_gmm_by<Scalar, Dim>(n, point, eps, params, report);
   GmmParams p = params;
   p.max_iterations = std::max(1, params.max_iterations);
-  Gmm<Scalar, Dim> out = detail::em_from_labels<Scalar, Dim>(n, point, {}, static_cast<int>(model.size()), p, report, &model);
+  Gmm<Scalar, Dim> out = detail::em_from_labels<Scalar, Dim>(n, point, {}, static_cast<int>(model.size()), eps, p, report, &model);
   out.reduce(static_cast<std::size_t>(params.max_components));
   return out;
 }

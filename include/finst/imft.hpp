@@ -11,7 +11,7 @@
 #pragma once
 
 #include "finst/distances.hpp"
-#include "finst/eval/assignment.hpp"
+#include "finst/assignment.hpp"
 
 #include <cstdint>
 #include <deque>

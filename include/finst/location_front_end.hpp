@@ -12,6 +12,8 @@
 #include "finst/footprint.hpp"
 #include "finst/gaussian.hpp"
 #include "finst/preprocess.hpp"
+#include "finst/sensor.hpp"
+#include "finst/timing.hpp"
 
 #include <Eigen/Geometry>
 
@@ -28,9 +30,9 @@ namespace finst {
 /// removes the lowest centimetre of every object standing on the table. Band
 /// points next to a segment (within the clustering tolerance of one of its
 /// voxels) are given back to it when they stand clearly above the table
-/// (`height_margin`), or when their camera ray meets the table inside the
-/// segment's footprint — the bottom of its side faces, whatever their measured
-/// height (depth noise moves a point along its ray, not across it: a face
+/// (`height_margin`), or when their camera ray (from SensorParams::viewpoint)
+/// meets the table inside the segment's footprint — the bottom of its side
+/// faces, whatever their measured height (depth noise moves a point along its ray, not across it: a face
 /// point measured below the plane still has its ray end under the object, a
 /// table point in front of a face still has its ray end in front of it). The
 /// footprint is the convex hull of the segment's voxels projected on the table
@@ -42,9 +44,6 @@ struct BandRecovery {
   float footprint_margin = 0.0f;    ///< [m] grows the footprint (negative: shrinks it)
   float edge_band = 0.004f;         ///< [m] voxels this far inside a footprint side place it
   float edge_merge_deg = 10.0f;     ///< [deg] hull edges turning less than this are one side
-  /// [m] The camera centre in the cloud's frame: the origin for clouds in the
-  /// camera frame, as RGB-D drivers give them.
-  std::array<float, 3> viewpoint{0, 0, 0};
   void validate() const {
     if (!(height_margin >= 0) || !std::isfinite(height_margin))
       throw std::invalid_argument("finst::BandRecovery: height_margin must be finite and >= 0");
@@ -54,7 +53,6 @@ struct BandRecovery {
       throw std::invalid_argument("finst::BandRecovery: edge_band must be finite and >= 0");
     if (!(edge_merge_deg >= 0 && edge_merge_deg < 90))
       throw std::invalid_argument("finst::BandRecovery: edge_merge_deg must be in [0, 90)");
-    if (!std::all_of(viewpoint.begin(), viewpoint.end(), [](float x) { return std::isfinite(x); })) throw std::invalid_argument("finst::BandRecovery: viewpoint must be finite");
   }
 };
 
@@ -92,15 +90,10 @@ struct FrontEndTimings {
   double total_ms = 0;
 };
 
-namespace detail {
-/// Milliseconds from a to b.
-inline double ms_between(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
-}  // namespace detail
 
 struct FrontEndFrame {
   VoxelGrid voxels;            ///< of the cropped points
+  ClusteringParams clustering;  ///< how the segments were found: a segment is at least min_size voxels, apart from the others by the tolerance
   std::optional<Plane> table;  ///< none when no table is in view
   bool table_reused = false;   ///< last frame's plane was refitted instead of a new RANSAC
   std::vector<int> object_voxels;  ///< voxels above the table band
@@ -112,7 +105,11 @@ struct FrontEndFrame {
 class LocationFrontEnd {
  public:
   /// Throws std::invalid_argument for absurd parameters.
-  explicit LocationFrontEnd(FrontEndParams params = {}) : params_(std::move(params)) { params_.validate(); }
+  explicit LocationFrontEnd(FrontEndParams params = {}, SensorParams sensor = {})
+      : params_(std::move(params)), sensor_(sensor) {
+    params_.validate();
+    sensor_.validate();
+  }
 
   const FrontEndParams& params() const { return params_; }
   /// The workspace centre in use (found from the first frame unless given).
@@ -132,6 +129,7 @@ class LocationFrontEnd {
     const auto ms = detail::ms_between;
     const auto t0 = clock::now();
     FrontEndFrame f;
+    f.clustering = params_.clustering;
     f.labels.assign(cloud.size(), 0);
     Workspace ws = params_.workspace;
     if (!ws.is_box() && !centre_) find_centre(cloud);
@@ -160,7 +158,7 @@ class LocationFrontEnd {
       object_points[k] = f.voxels.centroids[static_cast<std::size_t>(f.object_voxels[k])];
     const Clusters clusters = euclidean_clusters(object_points, params_.clustering);
     const auto t4 = clock::now();
-    const double eps = static_cast<double>(params_.leaf) * params_.leaf / 12.0;
+    const double eps = voxel_variance(params_.leaf);
     // Segment of every voxel (0 = none), then the input points of every segment.
     std::vector<std::uint32_t> voxel_segment(f.voxels.size(), 0);
     f.segments.reserve(clusters.clusters.size());
@@ -197,18 +195,10 @@ class LocationFrontEnd {
     const float threshold = params_.plane.threshold;
     // Segment voxels by cell; band voxels (above the plane, within the
     // threshold) with a segment voxel among their 26 neighbours.
-    const auto key = [](const Eigen::Vector3i& c) { return cell_key(c); };
-    std::vector<std::pair<std::uint64_t, int>> segment_cells;
-    for (std::size_t v = 0; v < f.voxels.size(); ++v)
-      if (voxel_segment[v] != 0) segment_cells.emplace_back(key(f.voxels.cells[v]), static_cast<int>(v));
-    std::sort(segment_cells.begin(), segment_cells.end());
-    const auto segment_voxel_at = [&](const Eigen::Vector3i& c) {
-      const auto it = std::lower_bound(segment_cells.begin(), segment_cells.end(), std::make_pair(key(c), -1));
-      return it != segment_cells.end() && it->first == key(c) ? it->second : -1;
-    };
+    const VoxelNeighbours segment_cells(f.voxels, [&](std::size_t v) { return voxel_segment[v] != 0; });
     // For every band voxel beside a segment, the segment voxels within reach
     // of the clustering tolerance (looked up once per voxel, not per point).
-    const int reach = static_cast<int>(std::ceil(params_.clustering.tolerance / params_.leaf));
+    const int reach = cells_within(params_.clustering.tolerance, params_.leaf);
     std::vector<int> near_start(f.voxels.size() + 1, 0);
     std::vector<int> near;
     bool any = false;
@@ -229,19 +219,9 @@ class LocationFrontEnd {
       bool in_a_box = false;
       for (const auto& b : boxes) in_a_box = in_a_box || b.contains(f.voxels.centroids[v]);
       if (!in_a_box) continue;
-      bool beside = false;
-      for (int dz = -1; dz <= 1 && !beside; ++dz)
-        for (int dy = -1; dy <= 1 && !beside; ++dy)
-          for (int dx = -1; dx <= 1 && !beside; ++dx)
-            beside = segment_voxel_at(f.voxels.cells[v] + Eigen::Vector3i(dx, dy, dz)) >= 0;
-      if (!beside) continue;
+      if (!segment_cells.any_neighbour(f.voxels.cells[v], 1)) continue;
       any = true;
-      for (int dz = -reach; dz <= reach; ++dz)
-        for (int dy = -reach; dy <= reach; ++dy)
-          for (int dx = -reach; dx <= reach; ++dx) {
-            const int u = segment_voxel_at(f.voxels.cells[v] + Eigen::Vector3i(dx, dy, dz));
-            if (u >= 0) near.push_back(u);
-          }
+      segment_cells.for_each_neighbour(f.voxels.cells[v], reach, [&](int u) { near.push_back(u); });
     }
     near_start[f.voxels.size()] = static_cast<int>(near.size());
     if (!any) return;
@@ -256,7 +236,7 @@ class LocationFrontEnd {
       }
       footprints[c] = fit_footprint(pts, params_.band.edge_band, params_.band.edge_merge_deg);
     }
-    const Eigen::Vector3f eye(params_.band.viewpoint[0], params_.band.viewpoint[1], params_.band.viewpoint[2]);
+    const Eigen::Vector3f eye = sensor_.eye();
     const float eye_height = plane.distance(eye);
     const float tol2 = params_.clustering.tolerance * params_.clustering.tolerance;
     bool added = false;
@@ -326,6 +306,7 @@ class LocationFrontEnd {
   }
 
   FrontEndParams params_;
+  SensorParams sensor_;
   std::optional<Eigen::Vector3f> centre_ = params_.workspace.centre;
   std::optional<Plane> table_;
   std::size_t table_inliers_ = 0;

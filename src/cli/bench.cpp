@@ -40,16 +40,143 @@ struct Cell {
   std::size_t id_switches = 0;
 };
 
+struct Options {
+  std::string scenarios = "stacking,unstacking,occluding", seeds = "4,5,6", methods = "location,proposed,feature";
+  std::string config, json;
+  int frames = 300;
+  int objects = 3;
+  bool score_hand = false, ceiling = false;
+};
+
+// What the flags ask for, checked.
+struct Plan {
+  std::vector<sim::ScenarioKind> kinds;
+  std::vector<std::uint64_t> seeds;
+  std::vector<Method> methods;
+  IndividuatorConfig base;
+};
+
+Plan plan_of(const Options& o) {
+  Plan p;
+  for (const auto& s : split_list(o.scenarios)) {
+    try {
+      p.kinds.push_back(sim::parse_scenario_kind(s));
+    } catch (const std::invalid_argument& e) {
+      throw io::Error(std::string("--scenarios: ") + e.what());
+    }
+  }
+  for (const auto& s : split_list(o.seeds)) {
+    try {
+      std::size_t used = 0;
+      const unsigned long long v = std::stoull(s, &used);
+      if (used != s.size()) throw std::invalid_argument(s);
+      p.seeds.push_back(v);
+    } catch (const std::exception&) {
+      throw io::Error("--seeds: '" + s + "' is not a non-negative integer");
+    }
+  }
+  for (const auto& m : split_list(o.methods)) {
+    try {
+      p.methods.push_back(parse_method(m));
+    } catch (const std::invalid_argument& e) {
+      throw io::Error(std::string("--methods: ") + e.what());
+    }
+  }
+  if (p.kinds.empty() || p.seeds.empty() || p.methods.empty()) throw io::Error("--scenarios, --seeds and --methods must not be empty");
+  if (!o.config.empty()) p.base = read_config_file(o.config);
+  return p;
+}
+
+// One scenario and seed rendered in memory, every method run on every frame
+// (and the seen-apart ceiling scored, when asked); their scores and times
+// appended to `cells` (per method) and `ceiling`.
+void run_seed(const Options& o, const Plan& plan, sim::ScenarioKind kind, std::uint64_t seed, std::vector<Cell>& cells, Cell& ceiling) {
+  sim::ScenarioConfig sc;
+  sc.kind = kind;
+  sc.seed = seed;
+  sc.frames = o.frames;
+  sc.objects = o.objects;
+  std::unique_ptr<const sim::Scenario> made;
+  try {
+    made = std::make_unique<const sim::Scenario>(sc);
+  } catch (const std::invalid_argument& e) {
+    throw io::Error(std::string("--objects: ") + e.what());
+  }
+  const sim::Scenario& scenario = *made;
+  std::vector<std::unique_ptr<Individuator<pcl::PointXYZRGBL>>> runs;
+  std::vector<eval::PmotaAccumulator> scores;
+  eval::PmotaOptions po;
+  if (!o.score_hand) po.ignore_labels.push_back(scenario.hand_label());
+  for (const auto m : plan.methods) {
+    IndividuatorConfig c = plan.base;
+    c.method = m;
+    runs.push_back(std::make_unique<Individuator<pcl::PointXYZRGBL>>(c));
+    scores.emplace_back(po);
+  }
+  LocationFrontEnd front_end(plan.base.front_end, plan.base.sensor);
+  eval::SeenApart seen_apart(po.ignore_labels);
+  eval::PmotaAccumulator ceiling_score(po);
+  sim::Renderer renderer;
+  pcl::PointCloud<pcl::PointXYZRGBL> cloud;
+  std::vector<std::uint32_t> truth;
+  Progress progress(std::string("finst bench ") + sim::to_string(kind) + " seed " + std::to_string(seed));
+  for (int k = 0; k < o.frames; ++k) {
+    scenario.render_frame(k, renderer, cloud);
+    truth.resize(cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) truth[i] = cloud[i].label;
+    for (std::size_t m = 0; m < plan.methods.size(); ++m) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const FrameResult r = runs[m]->process(cloud);
+      const auto t1 = std::chrono::steady_clock::now();
+      cells[m].time_ms.values.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      scores[m].add_frame(truth, r.labels);
+    }
+    if (o.ceiling) ceiling_score.add_frame(truth, seen_apart.label(truth, front_end.process(cloud).labels));
+    progress.update(k + 1, o.frames);
+  }
+  progress.finish();
+  for (std::size_t m = 0; m < plan.methods.size(); ++m) {
+    const auto s = scores[m].summary();
+    for (const auto& f : s.per_frame)
+      if (!std::isnan(f.pmota)) cells[m].pmota.values.push_back(f.pmota);
+    cells[m].id_switches += s.totals.id_switches;
+  }
+  for (const auto& f : ceiling_score.summary().per_frame)
+    if (!std::isnan(f.pmota)) ceiling.pmota.values.push_back(f.pmota);
+}
+
+// A scenario's rows: printed, and appended to `out`.
+void print_rows(const Options& o, const Plan& plan, sim::ScenarioKind kind, const std::vector<Cell>& cells, const Cell& ceiling,
+                nlohmann::json& out) {
+  for (std::size_t m = 0; m < plan.methods.size(); ++m) {
+    const Cell& c = cells[m];
+    std::printf("%-11s %-9s %8.4f %7.4f %9.2f %8.2f %8.2f %6zu\n", sim::to_string(kind), to_string(plan.methods[m]), c.pmota.mean(),
+                c.pmota.stddev(), c.time_ms.mean(), c.time_ms.stddev(), c.time_ms.quantile(0.99), c.id_switches);
+    out.push_back({{"scenario", sim::to_string(kind)},
+                   {"method", to_string(plan.methods[m])},
+                   {"pmota_mean", c.pmota.mean()},
+                   {"pmota_std", c.pmota.stddev()},
+                   {"ms_mean", c.time_ms.mean()},
+                   {"ms_std", c.time_ms.stddev()},
+                   {"ms_p99", c.time_ms.quantile(0.99)},
+                   {"id_switches", c.id_switches},
+                   {"frames", c.time_ms.values.size()}});
+  }
+  if (o.ceiling) {
+    std::printf("%-11s %-9s %8.4f %7.4f %9s %8s %8s %6s\n", sim::to_string(kind), "ceiling", ceiling.pmota.mean(), ceiling.pmota.stddev(),
+                "-", "-", "-", "-");
+    out.push_back({{"scenario", sim::to_string(kind)},
+                   {"method", "seen-apart ceiling"},
+                   {"pmota_mean", ceiling.pmota.mean()},
+                   {"pmota_std", ceiling.pmota.stddev()},
+                   {"frames", ceiling.pmota.values.size()}});
+  }
+  std::fflush(stdout);
+}
+
 }  // namespace
 
 Runner add_bench(CLI::App& app) {
-  struct Options {
-    std::string scenarios = "stacking,unstacking,occluding", seeds = "4,5,6", methods = "location,proposed,feature";
-    std::string config, json;
-    int frames = 300;
-    int objects = 3;
-    bool score_hand = false, ceiling = false;
-  };
   auto o = std::make_shared<Options>();
   app.add_option("--scenarios", o->scenarios, "Comma-separated scenarios")->capture_default_str();
   app.add_option("--seeds", o->seeds, "Comma-separated seeds (1-3 tune the defaults; use others to test)")
@@ -68,126 +195,20 @@ Runner add_bench(CLI::App& app) {
       "Also score the seen-apart ceiling: an ideal method that learns each object the first time the front end "
       "sees it in a segment of its own (docs/results.md)");
   return [o]() -> int {
-    std::vector<sim::ScenarioKind> kinds;
-    for (const auto& s : split_list(o->scenarios)) {
-      try {
-        kinds.push_back(sim::parse_scenario_kind(s));
-      } catch (const std::invalid_argument& e) {
-        throw io::Error(std::string("--scenarios: ") + e.what());
-      }
-    }
-    std::vector<std::uint64_t> seeds;
-    for (const auto& s : split_list(o->seeds)) {
-      try {
-        std::size_t used = 0;
-        const unsigned long long v = std::stoull(s, &used);
-        if (used != s.size()) throw std::invalid_argument(s);
-        seeds.push_back(v);
-      } catch (const std::exception&) {
-        throw io::Error("--seeds: '" + s + "' is not a non-negative integer");
-      }
-    }
-    std::vector<Method> methods;
-    for (const auto& m : split_list(o->methods)) {
-      try {
-        methods.push_back(parse_method(m));
-      } catch (const std::invalid_argument& e) {
-        throw io::Error(std::string("--methods: ") + e.what());
-      }
-    }
-    if (kinds.empty() || seeds.empty() || methods.empty())
-      throw io::Error("--scenarios, --seeds and --methods must not be empty");
-    const IndividuatorConfig base = o->config.empty() ? IndividuatorConfig{} : read_config_file(o->config);
+    const Plan plan = plan_of(*o);
     nlohmann::json out = nlohmann::json::array();
     std::printf("%-11s %-9s %8s %7s %9s %8s %8s %6s  (%zu seeds, %d frames, %d objects each, hand %s)\n", "scenario",
-                "method", "PMOTA", "std", "ms/frame", "std", "p99", "IDsw", seeds.size(), o->frames, o->objects,
+                "method", "PMOTA", "std", "ms/frame", "std", "p99", "IDsw", plan.seeds.size(), o->frames, o->objects,
                 o->score_hand ? "scored" : "not scored");
-    for (const auto kind : kinds) {
-      std::vector<Cell> cells(methods.size());
+    for (const auto kind : plan.kinds) {
+      std::vector<Cell> cells(plan.methods.size());
       Cell ceiling;
-      for (const auto seed : seeds) {
-        sim::ScenarioConfig sc;
-        sc.kind = kind;
-        sc.seed = seed;
-        sc.frames = o->frames;
-        sc.objects = o->objects;
-        std::unique_ptr<const sim::Scenario> made;
-        try {
-          made = std::make_unique<const sim::Scenario>(sc);
-        } catch (const std::invalid_argument& e) {
-          throw io::Error(std::string("--objects: ") + e.what());
-        }
-        const sim::Scenario& scenario = *made;
-        std::vector<std::unique_ptr<Individuator<pcl::PointXYZRGBL>>> runs;
-        std::vector<eval::PmotaAccumulator> scores;
-        eval::PmotaOptions po;
-        if (!o->score_hand) po.ignore_labels.push_back(scenario.hand_label());
-        for (const auto m : methods) {
-          IndividuatorConfig c = base;
-          c.method = m;
-          runs.push_back(std::make_unique<Individuator<pcl::PointXYZRGBL>>(c));
-          scores.emplace_back(po);
-        }
-        LocationFrontEnd front_end(base.front_end);
-        eval::SeenApart seen_apart(po.ignore_labels);
-        eval::PmotaAccumulator ceiling_score(po);
-        sim::Renderer renderer;
-        pcl::PointCloud<pcl::PointXYZRGBL> cloud;
-        std::vector<std::uint32_t> truth;
-        Progress progress(std::string("finst bench ") + sim::to_string(kind) + " seed " + std::to_string(seed));
-        for (int k = 0; k < o->frames; ++k) {
-          scenario.render_frame(k, renderer, cloud);
-          truth.resize(cloud.size());
-          for (std::size_t i = 0; i < cloud.size(); ++i) truth[i] = cloud[i].label;
-          for (std::size_t m = 0; m < methods.size(); ++m) {
-            const auto t0 = std::chrono::steady_clock::now();
-            const FrameResult r = runs[m]->process(cloud);
-            const auto t1 = std::chrono::steady_clock::now();
-            cells[m].time_ms.values.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-            scores[m].add_frame(truth, r.labels);
-          }
-          if (o->ceiling) ceiling_score.add_frame(truth, seen_apart.label(truth, front_end.process(cloud).labels));
-          progress.update(k + 1, o->frames);
-        }
-        progress.finish();
-        for (std::size_t m = 0; m < methods.size(); ++m) {
-          const auto s = scores[m].summary();
-          for (const auto& f : s.per_frame)
-            if (!std::isnan(f.pmota)) cells[m].pmota.values.push_back(f.pmota);
-          cells[m].id_switches += s.totals.id_switches;
-        }
-        for (const auto& f : ceiling_score.summary().per_frame)
-          if (!std::isnan(f.pmota)) ceiling.pmota.values.push_back(f.pmota);
-      }
-      for (std::size_t m = 0; m < methods.size(); ++m) {
-        const Cell& c = cells[m];
-        std::printf("%-11s %-9s %8.4f %7.4f %9.2f %8.2f %8.2f %6zu\n", sim::to_string(kind), to_string(methods[m]),
-                    c.pmota.mean(), c.pmota.stddev(), c.time_ms.mean(), c.time_ms.stddev(), c.time_ms.quantile(0.99),
-                    c.id_switches);
-        out.push_back({{"scenario", sim::to_string(kind)},
-                       {"method", to_string(methods[m])},
-                       {"pmota_mean", c.pmota.mean()},
-                       {"pmota_std", c.pmota.stddev()},
-                       {"ms_mean", c.time_ms.mean()},
-                       {"ms_std", c.time_ms.stddev()},
-                       {"ms_p99", c.time_ms.quantile(0.99)},
-                       {"id_switches", c.id_switches},
-                       {"frames", c.time_ms.values.size()}});
-      }
-      if (o->ceiling) {
-        std::printf("%-11s %-9s %8.4f %7.4f %9s %8s %8s %6s\n", sim::to_string(kind), "ceiling", ceiling.pmota.mean(),
-                    ceiling.pmota.stddev(), "-", "-", "-", "-");
-        out.push_back({{"scenario", sim::to_string(kind)},
-                       {"method", "seen-apart ceiling"},
-                       {"pmota_mean", ceiling.pmota.mean()},
-                       {"pmota_std", ceiling.pmota.stddev()},
-                       {"frames", ceiling.pmota.values.size()}});
-      }
-      std::fflush(stdout);
+      for (const auto seed : plan.seeds) run_seed(*o, plan, kind, seed, cells, ceiling);
+      print_rows(*o, plan, kind, cells, ceiling, out);
     }
     if (!o->json.empty()) {
       std::ofstream f(o->json);
-      f << nlohmann::json{{"seeds", seeds},
+      f << nlohmann::json{{"seeds", plan.seeds},
                           {"frames", o->frames},
                           {"objects", o->objects},
                           {"hand_scored", o->score_hand},

@@ -3,91 +3,26 @@
 #include "config_json.hpp"
 
 #include "finst/io/error.hpp"
+#include "finst/parameter_table.hpp"
 
 #include <array>
 #include <cstdint>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <set>
+#include <type_traits>
+#include <utility>
+#include <vector>
 
 namespace finst::cli {
 using nlohmann::json;
 
 namespace {
 
-// Every scalar parameter once, by its dotted JSON path: writing run.json and
-// reading --config both walk this table, so neither can miss a field.
-// The method, the workspace's optional vectors and the gate (an enum) are
-// handled beside it.
-template <typename Config, typename Visit>
-void for_each_scalar(Config& c, Visit&& v) {
-  auto& fe = c.front_end;
-  v("front_end.workspace.radius", fe.workspace.radius);
-  v("front_end.leaf", fe.leaf);
-  v("front_end.plane.threshold", fe.plane.threshold);
-  v("front_end.plane.max_iterations", fe.plane.max_iterations);
-  v("front_end.plane.seed", fe.plane.seed);
-  v("front_end.plane.min_inlier_fraction", fe.plane.min_inlier_fraction);
-  v("front_end.plane.min_inliers", fe.plane.min_inliers);
-  v("front_end.plane.reuse_fraction", fe.plane.reuse_fraction);
-  v("front_end.clustering.tolerance", fe.clustering.tolerance);
-  v("front_end.clustering.min_size", fe.clustering.min_size);
-  v("front_end.clustering.max_size", fe.clustering.max_size);
-  v("front_end.band.enabled", fe.band.enabled);
-  v("front_end.band.height_margin", fe.band.height_margin);
-  v("front_end.band.footprint_margin", fe.band.footprint_margin);
-  v("front_end.band.edge_band", fe.band.edge_band);
-  v("front_end.band.edge_merge_deg", fe.band.edge_merge_deg);
-  auto& rc = c.rectification;
-  v("rectification.graph.alpha", rc.graph.alpha);
-  v("rectification.graph.parent_is_larger", rc.graph.parent_is_larger);
-  v("rectification.graph.rescue_lost", rc.graph.rescue_lost);
-  v("rectification.gmm.points_per_component", rc.gmm.points_per_component);
-  v("rectification.gmm.max_components", rc.gmm.max_components);
-  v("rectification.gmm.max_iterations", rc.gmm.max_iterations);
-  v("rectification.gmm.seed", rc.gmm.seed);
-  v("rectification.registration.outlier_weight", rc.registration.outlier_weight);
-  v("rectification.registration.sensor_noise", rc.registration.sensor_noise);
-  v("rectification.registration.initial_noise", rc.registration.initial_noise);
-  v("rectification.registration.annealing", rc.registration.annealing);
-  v("rectification.registration.max_iterations", rc.registration.max_iterations);
-  v("rectification.registration.cutoff", rc.registration.cutoff);
-  v("rectification.gsf.max_hypotheses", rc.gsf.max_hypotheses);
-  v("rectification.gsf.process_translation", rc.gsf.process_translation);
-  v("rectification.gsf.process_rotation", rc.gsf.process_rotation);
-  v("rectification.gsf.spawn_yaw", rc.gsf.spawn_yaw);
-  v("rectification.gsf.respawn_after", rc.gsf.respawn_after);
-  v("rectification.gsf.support_ratio", rc.gsf.support_ratio);
-  v("rectification.keep_unobserved", rc.keep_unobserved);
-  v("rectification.min_part_voxels", rc.min_part_voxels);
-  v("rectification.max_change_kl", rc.max_change_kl);
-  v("rectification.max_split_growth", rc.max_split_growth);
-  v("rectification.min_new_voxels", rc.min_new_voxels);
-  v("rectification.inside_mahalanobis", rc.inside_mahalanobis);
-  v("rectification.contain_mahalanobis", rc.contain_mahalanobis);
-  v("rectification.join_fragments", rc.join_fragments);
-  v("tracker.window", c.tracker.window);
-  v("tracker.distance_floor", c.tracker.distance_floor);
-  v("tracker.max_distance", c.tracker.max_distance);
-  v("tracker.min_weight", c.tracker.min_weight);
-  v("tracker.skip_penalty", c.tracker.skip_penalty);
-}
-
-// The 3-vectors: the workspace's optional ones and the band's viewpoint.
-template <typename Config, typename Visit>
-void for_each_vector(Config& c, Visit&& v) {
-  v("front_end.workspace.centre", c.front_end.workspace.centre);
-  v("front_end.workspace.box_min", c.front_end.workspace.box_min);
-  v("front_end.workspace.box_max", c.front_end.workspace.box_max);
-  v("front_end.band.viewpoint", c.front_end.band.viewpoint);
-}
-
-std::optional<Eigen::Vector3f> vector_of(const std::optional<Eigen::Vector3f>& v) { return v; }
-std::optional<Eigen::Vector3f> vector_of(const std::array<float, 3>& v) { return Eigen::Vector3f(v[0], v[1], v[2]); }
-void assign(std::optional<Eigen::Vector3f>& to, const Eigen::Vector3f& v) { to = v; }
-void assign(std::array<float, 3>& to, const Eigen::Vector3f& v) { to = {v.x(), v.y(), v.z()}; }
-
-constexpr const char* gate_path = "rectification.graph.gate";
+// Every parameter is in finst::for_each_parameter's table (parameter_table.hpp):
+// writing run.json and reading --config both walk it, so neither can miss a
+// field. Per leaf type: how it reads from and writes to JSON.
 
 json::json_pointer pointer(const std::string& dotted) {
   std::string p = "/" + dotted;
@@ -96,15 +31,88 @@ json::json_pointer pointer(const std::string& dotted) {
   return json::json_pointer(p);
 }
 
+const std::vector<std::pair<const char*, AmbiguityGate>>& names_of(AmbiguityGate) {
+  static const std::vector<std::pair<const char*, AmbiguityGate>> n = {{"normalized_l2", AmbiguityGate::normalized_l2},
+                                                                        {"mean_gate", AmbiguityGate::mean_gate}};
+  return n;
+}
+
+json to_json_value(Method m) { return to_string(m); }
+json to_json_value(AmbiguityGate g) {
+  for (const auto& [name, value] : names_of(g))
+    if (value == g) return name;
+  return nullptr;
+}
+json to_json_value(const std::optional<Eigen::Vector3f>& v) {
+  return v ? json{v->x(), v->y(), v->z()} : json(nullptr);
+}
+json to_json_value(const std::array<float, 3>& v) { return {v[0], v[1], v[2]}; }
+template <typename T>
+json to_json_value(const T& v) {
+  static_assert(std::is_arithmetic_v<T>, "a leaf type config_json.cpp does not know");
+  return v;
+}
+
+// Reads `v` into `value`; returns what is wrong with it, or nothing.
+std::optional<std::string> from_json_value(const json& v, Method& value) {
+  if (!v.is_string()) return "must be a string";
+  try {
+    value = parse_method(v.get<std::string>());
+  } catch (const std::invalid_argument& e) {
+    return std::string(e.what());
+  }
+  return std::nullopt;
+}
+std::optional<std::string> from_json_value(const json& v, AmbiguityGate& value) {
+  for (const auto& [name, g] : names_of(value))
+    if (v == name) return value = g, std::nullopt;
+  return "must be \"normalized_l2\" or \"mean_gate\"";
+}
+std::optional<std::string> vector_of(const json& v, Eigen::Vector3f& out) {
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
+    return "must be an array of 3 numbers";
+  out = Eigen::Vector3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>());
+  return std::nullopt;
+}
+std::optional<std::string> from_json_value(const json& v, std::optional<Eigen::Vector3f>& value) {
+  if (v.is_null()) return value.reset(), std::nullopt;
+  Eigen::Vector3f x;
+  auto wrong = vector_of(v, x);
+  if (!wrong) value = x;
+  return wrong;
+}
+std::optional<std::string> from_json_value(const json& v, std::array<float, 3>& value) {
+  Eigen::Vector3f x;
+  auto wrong = vector_of(v, x);
+  if (!wrong) value = {x.x(), x.y(), x.z()};
+  return wrong;
+}
+template <typename T>
+std::optional<std::string> from_json_value(const json& v, T& value) {
+  static_assert(std::is_arithmetic_v<T>, "a leaf type config_json.cpp does not know");
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!v.is_boolean()) return "must be true or false";
+  } else if constexpr (std::is_integral_v<T>) {
+    if (!v.is_number_integer() || (!std::is_signed_v<T> && !v.is_number_unsigned())) return "must be an integer";
+    const bool fits = v.is_number_unsigned() ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
+                                             : v.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+                                                   v.get<std::int64_t>() <= static_cast<std::int64_t>(std::numeric_limits<T>::max());
+    if (!fits) return "is out of range";
+  } else {
+    if (!v.is_number()) return "must be a number";
+  }
+  value = v.get<T>();
+  return std::nullopt;
+}
+
 }  // namespace
 
 json config_to_json(const IndividuatorConfig& c) {
-  json j = {{"method", to_string(c.method)}};
-  for_each_scalar(c, [&](const char* path, const auto& value) { j[pointer(path)] = value; });
-  for_each_vector(c, [&](const char* path, const auto& value) {
-    if (const auto v = vector_of(value)) j[pointer(path)] = {v->x(), v->y(), v->z()};
+  json j = json::object();
+  for_each_parameter(c, [&](const std::string& path, const auto& value) {
+    json v = to_json_value(value);
+    if (!v.is_null()) j[pointer(path)] = std::move(v);  // an unset optional is left out
   });
-  j[pointer(gate_path)] = c.rectification.graph.gate == AmbiguityGate::mean_gate ? "mean_gate" : "normalized_l2";
   return j;
 }
 
@@ -122,10 +130,8 @@ IndividuatorConfig read_config_file(const std::string& path) {
   };
   IndividuatorConfig c;
   // The known leaves and the sections above them.
-  std::set<std::string> leaves = {"method", gate_path}, sections = {""};
-  const auto known = [&](const char* p, const auto&) { leaves.insert(p); };
-  for_each_scalar(c, known);
-  for_each_vector(c, known);
+  std::set<std::string> leaves, sections = {""};
+  for_each_parameter(c, [&](const std::string& p, const auto&) { leaves.insert(p); });
   for (const std::string& leaf : leaves)
     for (std::size_t dot = leaf.find('.'); dot != std::string::npos; dot = leaf.find('.', dot + 1))
       sections.insert(leaf.substr(0, dot));
@@ -141,48 +147,11 @@ IndividuatorConfig read_config_file(const std::string& path) {
     }
   };
   check(check, j, "");
-  for_each_scalar(c, [&](const char* p, auto& value) {
+  for_each_parameter(c, [&](const std::string& p, auto& value) {
     const auto ptr = pointer(p);
     if (!j.contains(ptr)) return;
-    const json& v = j.at(ptr);
-    using T = std::decay_t<decltype(value)>;
-    const bool ok = std::is_same_v<T, bool> ? v.is_boolean()
-                    : std::is_integral_v<T> ? v.is_number_integer() && (std::is_signed_v<T> || v.is_number_unsigned())
-                                            : v.is_number();
-    if (!ok) throw fail(p, std::is_same_v<T, bool> ? "must be true or false" : std::is_integral_v<T> ? "must be an integer" : "must be a number");
-    if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
-      const bool fits = v.is_number_unsigned()
-                            ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
-                            : v.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<T>::min());
-      if (!fits) throw fail(p, "is out of range");
-    }
-    value = v.get<T>();
+    if (const auto wrong = from_json_value(j.at(ptr), value)) throw fail(p, *wrong);
   });
-  for_each_vector(c, [&](const char* p, auto& value) {
-    const auto ptr = pointer(p);
-    if (!j.contains(ptr)) return;
-    const json& v = j.at(ptr);
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number())
-      throw fail(p, "must be an array of 3 numbers");
-    assign(value, Eigen::Vector3f(v[0].get<float>(), v[1].get<float>(), v[2].get<float>()));
-  });
-  if (j.contains("method")) {
-    if (!j["method"].is_string()) throw fail("method", "must be a string");
-    try {
-      c.method = parse_method(j["method"].get<std::string>());
-    } catch (const std::invalid_argument& e) {
-      throw fail("method", e.what());
-    }
-  }
-  if (j.contains(pointer(gate_path))) {
-    const json& g = j.at(pointer(gate_path));
-    if (g == "mean_gate")
-      c.rectification.graph.gate = AmbiguityGate::mean_gate;
-    else if (g == "normalized_l2")
-      c.rectification.graph.gate = AmbiguityGate::normalized_l2;
-    else
-      throw fail(gate_path, "must be \"normalized_l2\" or \"mean_gate\"");
-  }
   try {
     c.validate();
   } catch (const std::invalid_argument& e) {

@@ -135,16 +135,135 @@ std::vector<std::size_t> frames_to_show(const RunData& run, int count) {
   return frames;
 }
 
+struct ReportOptions {
+  std::vector<std::string> results;
+  std::string truth, output;
+  bool ignore_hand = false;
+  int worst = 3;
+};
+
+// The runs of the result folders, scored against the truth when there is one;
+// runs of the same method told apart by folder.
+std::vector<RunData> load_runs(const ReportOptions& o, const eval::PmotaOptions& options, const std::optional<io::PcdSequence>& truth,
+                               std::vector<fs::path>& inputs) {
+  std::vector<RunData> runs;
+  for (const auto& folder : o.results) {
+    RunData run;
+    run.folder = folder;
+    run.name = method_of(folder);
+    run.frames = io::PcdSequence(folder).size();
+    inputs.push_back(folder);
+    read_timing(run.folder / "timing.csv", run);
+    run.events = read_rectification_events(run.folder / "tracks.csv");
+    runs.push_back(std::move(run));
+  }
+  if (truth) {
+    std::vector<fs::path> folders;
+    for (const auto& run : runs) folders.push_back(run.folder);
+    Progress progress("finst report: scoring");
+    auto scores = score_folders(o.truth, folders, options, [&](int done, int total) { progress.update(done, total); });
+    progress.finish();
+    for (std::size_t r = 0; r < runs.size(); ++r) {
+      for (const auto& f : scores[r].per_frame) runs[r].pmota.push_back(f.pmota);
+      runs[r].score = std::move(scores[r]);
+    }
+  }
+  // The same method twice: tell the runs apart by folder (counted before any is renamed).
+  std::map<std::string, int> uses;
+  for (const auto& run : runs) ++uses[run.name];
+  for (auto& run : runs)
+    if (uses[run.name] > 1) run.name += " (" + run.folder.filename().string() + ")";
+  return runs;
+}
+
+// Table I, in the page and on stdout.
+std::string summary_html(const std::vector<RunData>& runs) {
+  std::string html;
+  html += "<h2>Summary (as the paper's Table I)</h2>\n<table class=\"summary\">\n<tr><th class=\"name\">method</th>"
+          "<th>PMOTA mean</th><th>std</th><th>pooled</th><th>ID switches</th><th>ms/frame mean</th><th>std</th>"
+          "<th>p99</th><th>frames</th><th class=\"name\">folder</th></tr>\n";
+  std::printf("%-24s %8s %7s %8s %5s %9s %7s %7s\n", "method", "PMOTA", "std", "pooled", "IDsw", "ms/frame", "std", "p99");
+  for (const auto& run : runs) {
+    const Series t = total_time(run) ? finite(*total_time(run)) : Series{};
+    const double pm = run.score ? run.score->pmota_mean : std::nan("");
+    const double ps = run.score ? run.score->pmota_std : std::nan("");
+    const double pp = run.score ? run.score->pmota_pooled : std::nan("");
+    const std::string idsw = run.score ? std::to_string(run.score->totals.id_switches) : "–";
+    html += "<tr><td class=\"name\">" + html_escape(run.name) + "</td><td>" + fixed(pm, 4) + "</td><td>" + fixed(ps, 4) +
+            "</td><td>" + fixed(pp, 4) + "</td><td>" + idsw + "</td><td>" + fixed(t.mean(), 2) + "</td><td>" +
+            fixed(t.stddev(), 2) + "</td><td>" + fixed(t.quantile(0.99), 2) + "</td><td>" + std::to_string(run.frames) +
+            "</td><td class=\"name\"><code>" + html_escape(run.folder.string()) + "</code></td></tr>\n";
+    std::printf("%-24s %8s %7s %8s %5s %9s %7s %7s\n", run.name.c_str(), fixed(pm, 4, "-").c_str(),
+                fixed(ps, 4, "-").c_str(), fixed(pp, 4, "-").c_str(), run.score ? idsw.c_str() : "-",
+                fixed(t.mean(), 2, "-").c_str(), fixed(t.stddev(), 2, "-").c_str(), fixed(t.quantile(0.99), 2, "-").c_str());
+  }
+  html += "</table>\n<p>PMOTA: eq 11 per frame, mean and population std over the frames with truth objects; pooled: "
+          "over all points of all frames. Time: the whole <code>process()</code> call per frame, from timing.csv.</p>\n";
+
+  return html;
+}
+
+// PMOTA per frame, all runs together and one by one.
+std::string pmota_html(const std::vector<RunData>& runs) {
+  std::string html;
+  html += "<h2>PMOTA per frame (as the paper's Fig. 10)</h2>\n";
+  std::vector<PlotLine> all;
+  for (const auto& run : runs) all.push_back({run.name, method_colour(run.name), run.pmota});
+  PlotSpec spec{"plot pmota-all", "All methods", "frame", "PMOTA", 0, 1};
+  html += svg_line_plot(spec, all);
+  for (const auto& run : runs) {
+    PlotSpec one{"plot pmota", "PMOTA per frame: " + run.name, "frame", "PMOTA", 0, 1};
+    html += "<div class=\"method\">\n" + svg_line_plot(one, {{run.name, method_colour(run.name), run.pmota}}) + "</div>\n";
+  }
+  return html;
+}
+
+std::string timing_html(const std::vector<RunData>& runs) {
+  std::string html;
+  html += "<h2>Time per frame and stage</h2>\n";
+  for (const auto& run : runs) {
+    if (run.stages.empty()) {
+      html += "<p>" + html_escape(run.name) + ": no timing.csv in the folder.</p>\n";
+      continue;
+    }
+    std::vector<PlotLine> lines;
+    for (std::size_t j = 0; j < run.stages.size(); ++j)
+      lines.push_back({run.stages[j], stage_colours[j % std::size(stage_colours)], run.stage_ms[j]});
+    PlotSpec spec{"plot timing", "Time per stage: " + run.name, "frame", "ms", 0, 0};
+    html += "<div class=\"method\">\n" + svg_line_plot(spec, lines) + "</div>\n";
+  }
+
+  return html;
+}
+
+// The worst frames of each run (all, without truth), drawn with the truth beside.
+std::string frames_html(const std::vector<RunData>& runs, const ReportOptions& o, const std::optional<io::PcdSequence>& truth) {
+  std::string html;
+  html += std::string("<h2>") + (truth ? "Worst frames" : "Frames") + "</h2>\n";
+  for (const auto& run : runs) {
+    const io::PcdSequence seq(run.folder);
+    html += "<h3>" + html_escape(run.name) + "</h3>\n";
+    for (const std::size_t k : frames_to_show(run, o.worst)) {
+      if (io::read_pcd_info(seq.path(k)).height <= 1) {
+        html += "<p>frame " + std::to_string(k) + ": not organized, no image.</p>\n";
+        continue;
+      }
+      const Image figure = sequence_figure(seq, truth ? &*truth : nullptr, run.events, k);
+      const Image thumb = downscale(figure, (figure.width + 719) / 720);
+      html += "<figure><img alt=\"frame " + std::to_string(k) + "\" width=\"" + std::to_string(thumb.width) +
+              "\" height=\"" + std::to_string(thumb.height) + "\" src=\"data:image/png;base64," +
+              base64(encode_png(thumb)) + "\"><figcaption>frame " + std::to_string(k) + " (" +
+              html_escape(seq.path(k).filename().string()) + ")" +
+              (run.score ? ", PMOTA " + fixed(run.pmota[k], 4) : std::string()) + "</figcaption></figure>\n";
+    }
+  }
+  return html;
+}
+
 }  // namespace
 
 Runner add_report(CLI::App& app) {
-  struct Options {
-    std::vector<std::string> results;
-    std::string truth, output;
-    bool ignore_hand = false;
-    int worst = 3;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<ReportOptions>();
   app.add_option("--result", o->results, "A finst run output folder (repeat for each method)")->required();
   app.add_option("--truth", o->truth, "Folder of the truth frames: per-frame PMOTA and the truth beside each thumbnail");
   app.add_flag("--ignore-hand", o->ignore_hand, "Treat the hand of a finst sim sequence as background");
@@ -162,33 +281,7 @@ Runner add_report(CLI::App& app) {
       inputs.push_back(o->truth);
       if (o->ignore_hand) options.ignore_labels.push_back(hand_label_of(o->truth));
     }
-    std::vector<RunData> runs;
-    for (const auto& folder : o->results) {
-      RunData run;
-      run.folder = folder;
-      run.name = method_of(folder);
-      run.frames = io::PcdSequence(folder).size();
-      inputs.push_back(folder);
-      read_timing(run.folder / "timing.csv", run);
-      run.events = read_rectification_events(run.folder / "tracks.csv");
-      runs.push_back(std::move(run));
-    }
-    if (truth) {
-      std::vector<fs::path> folders;
-      for (const auto& run : runs) folders.push_back(run.folder);
-      Progress progress("finst report: scoring");
-      auto scores = score_folders(o->truth, folders, options, [&](int done, int total) { progress.update(done, total); });
-      progress.finish();
-      for (std::size_t r = 0; r < runs.size(); ++r) {
-        for (const auto& f : scores[r].per_frame) runs[r].pmota.push_back(f.pmota);
-        runs[r].score = std::move(scores[r]);
-      }
-    }
-    // The same method twice: tell the runs apart by folder (counted before any is renamed).
-    std::map<std::string, int> uses;
-    for (const auto& run : runs) ++uses[run.name];
-    for (auto& run : runs)
-      if (uses[run.name] > 1) run.name += " (" + run.folder.filename().string() + ")";
+    const std::vector<RunData> runs = load_runs(*o, options, truth, inputs);
     io::prepare_output_folder(o->output, inputs);
     const fs::path html_path = fs::path(o->output) / "report.html";
 
@@ -202,72 +295,10 @@ Runner add_report(CLI::App& app) {
     html += truth ? "truth <code>" + html_escape(o->truth) + "</code>" + (o->ignore_hand ? " (hand not scored)" : "")
                   : std::string("no truth given, so no PMOTA");
     html += "; " + std::to_string(runs.size()) + " run(s).</p>\n";
-
-    // Table I.
-    html += "<h2>Summary (as the paper's Table I)</h2>\n<table class=\"summary\">\n<tr><th class=\"name\">method</th>"
-            "<th>PMOTA mean</th><th>std</th><th>pooled</th><th>ID switches</th><th>ms/frame mean</th><th>std</th>"
-            "<th>p99</th><th>frames</th><th class=\"name\">folder</th></tr>\n";
-    std::printf("%-24s %8s %7s %8s %5s %9s %7s %7s\n", "method", "PMOTA", "std", "pooled", "IDsw", "ms/frame", "std", "p99");
-    for (const auto& run : runs) {
-      const Series t = total_time(run) ? finite(*total_time(run)) : Series{};
-      const double pm = run.score ? run.score->pmota_mean : std::nan("");
-      const double ps = run.score ? run.score->pmota_std : std::nan("");
-      const double pp = run.score ? run.score->pmota_pooled : std::nan("");
-      const std::string idsw = run.score ? std::to_string(run.score->totals.id_switches) : "–";
-      html += "<tr><td class=\"name\">" + html_escape(run.name) + "</td><td>" + fixed(pm, 4) + "</td><td>" + fixed(ps, 4) +
-              "</td><td>" + fixed(pp, 4) + "</td><td>" + idsw + "</td><td>" + fixed(t.mean(), 2) + "</td><td>" +
-              fixed(t.stddev(), 2) + "</td><td>" + fixed(t.quantile(0.99), 2) + "</td><td>" + std::to_string(run.frames) +
-              "</td><td class=\"name\"><code>" + html_escape(run.folder.string()) + "</code></td></tr>\n";
-      std::printf("%-24s %8s %7s %8s %5s %9s %7s %7s\n", run.name.c_str(), fixed(pm, 4, "-").c_str(),
-                  fixed(ps, 4, "-").c_str(), fixed(pp, 4, "-").c_str(), run.score ? idsw.c_str() : "-",
-                  fixed(t.mean(), 2, "-").c_str(), fixed(t.stddev(), 2, "-").c_str(), fixed(t.quantile(0.99), 2, "-").c_str());
-    }
-    html += "</table>\n<p>PMOTA: eq 11 per frame, mean and population std over the frames with truth objects; pooled: "
-            "over all points of all frames. Time: the whole <code>process()</code> call per frame, from timing.csv.</p>\n";
-
-    if (truth) {
-      html += "<h2>PMOTA per frame (as the paper's Fig. 10)</h2>\n";
-      std::vector<PlotLine> all;
-      for (const auto& run : runs) all.push_back({run.name, method_colour(run.name), run.pmota});
-      PlotSpec spec{"plot pmota-all", "All methods", "frame", "PMOTA", 0, 1};
-      html += svg_line_plot(spec, all);
-      for (const auto& run : runs) {
-        PlotSpec one{"plot pmota", "PMOTA per frame: " + run.name, "frame", "PMOTA", 0, 1};
-        html += "<div class=\"method\">\n" + svg_line_plot(one, {{run.name, method_colour(run.name), run.pmota}}) + "</div>\n";
-      }
-    }
-
-    html += "<h2>Time per frame and stage</h2>\n";
-    for (const auto& run : runs) {
-      if (run.stages.empty()) {
-        html += "<p>" + html_escape(run.name) + ": no timing.csv in the folder.</p>\n";
-        continue;
-      }
-      std::vector<PlotLine> lines;
-      for (std::size_t j = 0; j < run.stages.size(); ++j)
-        lines.push_back({run.stages[j], stage_colours[j % std::size(stage_colours)], run.stage_ms[j]});
-      PlotSpec spec{"plot timing", "Time per stage: " + run.name, "frame", "ms", 0, 0};
-      html += "<div class=\"method\">\n" + svg_line_plot(spec, lines) + "</div>\n";
-    }
-
-    html += std::string("<h2>") + (truth ? "Worst frames" : "Frames") + "</h2>\n";
-    for (const auto& run : runs) {
-      const io::PcdSequence seq(run.folder);
-      html += "<h3>" + html_escape(run.name) + "</h3>\n";
-      for (const std::size_t k : frames_to_show(run, o->worst)) {
-        if (io::read_pcd_info(seq.path(k)).height <= 1) {
-          html += "<p>frame " + std::to_string(k) + ": not organized, no image.</p>\n";
-          continue;
-        }
-        const Image figure = sequence_figure(seq, truth ? &*truth : nullptr, run.events, k);
-        const Image thumb = downscale(figure, (figure.width + 719) / 720);
-        html += "<figure><img alt=\"frame " + std::to_string(k) + "\" width=\"" + std::to_string(thumb.width) +
-                "\" height=\"" + std::to_string(thumb.height) + "\" src=\"data:image/png;base64," +
-                base64(encode_png(thumb)) + "\"><figcaption>frame " + std::to_string(k) + " (" +
-                html_escape(seq.path(k).filename().string()) + ")" +
-                (run.score ? ", PMOTA " + fixed(run.pmota[k], 4) : std::string()) + "</figcaption></figure>\n";
-      }
-    }
+    html += summary_html(runs);
+    if (truth) html += pmota_html(runs);
+    html += timing_html(runs);
+    html += frames_html(runs, *o, truth);
     html += "</body>\n</html>\n";
     std::ofstream out(html_path, std::ios::binary);
     out << html;

@@ -35,15 +35,15 @@ nlohmann::json summary(const Series& s) {
 
 Runner add_run(CLI::App& app) {
   struct Options {
-    std::string input, output, method = "proposed", config, encoding = "binary_compressed";
+    std::string input, output, method, config, encoding = "binary_compressed";
   };
   auto o = std::make_shared<Options>();
   app.add_option("--input", o->input, "Folder of PCD frames (any point type with x y z)")->required();
   app.add_option("--output", o->output, "Folder for the labelled frames, tracks.csv and run.json (never the input)")
       ->required();
-  app.add_option("--method", o->method, "Individuation method: proposed (default), location or feature")
-      ->check(CLI::IsMember({"proposed", "location", "feature"}))
-      ->capture_default_str();
+  app.add_option("--method", o->method,
+                 "Individuation method: proposed, location or feature (default: the config file's, else proposed)")
+      ->check(CLI::IsMember({"proposed", "location", "feature"}));
   app.add_option("--config", o->config, "JSON file with parameters (see docs/parameters.md); defaults otherwise");
   app.add_option("--encoding", o->encoding, "PCD encoding of the labelled frames")
       ->check(CLI::IsMember({"binary", "binary_compressed"}))
@@ -51,7 +51,7 @@ Runner add_run(CLI::App& app) {
   return [o] {
     IndividuatorConfig config;
     if (!o->config.empty()) config = read_config_file(o->config);
-    config.method = parse_method(o->method);
+    if (!o->method.empty()) config.method = parse_method(o->method);  // only when given: the file's otherwise
     const io::PcdSequence seq(o->input);
     // A workspace given by the sequence (and not by the config) is used.
     const io::SequenceInfo info = io::read_sequence_info(o->input);

@@ -93,6 +93,205 @@ Eigen::Vector2d place(Rng& rng, const ObjectSpec& o, const std::vector<Disc>& ta
 
 Eigen::Vector3d finger_direction(double yaw) { return yaw_rotation(yaw) * Eigen::Vector3d(-1, 0, 0); }
 
+// Where objects stand on the table, and where the hand enters.
+constexpr double kX0 = -0.24, kX1 = 0.24, kY0 = -0.12, kY1 = 0.24;
+constexpr double kEntryX = 0.85;
+
+// A scenario's script as it is written: the objects placed and the hand's
+// keys, into the Scenario's members.
+struct Script {
+  const ScenarioConfig& config;
+  Rng& rng;
+  double F;  // the last frame
+  std::vector<ObjectSpec>& objects;
+  std::vector<ObjectPose>& initial;
+  std::vector<ObjectPose>& drift;
+  std::vector<Scenario::HandKey>& keys;
+  std::vector<Scenario::Carry>& carries;
+  const Camera& camera;
+  std::vector<Disc> taken;
+
+  void add(ObjectSpec o, const Eigen::Vector2d& c, double yaw, const std::string& role) {
+    o.role = role;
+    objects.push_back(o);
+    initial.push_back({Eigen::Vector3d(c.x(), c.y(), 0), yaw});
+    taken.push_back({c, footprint_radius(o)});
+  }
+  std::uint32_t label() const { return static_cast<std::uint32_t>(objects.size() + 1); }
+  void key(double frac, const Eigen::Vector3d& palm, double yaw, double grip, double point, double w) {
+    keys.push_back({frac * F, palm, yaw, grip, point, w});
+  }
+};
+
+void script_stacking(Script& s) {
+  double tallest = 0;
+  // B is the base; A is grasped, lifted onto B and let go: they touch from
+  // then on, so location-only clustering merges them.
+  ObjectSpec b = random_box(s.rng, s.label(), {0.07, 0.07, 0.04}, {0.12, 0.12, 0.09});
+  s.add(b, place(s.rng, b, s.taken, 0.08, kX0, kX1, kY0, kY1), s.rng.uniform(-0.4, 0.4), "base");
+  ObjectSpec a = random_object(s.rng, s.label(), 0.04, 0.07, 0.04, 0.08);
+  s.add(a, place(s.rng, a, s.taken, 0.08, kX0, kX1, kY0, kY1), s.rng.uniform(-0.3, 0.3), "carried");
+  for (int i = 2; i < s.config.objects; ++i) {
+    ObjectSpec o = random_object(s.rng, s.label(), 0.03, 0.10, 0.03, 0.12);
+    s.add(o, place(s.rng, o, s.taken, 0.06, kX0, kX1, kY0, kY1), s.rng.uniform(-kPi, kPi), "bystander");
+  }
+  for (const auto& o : s.objects) tallest = std::max(tallest, o.size.z());
+  const ObjectPose pa = s.initial[1], pb = s.initial[0];
+  const double ha = a.size.z(), hb = b.size.z();
+  const double wa = half_extent_along(a, pa.yaw, finger_direction(0));
+  const double turn = s.rng.uniform(-0.45, 0.45);
+  const Eigen::Vector3d over_a(pa.base.x(), pa.base.y(), ha + 0.03);
+  const Eigen::Vector2d offset(s.rng.uniform(-0.15, 0.15) * b.size.x(), s.rng.uniform(-0.15, 0.15) * b.size.y());
+  const Eigen::Vector3d over_b(pb.base.x() + offset.x(), pb.base.y() + offset.y(), hb + ha + 0.03);
+  const double lift = tallest + 0.07 + ha + 0.03;
+  s.key(0.00, {kEntryX, pa.base.y(), 0.30}, 0, 0, 0, wa);
+  s.key(0.08, {kEntryX, pa.base.y(), 0.30}, 0, 0, 0, wa);
+  s.key(0.28, over_a + 0.12 * kUp, 0, 0, 0, wa);
+  s.key(0.34, over_a, 0, 0.3, 0, wa);
+  s.key(0.40, over_a, 0, 1, 0, wa);
+  s.key(0.47, {over_a.x(), over_a.y(), lift}, 0, 1, 0, wa);
+  s.key(0.54, {over_b.x(), over_b.y(), lift}, turn, 1, 0, wa);
+  s.key(0.60, over_b, turn, 1, 0, wa);
+  s.key(0.66, over_b, turn, 0, 0, wa);
+  s.key(0.72, over_b + 0.12 * kUp, turn, 0, 0, wa);
+  s.key(0.88, {kEntryX, pb.base.y(), 0.30}, 0, 0, 0, wa);
+  s.key(1.00, {kEntryX, pb.base.y(), 0.30}, 0, 0, 0, wa);
+  s.carries.push_back({1, 0.40 * s.F, 0.60 * s.F});
+}
+
+void script_unstacking(Script& s) {
+  double tallest = 0;
+  // A pile of three (A at the bottom, B, C on top), taken apart one by one.
+  ObjectSpec pa = random_box(s.rng, s.label(), {0.09, 0.09, 0.03}, {0.12, 0.12, 0.06});
+  const Eigen::Vector2d pile = place(s.rng, pa, s.taken, 0.10, -0.08, 0.08, -0.02, 0.14);
+  const double yaw = s.rng.uniform(-0.3, 0.3);
+  s.add(pa, pile, yaw, "pile");
+  ObjectSpec pb = random_box(s.rng, s.label(), {0.06, 0.06, 0.03}, {0.09, 0.09, 0.06});
+  s.objects.push_back(pb), s.objects.back().role = "pile";
+  ObjectSpec pc = random_object(s.rng, s.label(), 0.04, 0.065, 0.03, 0.06);
+  s.objects.push_back(pc), s.objects.back().role = "pile";
+  s.initial.push_back({Eigen::Vector3d(pile.x(), pile.y(), pa.size.z()), yaw + s.rng.uniform(-0.2, 0.2)});
+  s.initial.push_back({Eigen::Vector3d(pile.x(), pile.y(), pa.size.z() + pb.size.z()), yaw + s.rng.uniform(-0.2, 0.2)});
+  // Where the two will be put down, then the bystanders.
+  std::vector<Eigen::Vector2d> spots;
+  for (const ObjectSpec* o : {&pc, &pb}) {
+    spots.push_back(place(s.rng, *o, s.taken, 0.07, kX0, kX1, kY0, kY1));
+    s.taken.push_back({spots.back(), footprint_radius(*o)});
+  }
+  for (int i = 3; i < s.config.objects; ++i) {
+    ObjectSpec o = random_object(s.rng, s.label(), 0.03, 0.10, 0.03, 0.12);
+    s.add(o, place(s.rng, o, s.taken, 0.06, kX0, kX1, kY0, kY1), s.rng.uniform(-kPi, kPi), "bystander");
+  }
+  const double pile_top = pa.size.z() + pb.size.z() + pc.size.z();
+  for (const auto& o : s.objects) tallest = std::max(tallest, o.size.z());
+  const double clear = std::max(pile_top, tallest) + 0.07;
+  s.key(0.00, {kEntryX, pile.y(), 0.32}, 0, 0, 0, 0.03);
+  s.key(0.04, {kEntryX, pile.y(), 0.32}, 0, 0, 0, 0.03);
+  double t = 0.04;
+  for (int cycle = 0; cycle < 2; ++cycle) {
+    const std::size_t obj = cycle == 0 ? 2 : 1;
+    const ObjectSpec& o = s.objects[obj];
+    const ObjectPose start = s.initial[obj];
+    const double w = half_extent_along(o, start.yaw, finger_direction(0));
+    const double top = start.base.z() + o.size.z();
+    const Eigen::Vector3d grasp(start.base.x(), start.base.y(), top + 0.03);
+    const Eigen::Vector3d drop(spots[static_cast<std::size_t>(cycle)].x(), spots[static_cast<std::size_t>(cycle)].y(),
+                               o.size.z() + 0.03);
+    const double span = 0.43;
+    const auto at = [&](double f) { return t + f * span; };
+    s.key(at(0.22), grasp + 0.10 * kUp, 0, 0, 0, w);
+    s.key(at(0.32), grasp, 0, 0.3, 0, w);
+    s.key(at(0.42), grasp, 0, 1, 0, w);
+    s.key(at(0.52), {grasp.x(), grasp.y(), clear + o.size.z() + 0.03}, 0, 1, 0, w);
+    s.key(at(0.70), {drop.x(), drop.y(), clear + o.size.z() + 0.03}, 0, 1, 0, w);
+    s.key(at(0.80), drop, 0, 1, 0, w);
+    s.key(at(0.88), drop, 0, 0, 0, w);
+    s.key(at(0.97), drop + 0.12 * kUp, 0, 0, 0, w);
+    s.carries.push_back({obj, at(0.42) * s.F, at(0.80) * s.F});
+    t = at(1.0);
+  }
+  s.key(0.97, {kEntryX, pile.y(), 0.32}, 0, 0, 0, 0.03);
+  s.key(1.00, {kEntryX, pile.y(), 0.32}, 0, 0, 0, 0.03);
+}
+
+void script_apart(Script& s) {
+  // Objects slide 4–8 cm and turn up to 0.5 rad over the sequence, in
+  // directions drawn so that their footprints stay ≥ 6 cm apart at every
+  // moment; the hand stays out of view.
+  for (int attempt = 0;; ++attempt) {
+    if (attempt == 200) throw std::invalid_argument("finst::sim::Scenario: cannot keep that many objects apart; use fewer");
+    s.objects.clear(), s.initial.clear(), s.drift.clear(), s.taken.clear();
+    bool ok = true;
+    for (int i = 0; i < s.config.objects && ok; ++i) {
+      ObjectSpec o = random_object(s.rng, s.label(), 0.04, 0.09, 0.03, 0.08);
+      try {
+        s.add(o, place(s.rng, o, s.taken, 0.10, kX0, kX1, kY0, kY1), s.rng.uniform(-kPi, kPi), "sliding");
+      } catch (const std::invalid_argument&) {
+        ok = false;  // no room left: draw the whole set again
+        break;
+      }
+      const double dir = s.rng.uniform(-kPi, kPi), len = s.rng.uniform(0.04, 0.08);
+      s.drift.push_back({Eigen::Vector3d(len * std::cos(dir), len * std::sin(dir), 0), s.rng.uniform(-0.5, 0.5)});
+    }
+    for (int step = 0; step <= 20 && ok; ++step)
+      for (std::size_t a = 0; a < s.objects.size() && ok; ++a)
+        for (std::size_t b = a + 1; b < s.objects.size() && ok; ++b) {
+          const Eigen::Vector3d pa = s.initial[a].base + step / 20.0 * s.drift[a].base;
+          const Eigen::Vector3d pb = s.initial[b].base + step / 20.0 * s.drift[b].base;
+          ok = (pa - pb).head<2>().norm() >= footprint_radius(s.objects[a]) + footprint_radius(s.objects[b]) + 0.06 &&
+               pa.x() > kX0 && pa.x() < kX1 && pa.y() > kY0 && pa.y() < kY1;
+        }
+    if (ok) break;
+  }
+  s.key(0.0, {kEntryX + 0.5, 0, 0.4}, 0, 0, 0, 0.03);
+  s.key(1.0, {kEntryX + 0.5, 0, 0.4}, 0, 0, 0, 0.03);
+}
+
+void script_occluding(Script& s) {
+  // The hand passes over the objects: it hovers over a small one, hiding it
+  // completely, then lays a finger across a long one, cutting it in two.
+  ObjectSpec lng = random_box(s.rng, s.label(), {0.055, 0.105, 0.04}, {0.07, 0.12, 0.06});
+  const Eigen::Vector2d lc = place(s.rng, lng, s.taken, 0.08, -0.20, 0.08, kY0, kY1);
+  s.add(lng, lc, s.rng.uniform(-0.08, 0.08), "split");
+  // Keep the finger's and palm's corridor beside the long box clear.
+  s.taken.push_back({lc + Eigen::Vector2d(0.12, 0), 0.08});
+  ObjectSpec small = random_box(s.rng, s.label(), {0.03, 0.03, 0.03}, {0.045, 0.045, 0.045});
+  s.add(small, place(s.rng, small, s.taken, 0.08, kX0, kX1, kY0, kY1), s.rng.uniform(-kPi, kPi), "hidden");
+  for (int i = 2; i < s.config.objects; ++i) {
+    ObjectSpec o = random_object(s.rng, s.label(), 0.03, 0.10, 0.03, 0.10);
+    s.add(o, place(s.rng, o, s.taken, 0.06, kX0, kX1, kY0, kY1), s.rng.uniform(-kPi, kPi), "bystander");
+  }
+  const Eigen::Vector3d eye = s.camera.pose.translation();
+  // A point at height z on the ray from the eye to `target`.
+  const auto on_ray = [&](const Eigen::Vector3d& target, double z) {
+    const double s = (eye.z() - z) / (eye.z() - target.z());
+    return Eigen::Vector3d(eye + s * (target - eye));
+  };
+  const ObjectPose ps = s.initial[1];
+  const double hover_z = 0.17;
+  // The palm and spread fingers cover about 0.035 m ahead of the palm centre.
+  const Eigen::Vector3d hide =
+      on_ray(ps.base + 0.5 * small.size.z() * kUp, hover_z) - 0.035 * finger_direction(0);
+  const ObjectPose pl = s.initial[0];
+  const double finger_z = lng.size.z() + 0.05;
+  const Eigen::Vector3d cross = on_ray(pl.base + lng.size.z() * kUp, finger_z);
+  // Index finger (from 0.03 to 0.115 ahead of the palm) centred over the box.
+  const Eigen::Vector3d point_palm = cross - 0.0725 * finger_direction(0) - Eigen::Vector3d(0, 0.009, 0);
+  const double jitter = 0.003;
+  s.key(0.00, {kEntryX, hide.y(), 0.30}, 0, 0, 0, 0.03);
+  s.key(0.08, {kEntryX, hide.y(), 0.30}, 0, 0, 0, 0.03);
+  s.key(0.28, hide, 0, 0, 0, 0.03);
+  s.key(0.35, hide + Eigen::Vector3d(jitter, -jitter, 0), 0, 0, 0, 0.03);
+  s.key(0.42, hide, 0, 0, 0, 0.03);
+  s.key(0.50, point_palm + 0.05 * kUp, 0, 0, 1, 0.03);
+  s.key(0.54, point_palm, 0, 0, 1, 0.03);
+  s.key(0.60, point_palm + Eigen::Vector3d(0, jitter, 0), 0, 0, 1, 0.03);
+  s.key(0.67, point_palm, 0, 0, 1, 0.03);
+  s.key(0.72, point_palm + 0.10 * kUp, 0, 0, 0, 0.03);
+  s.key(0.88, {kEntryX, point_palm.y(), 0.30}, 0, 0, 0, 0.03);
+  s.key(1.00, {kEntryX, point_palm.y(), 0.30}, 0, 0, 0, 0.03);
+}
+
 }  // namespace
 
 ScenarioKind parse_scenario_kind(const std::string& name) {
@@ -123,183 +322,13 @@ Scenario::Scenario(const ScenarioConfig& config) : config_(config) {
     throw std::invalid_argument(std::string("finst::sim::Scenario: the ") + to_string(config.kind) + " scenario needs " +
                                 std::to_string(min_objects) + " to 8 objects");
   camera_ = Camera::looking_at(Eigen::Vector3d(0, -0.5, 0.9), Eigen::Vector3d(0, 0.05, 0));
-
   Rng rng(config.seed * 0x2545f4914f6cdd1dull + static_cast<std::uint64_t>(config.kind) + 1);
-  const double F = config.frames - 1;
-  const double x0 = -0.24, x1 = 0.24, y0 = -0.12, y1 = 0.24;  // where objects stand
-  std::vector<Disc> taken;
-  const auto add = [&](ObjectSpec o, const Eigen::Vector2d& c, double yaw, const std::string& role) {
-    o.role = role;
-    objects_.push_back(o);
-    initial_.push_back({Eigen::Vector3d(c.x(), c.y(), 0), yaw});
-    taken.push_back({c, footprint_radius(o)});
-  };
-  const auto label = [&]() { return static_cast<std::uint32_t>(objects_.size() + 1); };
-  const auto key = [&](double frac, const Eigen::Vector3d& palm, double yaw, double grip, double point, double w) {
-    keys_.push_back({frac * F, palm, yaw, grip, point, w});
-  };
-  const double entry_x = 0.85;
-  double tallest = 0;
-
-  if (config.kind == ScenarioKind::stacking) {
-    // B is the base; A is grasped, lifted onto B and let go: they touch from
-    // then on, so location-only clustering merges them.
-    ObjectSpec b = random_box(rng, label(), {0.07, 0.07, 0.04}, {0.12, 0.12, 0.09});
-    add(b, place(rng, b, taken, 0.08, x0, x1, y0, y1), rng.uniform(-0.4, 0.4), "base");
-    ObjectSpec a = random_object(rng, label(), 0.04, 0.07, 0.04, 0.08);
-    add(a, place(rng, a, taken, 0.08, x0, x1, y0, y1), rng.uniform(-0.3, 0.3), "carried");
-    for (int i = 2; i < config.objects; ++i) {
-      ObjectSpec o = random_object(rng, label(), 0.03, 0.10, 0.03, 0.12);
-      add(o, place(rng, o, taken, 0.06, x0, x1, y0, y1), rng.uniform(-kPi, kPi), "bystander");
-    }
-    for (const auto& o : objects_) tallest = std::max(tallest, o.size.z());
-    const ObjectPose pa = initial_[1], pb = initial_[0];
-    const double ha = a.size.z(), hb = b.size.z();
-    const double wa = half_extent_along(a, pa.yaw, finger_direction(0));
-    const double turn = rng.uniform(-0.45, 0.45);
-    const Eigen::Vector3d over_a(pa.base.x(), pa.base.y(), ha + 0.03);
-    const Eigen::Vector2d offset(rng.uniform(-0.15, 0.15) * b.size.x(), rng.uniform(-0.15, 0.15) * b.size.y());
-    const Eigen::Vector3d over_b(pb.base.x() + offset.x(), pb.base.y() + offset.y(), hb + ha + 0.03);
-    const double lift = tallest + 0.07 + ha + 0.03;
-    key(0.00, {entry_x, pa.base.y(), 0.30}, 0, 0, 0, wa);
-    key(0.08, {entry_x, pa.base.y(), 0.30}, 0, 0, 0, wa);
-    key(0.28, over_a + 0.12 * kUp, 0, 0, 0, wa);
-    key(0.34, over_a, 0, 0.3, 0, wa);
-    key(0.40, over_a, 0, 1, 0, wa);
-    key(0.47, {over_a.x(), over_a.y(), lift}, 0, 1, 0, wa);
-    key(0.54, {over_b.x(), over_b.y(), lift}, turn, 1, 0, wa);
-    key(0.60, over_b, turn, 1, 0, wa);
-    key(0.66, over_b, turn, 0, 0, wa);
-    key(0.72, over_b + 0.12 * kUp, turn, 0, 0, wa);
-    key(0.88, {entry_x, pb.base.y(), 0.30}, 0, 0, 0, wa);
-    key(1.00, {entry_x, pb.base.y(), 0.30}, 0, 0, 0, wa);
-    carries_.push_back({1, 0.40 * F, 0.60 * F});
-  } else if (config.kind == ScenarioKind::unstacking) {
-    // A pile of three (A at the bottom, B, C on top), taken apart one by one.
-    ObjectSpec pa = random_box(rng, label(), {0.09, 0.09, 0.03}, {0.12, 0.12, 0.06});
-    const Eigen::Vector2d pile = place(rng, pa, taken, 0.10, -0.08, 0.08, -0.02, 0.14);
-    const double yaw = rng.uniform(-0.3, 0.3);
-    add(pa, pile, yaw, "pile");
-    ObjectSpec pb = random_box(rng, label(), {0.06, 0.06, 0.03}, {0.09, 0.09, 0.06});
-    objects_.push_back(pb), objects_.back().role = "pile";
-    ObjectSpec pc = random_object(rng, label(), 0.04, 0.065, 0.03, 0.06);
-    objects_.push_back(pc), objects_.back().role = "pile";
-    initial_.push_back({Eigen::Vector3d(pile.x(), pile.y(), pa.size.z()), yaw + rng.uniform(-0.2, 0.2)});
-    initial_.push_back({Eigen::Vector3d(pile.x(), pile.y(), pa.size.z() + pb.size.z()), yaw + rng.uniform(-0.2, 0.2)});
-    // Where the two will be put down, then the bystanders.
-    std::vector<Eigen::Vector2d> spots;
-    for (const ObjectSpec* o : {&pc, &pb}) {
-      spots.push_back(place(rng, *o, taken, 0.07, x0, x1, y0, y1));
-      taken.push_back({spots.back(), footprint_radius(*o)});
-    }
-    for (int i = 3; i < config.objects; ++i) {
-      ObjectSpec o = random_object(rng, label(), 0.03, 0.10, 0.03, 0.12);
-      add(o, place(rng, o, taken, 0.06, x0, x1, y0, y1), rng.uniform(-kPi, kPi), "bystander");
-    }
-    const double pile_top = pa.size.z() + pb.size.z() + pc.size.z();
-    for (const auto& o : objects_) tallest = std::max(tallest, o.size.z());
-    const double clear = std::max(pile_top, tallest) + 0.07;
-    key(0.00, {entry_x, pile.y(), 0.32}, 0, 0, 0, 0.03);
-    key(0.04, {entry_x, pile.y(), 0.32}, 0, 0, 0, 0.03);
-    double t = 0.04;
-    for (int cycle = 0; cycle < 2; ++cycle) {
-      const std::size_t obj = cycle == 0 ? 2 : 1;
-      const ObjectSpec& o = objects_[obj];
-      const ObjectPose start = initial_[obj];
-      const double w = half_extent_along(o, start.yaw, finger_direction(0));
-      const double top = start.base.z() + o.size.z();
-      const Eigen::Vector3d grasp(start.base.x(), start.base.y(), top + 0.03);
-      const Eigen::Vector3d drop(spots[static_cast<std::size_t>(cycle)].x(), spots[static_cast<std::size_t>(cycle)].y(),
-                                 o.size.z() + 0.03);
-      const double span = 0.43;
-      const auto at = [&](double f) { return t + f * span; };
-      key(at(0.22), grasp + 0.10 * kUp, 0, 0, 0, w);
-      key(at(0.32), grasp, 0, 0.3, 0, w);
-      key(at(0.42), grasp, 0, 1, 0, w);
-      key(at(0.52), {grasp.x(), grasp.y(), clear + o.size.z() + 0.03}, 0, 1, 0, w);
-      key(at(0.70), {drop.x(), drop.y(), clear + o.size.z() + 0.03}, 0, 1, 0, w);
-      key(at(0.80), drop, 0, 1, 0, w);
-      key(at(0.88), drop, 0, 0, 0, w);
-      key(at(0.97), drop + 0.12 * kUp, 0, 0, 0, w);
-      carries_.push_back({obj, at(0.42) * F, at(0.80) * F});
-      t = at(1.0);
-    }
-    key(0.97, {entry_x, pile.y(), 0.32}, 0, 0, 0, 0.03);
-    key(1.00, {entry_x, pile.y(), 0.32}, 0, 0, 0, 0.03);
-  } else if (config.kind == ScenarioKind::apart) {
-    // Objects slide 4–8 cm and turn up to 0.5 rad over the sequence, in
-    // directions drawn so that their footprints stay ≥ 6 cm apart at every
-    // moment; the hand stays out of view.
-    for (int attempt = 0;; ++attempt) {
-      if (attempt == 200) throw std::invalid_argument("finst::sim::Scenario: cannot keep that many objects apart; use fewer");
-      objects_.clear(), initial_.clear(), drift_.clear(), taken.clear();
-      bool ok = true;
-      for (int i = 0; i < config.objects && ok; ++i) {
-        ObjectSpec o = random_object(rng, label(), 0.04, 0.09, 0.03, 0.08);
-        try {
-          add(o, place(rng, o, taken, 0.10, x0, x1, y0, y1), rng.uniform(-kPi, kPi), "sliding");
-        } catch (const std::invalid_argument&) {
-          ok = false;  // no room left: draw the whole set again
-          break;
-        }
-        const double dir = rng.uniform(-kPi, kPi), len = rng.uniform(0.04, 0.08);
-        drift_.push_back({Eigen::Vector3d(len * std::cos(dir), len * std::sin(dir), 0), rng.uniform(-0.5, 0.5)});
-      }
-      for (int step = 0; step <= 20 && ok; ++step)
-        for (std::size_t a = 0; a < objects_.size() && ok; ++a)
-          for (std::size_t b = a + 1; b < objects_.size() && ok; ++b) {
-            const Eigen::Vector3d pa = initial_[a].base + step / 20.0 * drift_[a].base;
-            const Eigen::Vector3d pb = initial_[b].base + step / 20.0 * drift_[b].base;
-            ok = (pa - pb).head<2>().norm() >= footprint_radius(objects_[a]) + footprint_radius(objects_[b]) + 0.06 &&
-                 pa.x() > x0 && pa.x() < x1 && pa.y() > y0 && pa.y() < y1;
-          }
-      if (ok) break;
-    }
-    key(0.0, {entry_x + 0.5, 0, 0.4}, 0, 0, 0, 0.03);
-    key(1.0, {entry_x + 0.5, 0, 0.4}, 0, 0, 0, 0.03);
-  } else {
-    // The hand passes over the objects: it hovers over a small one, hiding it
-    // completely, then lays a finger across a long one, cutting it in two.
-    ObjectSpec lng = random_box(rng, label(), {0.055, 0.105, 0.04}, {0.07, 0.12, 0.06});
-    const Eigen::Vector2d lc = place(rng, lng, taken, 0.08, -0.20, 0.08, y0, y1);
-    add(lng, lc, rng.uniform(-0.08, 0.08), "split");
-    // Keep the finger's and palm's corridor beside the long box clear.
-    taken.push_back({lc + Eigen::Vector2d(0.12, 0), 0.08});
-    ObjectSpec small = random_box(rng, label(), {0.03, 0.03, 0.03}, {0.045, 0.045, 0.045});
-    add(small, place(rng, small, taken, 0.08, x0, x1, y0, y1), rng.uniform(-kPi, kPi), "hidden");
-    for (int i = 2; i < config.objects; ++i) {
-      ObjectSpec o = random_object(rng, label(), 0.03, 0.10, 0.03, 0.10);
-      add(o, place(rng, o, taken, 0.06, x0, x1, y0, y1), rng.uniform(-kPi, kPi), "bystander");
-    }
-    const Eigen::Vector3d eye = camera_.pose.translation();
-    // A point at height z on the ray from the eye to `target`.
-    const auto on_ray = [&](const Eigen::Vector3d& target, double z) {
-      const double s = (eye.z() - z) / (eye.z() - target.z());
-      return Eigen::Vector3d(eye + s * (target - eye));
-    };
-    const ObjectPose ps = initial_[1];
-    const double hover_z = 0.17;
-    // The palm and spread fingers cover about 0.035 m ahead of the palm centre.
-    const Eigen::Vector3d hide =
-        on_ray(ps.base + 0.5 * small.size.z() * kUp, hover_z) - 0.035 * finger_direction(0);
-    const ObjectPose pl = initial_[0];
-    const double finger_z = lng.size.z() + 0.05;
-    const Eigen::Vector3d cross = on_ray(pl.base + lng.size.z() * kUp, finger_z);
-    // Index finger (from 0.03 to 0.115 ahead of the palm) centred over the box.
-    const Eigen::Vector3d point_palm = cross - 0.0725 * finger_direction(0) - Eigen::Vector3d(0, 0.009, 0);
-    const double jitter = 0.003;
-    key(0.00, {entry_x, hide.y(), 0.30}, 0, 0, 0, 0.03);
-    key(0.08, {entry_x, hide.y(), 0.30}, 0, 0, 0, 0.03);
-    key(0.28, hide, 0, 0, 0, 0.03);
-    key(0.35, hide + Eigen::Vector3d(jitter, -jitter, 0), 0, 0, 0, 0.03);
-    key(0.42, hide, 0, 0, 0, 0.03);
-    key(0.50, point_palm + 0.05 * kUp, 0, 0, 1, 0.03);
-    key(0.54, point_palm, 0, 0, 1, 0.03);
-    key(0.60, point_palm + Eigen::Vector3d(0, jitter, 0), 0, 0, 1, 0.03);
-    key(0.67, point_palm, 0, 0, 1, 0.03);
-    key(0.72, point_palm + 0.10 * kUp, 0, 0, 0, 0.03);
-    key(0.88, {entry_x, point_palm.y(), 0.30}, 0, 0, 0, 0.03);
-    key(1.00, {entry_x, point_palm.y(), 0.30}, 0, 0, 0, 0.03);
+  Script script{config, rng, static_cast<double>(config.frames - 1), objects_, initial_, drift_, keys_, carries_, camera_, {}};
+  switch (config.kind) {
+    case ScenarioKind::stacking: script_stacking(script); break;
+    case ScenarioKind::unstacking: script_unstacking(script); break;
+    case ScenarioKind::apart: script_apart(script); break;
+    default: script_occluding(script); break;
   }
 }
 

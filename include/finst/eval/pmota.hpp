@@ -5,7 +5,7 @@
 // exactly as SPEC §7 resolves it. Independent of PCL: labels in, scores out.
 #pragma once
 
-#include "finst/eval/assignment.hpp"
+#include "finst/assignment.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,0 +1,124 @@
+// finst — unsupervised object individuation from RGB-D sequences.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// What rectification hands on and what it keeps: an individual of this frame
+// before the tracker gives it an ID, how rectification made it, what the
+// ambiguity graph decided, and the memory of the last frames' true objects
+// (O*_{k−1} of the paper, with their feature memories).
+#pragma once
+
+#include "finst/gaussian.hpp"
+#include "finst/location_front_end.hpp"
+#include "finst/rectification/feature_memory.hpp"
+
+#include <cstddef>
+#include <vector>
+
+namespace finst {
+
+/// How rectification made an object this frame.
+enum class Rectified {
+  none,    ///< a candidate as the front end found it
+  merged,  ///< the parts of a falsely separated object, merged
+  split,   ///< cut out of a falsely merged segment by its features
+};
+
+inline const char* to_string(Rectified r) {
+  switch (r) {
+    case Rectified::none: return "none";
+    case Rectified::merged: return "merged";
+    case Rectified::split: return "split";
+  }
+  return "?";
+}
+
+/// An object of this frame before its track ID is known.
+struct Individual {
+  Gaussian<double, 3> gaussian;
+  std::vector<int> points;  ///< input indices, ascending
+  Rectified rectified = Rectified::none;
+  FeatureMemory memory;     ///< what the next frame knows of it
+};
+
+/// A segment as a clear individual: its voxels are the memory it leaves.
+inline Individual clear_individual(const FrontEndFrame& f, Segment& s, Rectified how, FeatureMemory memory) {
+  memory.observe_clear(f.voxels.centroids_of(s.voxels));
+  return Individual{std::move(s.gaussian), std::move(s.points), how, std::move(memory)};
+}
+
+/// The segments of a frame as they are (location only).
+inline std::vector<Individual> as_individuals(FrontEndFrame& f) {
+  std::vector<Individual> out;
+  out.reserve(f.segments.size());
+  for (auto& s : f.segments) out.push_back(Individual{std::move(s.gaussian), std::move(s.points), Rectified::none, {}});
+  return out;
+}
+
+/// What the ambiguity graph decided in a frame (the proposed method; all
+/// zero with the other methods). On a sequence's first frame every candidate
+/// is new: there are no previous objects.
+struct GraphDecision {
+  int previous_objects = 0;    ///< true objects of the last frame(s) in the graph
+  int candidates = 0;          ///< this frame's segments
+  int clear = 0;               ///< candidates matched one-to-one with a previous object
+  int new_objects = 0;         ///< candidates without an arc
+  int unobserved = 0;          ///< previous objects without an arc
+  int falsely_separated = 0;   ///< previous objects seen as ≥ 2 candidates (merged back)
+  int separated_parts = 0;     ///< the candidates those consist of
+  int falsely_merged = 0;      ///< candidates holding ≥ 2 previous objects (split by feature)
+};
+
+/// A true object of an earlier frame.
+struct RememberedObject {
+  Gaussian<double, 3> gaussian;
+  FeatureMemory memory;
+  int unseen = 0;          ///< frames since it was last an object of a frame
+  bool taken = false;      ///< this frame made an object of it
+  std::size_t points = 0;  ///< input points it had then
+};
+
+/// The true objects of the last frame, and those of earlier frames not seen
+/// for at most `keep_unobserved` frames (an object hidden under the hand must
+/// still be known when the hand's segment swallows it).
+class ObjectMemory {
+ public:
+  std::vector<RememberedObject>& objects() { return objects_; }
+  const std::vector<RememberedObject>& objects() const { return objects_; }
+  bool empty() const { return objects_.empty(); }
+
+  /// The frame is done: its individuals are the objects now (their feature
+  /// memories are moved out, their Gaussians and point counts copied); the
+  /// remembered objects no individual came from age by one frame.
+  void remember(std::vector<Individual>& individuals, int keep_unobserved) {
+    std::vector<RememberedObject> next;
+    next.reserve(individuals.size() + objects_.size());
+    for (auto& o : individuals) next.push_back(RememberedObject{o.gaussian, std::move(o.memory), 0, false, o.points.size()});
+    for (auto& old : objects_)
+      if (!old.taken && old.unseen + 1 <= keep_unobserved)
+        next.push_back(RememberedObject{std::move(old.gaussian), std::move(old.memory), old.unseen + 1, false, old.points});
+    objects_ = std::move(next);
+  }
+  void clear() { objects_.clear(); }
+
+  /// Voxels, GMM components and pose hypotheses held.
+  std::size_t voxels() const {
+    std::size_t n = 0;
+    for (const auto& p : objects_) n += p.memory.clear_points.size();
+    return n;
+  }
+  std::size_t model_components() const {
+    std::size_t n = 0;
+    for (const auto& p : objects_) n += p.memory.track ? p.memory.track->model.size() : 0;
+    return n;
+  }
+  std::size_t pose_hypotheses() const {
+    std::size_t n = 0;
+    for (const auto& p : objects_) n += p.memory.track ? p.memory.track->hypotheses.size() : 0;
+    return n;
+  }
+
+ private:
+  std::vector<RememberedObject> objects_;
+};
+
+}  // namespace finst

@@ -1,0 +1,81 @@
+// finst — unsupervised object individuation from RGB-D sequences.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The parameters of rectification (the paper's section III-B; SPEC §4): the
+// ambiguity graph's first cut, the object models, their registration and
+// pose filter, and the rules that say what a frame's candidates are.
+#pragma once
+
+#include "finst/ambiguity_graph.hpp"
+#include "finst/gaussian_sum_filter.hpp"
+#include "finst/gmm.hpp"
+#include "finst/gmm_registration.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace finst {
+
+struct RectificationParams {
+  AmbiguityParams graph;             ///< first cut of the ambiguity graph
+  GmmParams gmm;                     ///< object models (K from the object's size)
+  RegistrationParams registration;  ///< robust GMM registration
+  GsfParams gsf;                     ///< pose filter
+  /// Objects not seen stay known to the ambiguity graph for this many frames
+  /// (with their last Gaussian and model): one hidden under the hand is found
+  /// again when the hand's segment takes it in. 0 (the paper): only the last
+  /// frame's. Measured on stacking: 30 lifts seed 4 from 0.13 to 0.85 but
+  /// costs 0.15-0.17 on seeds 2 and 3 (docs/results.md, Table I).
+  int keep_unobserved = 0;
+  int min_part_voxels = 5;   ///< an object given fewer voxels of the segment is occluded there
+  /// An object "does not change substantially" between frames (constraint 1)
+  /// while dKL(now ‖ before) is at most this. Falsely separated parts whose
+  /// union is farther from the object they came from are individuals (a pile
+  /// taken apart); a matched candidate farther from its parent is split by
+  /// the parent's features (it picked something up).
+  /// Measured on the training seeds (docs/results.md): 3 (the first choice)
+  /// left a hand that took an object in as one track; 0.5 with
+  /// max_split_growth 1.5 lifted unstacking from −0.34 to 0.67.
+  double max_change_kl = 0.5;
+  /// … unless it holds more than this many times the parent's input points:
+  /// then it is the parent uncovered (the hand lifted off it), kept whole.
+  double max_split_growth = 1.5;
+  /// A previous object the ambiguity graph leaves unobserved, whose Gaussian
+  /// holds at least min_part_voxels voxels of a matched or merged candidate
+  /// within this Mahalanobis distance, is taken to be in that candidate (it
+  /// went into another object's segment beyond the graph's gate: a box at
+  /// the hand's fingers). 0: off.
+  double contain_mahalanobis = 3.0;
+  /// Clusters of object voxels too small to be segments (below
+  /// clustering.min_size, dropped as clutter by location-only) enter the
+  /// ambiguity graph as fragments: one that is a part of a previous object
+  /// seen in a segment as well joins that segment, unless the segment hides
+  /// part of it from the sensor (the hand over the box it holds). The sliver
+  /// an occluder cuts off an object stays the object's, so its Gaussian still
+  /// covers it when the sliver grows into a segment of its own. Fragments are
+  /// never objects by themselves. Off: they are background (the paper).
+  /// Measured (docs/results.md): occluding +0.015-0.035 on 10 of 12 seeds,
+  /// stacking unchanged.
+  bool join_fragments = true;
+  int min_new_voxels = 30;  ///< outlier voxels form a new candidate from this many (per cluster) …
+  double inside_mahalanobis = 0.0;  ///< … when their mean lies farther than this from every part's Gaussian (0: always)
+  void validate() const {
+    graph.validate();
+    gmm.validate();
+    registration.validate();
+    gsf.validate();
+    if (keep_unobserved < 0 || keep_unobserved > 100000)
+      throw std::invalid_argument("finst::RectificationParams: keep_unobserved must be in [0, 100000]");
+    if (min_part_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_part_voxels must be >= 1");
+    if (!(max_change_kl >= 0)) throw std::invalid_argument("finst::RectificationParams: max_change_kl must be >= 0");
+    if (!(max_split_growth >= 1) || std::isnan(max_split_growth))
+      throw std::invalid_argument("finst::RectificationParams: max_split_growth must be >= 1");
+    if (!(inside_mahalanobis >= 0) || !std::isfinite(inside_mahalanobis))
+      throw std::invalid_argument("finst::RectificationParams: inside_mahalanobis must be finite and >= 0");
+    if (!(contain_mahalanobis >= 0) || !std::isfinite(contain_mahalanobis))
+      throw std::invalid_argument("finst::RectificationParams: contain_mahalanobis must be finite and >= 0");
+    if (min_new_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_new_voxels must be >= 1");
+  }
+};
+
+}  // namespace finst

@@ -1,0 +1,177 @@
+// finst — unsupervised object individuation from RGB-D sequences.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Rectification (the paper's Fig. 3, middle box; section III-B): the ambiguity
+// graph of this frame's segments against the last frame's true objects, then
+// every candidate as the graph classifies it — a clear one kept, a new one
+// learnt, the parts of a falsely separated object merged, a falsely merged
+// segment split by the features of the objects it holds. It remembers the
+// true objects of each frame for the next. Independent of PCL.
+#pragma once
+
+#include "finst/ambiguity_graph.hpp"
+#include "finst/location_front_end.hpp"
+#include "finst/rectification/fragments.hpp"
+#include "finst/rectification/individual.hpp"
+#include "finst/rectification/params.hpp"
+#include "finst/rectification/split_by_feature.hpp"
+#include "finst/sensor.hpp"
+
+#include <algorithm>
+#include <vector>
+
+namespace finst {
+
+/// What the graph `a` decided about `segments` candidates and `previous` objects.
+inline GraphDecision decision_of(const Ambiguity& a, std::size_t previous, std::size_t segments) {
+  GraphDecision d;
+  d.previous_objects = static_cast<int>(previous);
+  d.candidates = static_cast<int>(segments);
+  for (std::size_t c = 0; c < segments; ++c) {
+    const auto kind = a.candidates[c].kind;
+    d.clear += kind == CandidateKind::matched;
+    d.new_objects += kind == CandidateKind::new_object;
+    d.separated_parts += kind == CandidateKind::separated_part;
+    d.falsely_merged += kind == CandidateKind::merged;
+  }
+  for (std::size_t p = 0; p < a.separated.size(); ++p) {
+    d.falsely_separated += !a.separated[p].empty();
+    d.unobserved += a.unobserved[p];
+  }
+  return d;
+}
+
+class Rectifier {
+ public:
+  /// Throws std::invalid_argument for absurd parameters.
+  explicit Rectifier(RectificationParams params = {}, SensorParams sensor = {}) : params_(std::move(params)), sensor_(sensor) {
+    params_.validate();
+    sensor_.validate();
+  }
+
+  const RectificationParams& params() const { return params_; }
+  const ObjectMemory& memory() const { return memory_; }
+
+  /// The individuals of frame `f` of `cloud` (whose segments it may grow by
+  /// fragments and move from). `decision`, when given, receives what the
+  /// graph decided.
+  template <typename Cloud>
+  std::vector<Individual> rectify(const Cloud& cloud, FrontEndFrame& f, GraphDecision* decision = nullptr) {
+    auto& previous = memory_.objects();
+    const std::size_t segments = f.segments.size();
+    std::vector<Gaussian<double, 3>> before;
+    for (const auto& p : previous) before.push_back(p.gaussian);
+    const Ambiguity a = ambiguity(f, before);
+    if (decision) *decision = decision_of(a, before.size(), segments);
+    const std::vector<int> voxel_of_point = f.voxels.voxel_of_points(cloud.size());
+    std::vector<Individual> out;
+    for (std::size_t c = 0; c < segments; ++c) {
+      const auto& cand = a.candidates[c];
+      switch (cand.kind) {
+        case CandidateKind::new_object: out.push_back(clear_individual(f, f.segments[c], Rectified::none, {})); break;
+        case CandidateKind::matched: matched(cloud, f, voxel_of_point, f.segments[c], previous[static_cast<std::size_t>(cand.parent)], out); break;
+        case CandidateKind::separated_part: break;  // below, once per parent
+        case CandidateKind::merged: {
+          std::vector<RememberedObject*> owners;
+          for (const int p : cand.parts) owners.push_back(&previous[static_cast<std::size_t>(p)]);
+          split(cloud, f, voxel_of_point, f.segments[c], owners, out);
+          break;
+        }
+      }
+    }
+    for (std::size_t p = 0; p < a.separated.size(); ++p)
+      if (!a.separated[p].empty()) merge_separated(f, a, p, out);
+    return out;
+  }
+
+  /// The frame is done: its individuals are the true objects the next frame is tested against.
+  void remember(std::vector<Individual>& individuals) { memory_.remember(individuals, params_.keep_unobserved); }
+  /// Forgets every object: a new sequence.
+  void reset() { memory_.clear(); }
+
+ private:
+  // The ambiguity test of this frame's segments (and fragments, folded into
+  // them) against the remembered objects, with the rescue of contained ones.
+  Ambiguity ambiguity(FrontEndFrame& f, const std::vector<Gaussian<double, 3>>& before) const {
+    const std::size_t segments = f.segments.size();
+    std::vector<Segment> fragments;
+    if (params_.join_fragments && !before.empty()) fragments = fragments_of(f);
+    std::vector<Gaussian<double, 3>> now;
+    for (const auto& s : f.segments) now.push_back(s.gaussian);
+    for (const auto& s : fragments) now.push_back(s.gaussian);
+    Ambiguity a = ambiguity_test(before, now, params_.graph);
+    if (!fragments.empty()) join_fragments(f, fragments, sensor_.eye(), a);
+    rescue_contained(
+        before,
+        [&](std::size_t c) { return c < segments ? f.voxels.centroids_of(f.segments[c].voxels) : std::vector<Eigen::Vector3f>{}; },
+        params_.contain_mahalanobis, params_.min_part_voxels, a);
+    return a;
+  }
+
+  // Splits segment `s` among `owners` by their features.
+  template <typename Cloud>
+  void split(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, const Segment& s,
+             const std::vector<RememberedObject*>& owners, std::vector<Individual>& out) const {
+    std::vector<FeatureMemory*> memories;
+    for (auto* p : owners) memories.push_back(&p->memory);
+    const std::vector<bool> given = split_by_feature(cloud, f, voxel_of_point, s.voxels, s.points, memories, params_, out);
+    for (std::size_t q = 0; q < owners.size(); ++q)
+      if (given[q]) owners[q]->taken = true;
+  }
+
+  // A candidate matched one-to-one with `parent`. One that grew well beyond
+  // its parent holds something more (an object picked up from a pile, say):
+  // it is split by the parent's features, and what the parent does not
+  // explain is new. One that grew to many times its parent's points is the
+  // parent seen more (uncovered), not split by a model of the sliver it was.
+  template <typename Cloud>
+  void matched(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, Segment& s, RememberedObject& parent,
+               std::vector<Individual>& out) const {
+    if (kl_divergence(s.gaussian, parent.gaussian) > params_.max_change_kl &&
+        static_cast<double>(s.points.size()) <= params_.max_split_growth * static_cast<double>(parent.points) &&
+        !parent.memory.clear_points.empty()) {
+      split(cloud, f, voxel_of_point, s, {&parent}, out);
+      return;
+    }
+    parent.taken = true;
+    out.push_back(clear_individual(f, s, Rectified::none, std::move(parent.memory)));
+  }
+
+  // A falsely separated object `p`: one object of all its children, with the
+  // parent's memory — unless the parts together are no longer the object
+  // they came from (a pile taken apart, an object lifted off another): then
+  // they are individuals, and the child closest to the parent (eq 8) keeps
+  // its memory.
+  void merge_separated(FrontEndFrame& f, const Ambiguity& a, std::size_t p, std::vector<Individual>& out) {
+    RememberedObject& parent = memory_.objects()[p];
+    const auto& children = a.separated[p];
+    std::vector<int> points;
+    std::vector<Eigen::Vector3f> pts;
+    for (const int c : children) {
+      const auto& s = f.segments[static_cast<std::size_t>(c)];
+      points.insert(points.end(), s.points.begin(), s.points.end());
+      const auto cp = f.voxels.centroids_of(s.voxels);
+      pts.insert(pts.end(), cp.begin(), cp.end());
+    }
+    std::sort(points.begin(), points.end());
+    Gaussian<double, 3> whole = detail::voxel_gaussian(pts, f.voxels.leaf);
+    parent.taken = true;
+    if (kl_divergence(whole, parent.gaussian) <= params_.max_change_kl) {
+      // The parts of an occluded object are not a clear view of it: its model stays.
+      out.push_back(Individual{std::move(whole), std::move(points), Rectified::merged, std::move(parent.memory)});
+      return;
+    }
+    int heir = children.front();
+    for (const int c : children)
+      if (a.arcs.down(static_cast<Eigen::Index>(p), c) < a.arcs.down(static_cast<Eigen::Index>(p), heir)) heir = c;
+    for (const int c : children)
+      out.push_back(clear_individual(f, f.segments[static_cast<std::size_t>(c)], Rectified::none,
+                                     c == heir ? std::move(parent.memory) : FeatureMemory{}));
+  }
+
+  RectificationParams params_;
+  SensorParams sensor_;
+  ObjectMemory memory_;
+};
+
+}  // namespace finst

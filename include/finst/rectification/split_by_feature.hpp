@@ -1,0 +1,193 @@
+// finst — unsupervised object individuation from RGB-D sequences.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Splitting a segment by features (SPEC §4): the voxels of one segment (or of
+// the whole frame, for the feature-only method) shared among the objects it
+// holds by individuation by feature; clusters of the voxels no model explains
+// become new candidates, the rest join the part they touch; every input point
+// follows its voxel, and the table-band points the part whose Gaussian is
+// densest there.
+#pragma once
+
+#include "finst/euclidean_clustering.hpp"
+#include "finst/location_front_end.hpp"
+#include "finst/rectification/individual.hpp"
+#include "finst/voxel_grid.hpp"
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <limits>
+#include <optional>
+#include <vector>
+
+namespace finst {
+
+namespace detail {
+
+/// The Gaussian of voxel centroids on a grid of `leaf`.
+inline Gaussian<double, 3> voxel_gaussian(const std::vector<Eigen::Vector3f>& pts, float leaf) {
+  return fit_gaussian_by<double, 3>(pts.size(), [&](std::size_t k) -> const Eigen::Vector3f& { return pts[k]; }, voxel_variance(leaf));
+}
+
+/// One pass: every voxel of `voxels` without a part (−1 in `part_of_voxel`)
+/// joins the part below `parts` of the nearest voxel that has one, within
+/// `tolerance`; joins are applied after the pass (no chains). Returns how many
+/// joined.
+inline std::size_t attach_leftovers(const VoxelGrid& grid, const std::vector<int>& voxels, float tolerance,
+                                    std::vector<int>& part_of_voxel, std::vector<std::vector<Eigen::Vector3f>>& part_pts,
+                                    std::size_t parts) {
+  std::vector<int> leftover;
+  for (const int v : voxels)
+    if (part_of_voxel[static_cast<std::size_t>(v)] < 0) leftover.push_back(v);
+  if (leftover.empty()) return 0;
+  const VoxelNeighbours labelled(grid, voxels, [&](std::size_t v) {
+    const int q = part_of_voxel[v];
+    return q >= 0 && q < static_cast<int>(parts);
+  });
+  if (labelled.empty()) return 0;
+  const int reach = cells_within(tolerance, grid.leaf);
+  std::vector<std::pair<int, int>> joins;  // (voxel, part)
+  for (const int v : leftover) {
+    const Eigen::Vector3f& x = grid.centroids[static_cast<std::size_t>(v)];
+    float best = tolerance * tolerance;
+    int part = -1;
+    labelled.for_each_neighbour(grid.cells[static_cast<std::size_t>(v)], reach, [&](int u) {
+      const float d2 = (grid.centroids[static_cast<std::size_t>(u)] - x).squaredNorm();
+      if (d2 <= best) best = d2, part = part_of_voxel[static_cast<std::size_t>(u)];
+    });
+    if (part >= 0) joins.emplace_back(v, part);
+  }
+  for (const auto& [v, q] : joins) {
+    part_of_voxel[static_cast<std::size_t>(v)] = q;
+    part_pts[static_cast<std::size_t>(q)].push_back(grid.centroids[static_cast<std::size_t>(v)]);
+  }
+  return joins.size();
+}
+
+/// Outlier voxels (label −1 of `voxels`): their clusters at the frame's
+/// clustering tolerance of at least min_new_voxels, whose mean lies outside
+/// every part's Gaussian by inside_mahalanobis, become new parts numbered from
+/// `parts` in `part_of_voxel`. Returns their voxels' centroids.
+inline std::vector<std::vector<Eigen::Vector3f>> new_parts_of_outliers(
+    const FrontEndFrame& f, const std::vector<int>& voxels, const std::vector<Eigen::Vector3f>& pts, const std::vector<int>& label,
+    const std::vector<std::optional<Gaussian<double, 3>>>& part_gaussian, const RectificationParams& params,
+    std::vector<int>& part_of_voxel) {
+  std::vector<Eigen::Vector3f> outlier_pts;
+  std::vector<int> outlier_voxels;
+  for (std::size_t k = 0; k < voxels.size(); ++k)
+    if (label[k] < 0) outlier_pts.push_back(pts[k]), outlier_voxels.push_back(voxels[k]);
+  ClusteringParams cp = f.clustering;
+  cp.min_size = 1;
+  const Clusters outliers = euclidean_clusters(outlier_pts, cp);
+  const std::size_t parts = part_gaussian.size();
+  std::vector<std::vector<Eigen::Vector3f>> out;
+  const double inside2 = params.inside_mahalanobis * params.inside_mahalanobis;
+  for (const auto& cluster : outliers.clusters) {
+    if (cluster.size() < static_cast<std::size_t>(params.min_new_voxels)) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const int k : cluster) mean += outlier_pts[static_cast<std::size_t>(k)].cast<double>();
+    mean /= static_cast<double>(cluster.size());
+    bool inside = false;
+    for (const auto& g : part_gaussian) inside = inside || (g && g->mahalanobis_squared(mean) <= inside2);
+    if (inside) continue;
+    out.emplace_back();
+    for (const int k : cluster) {
+      part_of_voxel[static_cast<std::size_t>(outlier_voxels[static_cast<std::size_t>(k)])] = static_cast<int>(parts + out.size() - 1);
+      out.back().push_back(outlier_pts[static_cast<std::size_t>(k)]);
+    }
+  }
+  return out;
+}
+
+/// Every input point of `points`: its voxel's part; a point whose voxel is
+/// not among the segment's `voxels` (a table-band point) goes to the part
+/// whose Gaussian `g` is densest there. Per part, its points in input order.
+template <typename Cloud>
+std::vector<std::vector<int>> points_of_parts(const Cloud& cloud, const std::vector<int>& voxel_of_point, const std::vector<int>& voxels,
+                                              const std::vector<int>& points, const std::vector<int>& part_of_voxel,
+                                              const std::vector<std::optional<Gaussian<double, 3>>>& g) {
+  std::vector<int> sorted_voxels = voxels;
+  std::sort(sorted_voxels.begin(), sorted_voxels.end());
+  std::vector<std::vector<int>> part_points(g.size());
+  for (const int i : points) {
+    const int v = voxel_of_point[static_cast<std::size_t>(i)];
+    int q = v >= 0 ? part_of_voxel[static_cast<std::size_t>(v)] : -1;
+    const bool in_segment = v >= 0 && std::binary_search(sorted_voxels.begin(), sorted_voxels.end(), v);
+    if (q < 0 && !in_segment && v >= 0) {
+      const auto& pt = cloud[static_cast<std::size_t>(i)];
+      const Eigen::Vector3d x(pt.x, pt.y, pt.z);
+      double best = -std::numeric_limits<double>::infinity();
+      for (std::size_t p = 0; p < g.size(); ++p)
+        if (g[p]) {
+          const double l = log_density(*g[p], x);
+          if (l > best) best = l, q = static_cast<int>(p);
+        }
+    }
+    if (q >= 0) part_points[static_cast<std::size_t>(q)].push_back(i);
+  }
+  return part_points;
+}
+
+}  // namespace detail
+
+/// Splits the voxels `voxels` of frame `f` (and the input points `points` they
+/// and the table band hold; `voxel_of_point` maps an input point to its voxel
+/// or −1) among the objects `memories` by their features. Outlier voxels form
+/// new candidates. Appends the individuals made to `out`: one per object
+/// given a part (Rectified::split, with the object's memory moved in) and one
+/// per new candidate (Rectified::none, a fresh memory of its voxels). Returns,
+/// per object of `memories`, whether it was given a part; one given none is
+/// occluded here and keeps its memory.
+template <typename Cloud>
+std::vector<bool> split_by_feature(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point,
+                                   const std::vector<int>& voxels, const std::vector<int>& points,
+                                   const std::vector<FeatureMemory*>& memories, const RectificationParams& params,
+                                   std::vector<Individual>& out) {
+  const float leaf = f.voxels.leaf;
+  const auto pts = f.voxels.centroids_of(voxels);
+  const Eigen::Vector3d up = f.table ? Eigen::Vector3d(f.table->normal.cast<double>()) : Eigen::Vector3d(Eigen::Vector3d::UnitZ());
+  const std::vector<int> label = individuate_by_feature(
+      memories, pts.size(), [&](std::size_t k) -> const Eigen::Vector3f& { return pts[k]; }, up, params, (1e-4 / 12.0));
+  // Voxel → part (memories' position), or part count + outlier cluster.
+  const std::size_t parts = memories.size();
+  std::vector<int> part_of_voxel(f.voxels.size(), -1);
+  std::vector<std::vector<Eigen::Vector3f>> part_pts(parts);
+  for (std::size_t k = 0; k < voxels.size(); ++k)
+    if (label[k] >= 0) {
+      part_of_voxel[static_cast<std::size_t>(voxels[k])] = label[k];
+      part_pts[static_cast<std::size_t>(label[k])].push_back(pts[k]);
+    }
+  // Outlier voxels: clusters of them that are large and lie outside every
+  // part's Gaussian are new candidates (an object no model knows, say one
+  // lifted off a pile). The others join the part they touch (a chain of
+  // neighbours within the clustering tolerance): the edges and newly seen
+  // faces of an object its model explains poorly.
+  std::vector<std::optional<Gaussian<double, 3>>> part_gaussian(parts);
+  for (std::size_t q = 0; q < parts; ++q)
+    if (!part_pts[q].empty()) part_gaussian[q] = detail::voxel_gaussian(part_pts[q], leaf);
+  const auto new_pts = detail::new_parts_of_outliers(f, voxels, pts, label, part_gaussian, params, part_of_voxel);
+  while (detail::attach_leftovers(f.voxels, voxels, f.clustering.tolerance, part_of_voxel, part_pts, parts) > 0) {
+  }
+  const std::size_t total = parts + new_pts.size();
+  std::vector<std::optional<Gaussian<double, 3>>> g(total);
+  for (std::size_t q = 0; q < parts; ++q)
+    if (!part_pts[q].empty()) g[q] = detail::voxel_gaussian(part_pts[q], leaf);
+  for (std::size_t c = 0; c < new_pts.size(); ++c) g[parts + c] = detail::voxel_gaussian(new_pts[c], leaf);
+  auto part_points = detail::points_of_parts(cloud, voxel_of_point, voxels, points, part_of_voxel, g);
+  std::vector<bool> given(parts, false);
+  for (std::size_t q = 0; q < total; ++q) {
+    if (!g[q] || part_points[q].empty()) continue;  // occluded here
+    if (q < parts) {
+      out.push_back(Individual{std::move(*g[q]), std::move(part_points[q]), Rectified::split, std::move(*memories[q])});
+      given[q] = true;
+    } else {
+      FeatureMemory m;
+      m.observe_clear(new_pts[q - parts]);
+      out.push_back(Individual{std::move(*g[q]), std::move(part_points[q]), Rectified::none, std::move(m)});
+    }
+  }
+  return given;
+}
+
+}  // namespace finst

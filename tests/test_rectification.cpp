@@ -1,0 +1,242 @@
+// Tests of the rectification steps on hand-made voxel scenes whose answer is
+// known by construction: the split of a segment by features
+// (split_by_feature.hpp), the leftovers it attaches, and fragments
+// (fragments.hpp) — found, joined to their segment, vetoed when it hides them.
+#include "finst/rectification.hpp"
+#include "point_sets.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <numeric>
+#include <vector>
+
+namespace {
+
+using namespace finst_test;
+
+struct Point {
+  float x, y, z;
+};
+using Cloud = std::vector<Point>;
+
+// A cloud made of labelled parts: the points of part k are label k.
+struct Scene {
+  Cloud cloud;
+  std::vector<int> label;  // per point
+  void add(const Points& pts, int part) {
+    for (const auto& p : pts) {
+      cloud.push_back(Point{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
+      label.push_back(part);
+    }
+  }
+};
+
+// The box's faces `faces` (by default all but the bottom, +z away from the
+// camera at the origin: the camera looks along +z, the table is at larger z)
+// sampled every 3 mm.
+Points box(const V3& centre, const V3& size, std::uint64_t seed, std::vector<int> faces = {0, 1, 2, 3, 4}) {
+  finst::Rng rng(seed);
+  return box_surface(centre, size, 0.003, rng, std::move(faces));
+}
+
+// A frame of `scene` as the front end gives it: the 10 mm voxel grid of all
+// points, every voxel an object voxel, and the segments `segments` (lists of
+// parts): a segment holds the voxels whose points are mostly of its parts.
+finst::FrontEndFrame frame_of(const Scene& scene, const std::vector<std::vector<int>>& segments) {
+  finst::FrontEndFrame f;
+  std::vector<int> all(scene.cloud.size());
+  std::iota(all.begin(), all.end(), 0);
+  f.voxels = finst::voxelize(scene.cloud, all, 0.01f);
+  const auto members = f.voxels.members();
+  std::vector<int> segment_of(f.voxels.size(), -1);
+  for (std::size_t v = 0; v < f.voxels.size(); ++v) {
+    f.object_voxels.push_back(static_cast<int>(v));
+    std::vector<int> votes(segments.size(), 0);
+    for (const int i : members[v])
+      for (std::size_t s = 0; s < segments.size(); ++s)
+        votes[s] += std::count(segments[s].begin(), segments[s].end(), scene.label[static_cast<std::size_t>(i)]) > 0;
+    const auto best = std::max_element(votes.begin(), votes.end());
+    if (best != votes.end() && *best > 0) segment_of[v] = static_cast<int>(best - votes.begin());
+  }
+  auto points = f.voxels.points_of_parts([&](std::size_t v) { return segment_of[v]; }, segments.size());
+  for (std::size_t s = 0; s < segments.size(); ++s) {
+    std::vector<int> voxels;
+    for (std::size_t v = 0; v < f.voxels.size(); ++v)
+      if (segment_of[v] == static_cast<int>(s)) voxels.push_back(static_cast<int>(v));
+    auto g = finst::detail::voxel_gaussian(f.voxels.centroids_of(voxels), f.voxels.leaf);
+    f.segments.push_back(finst::Segment{std::move(voxels), std::move(points[s]), std::move(g)});
+  }
+  return f;
+}
+
+// The voxel centroids of points `pts` (a memory's clear view of an object).
+std::vector<Eigen::Vector3f> voxel_centroids(const Points& pts) {
+  Cloud c;
+  for (const auto& p : pts) c.push_back(Point{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())});
+  std::vector<int> all(c.size());
+  std::iota(all.begin(), all.end(), 0);
+  return finst::voxelize(c, all, 0.01f).centroids;
+}
+
+// Of the points of `individual`, how many are of part `part`.
+std::size_t of_part(const finst::Individual& individual, const Scene& scene, int part) {
+  return static_cast<std::size_t>(std::count_if(individual.points.begin(), individual.points.end(),
+                                                 [&](int i) { return scene.label[static_cast<std::size_t>(i)] == part; }));
+}
+std::size_t part_size(const Scene& scene, int part) {
+  return static_cast<std::size_t>(std::count(scene.label.begin(), scene.label.end(), part));
+}
+
+const V3 kSize(0.10, 0.06, 0.04);
+
+TEST(SplitByFeature, TwoTouchingBoxesInOneSegmentGoBackToTheirObjects) {
+  // Last frame: two boxes 5 mm apart; now they touch (one moved 5 mm, a
+  // frame's motion of a hand-pushed box) and the front end sees one segment.
+  const V3 a(0, 0, 1), b_before(0.105, 0, 1), b_now(0.10, 0, 1);
+  // The faces they touch with are hidden, then and now.
+  const std::vector<int> a_faces = {0, 2, 3, 4}, b_faces = {1, 2, 3, 4};
+  Scene scene;
+  scene.add(box(a, kSize, 1, a_faces), 0);
+  scene.add(box(b_now, kSize, 2, b_faces), 1);
+  finst::FrontEndFrame f = frame_of(scene, {{0, 1}});
+  finst::FeatureMemory ma, mb;
+  ma.observe_clear(voxel_centroids(box(a, kSize, 3, a_faces)));
+  mb.observe_clear(voxel_centroids(box(b_before, kSize, 4, b_faces)));
+  std::vector<finst::Individual> out;
+  const auto given = finst::split_by_feature(scene.cloud, f, f.voxels.voxel_of_points(scene.cloud.size()), f.segments[0].voxels,
+                                             f.segments[0].points, {&ma, &mb}, finst::RectificationParams{}, out);
+  ASSERT_EQ(given, (std::vector<bool>{true, true}));
+  ASSERT_EQ(out.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    const auto& o = out[static_cast<std::size_t>(k)];
+    EXPECT_EQ(o.rectified, finst::Rectified::split);
+    EXPECT_TRUE(std::is_sorted(o.points.begin(), o.points.end()));
+    // The voxels along the contact hold points of both: a few percent may go either way.
+    EXPECT_GE(of_part(o, scene, k), 0.95 * part_size(scene, k)) << "object " << k;
+    EXPECT_GE(of_part(o, scene, k), 0.95 * o.points.size()) << "object " << k;
+    EXPECT_TRUE(o.memory.track.has_value());  // the memory moved in, with its fitted model
+  }
+}
+
+TEST(SplitByFeature, WhatNoModelExplainsIsANewCandidateAndAnAbsentObjectIsOccluded) {
+  // A known box, and touching it a larger box nobody has seen; an object
+  // remembered 30 cm away is not in view.
+  const V3 a(0, 0, 1), c(0.10, 0, 0.99), gone(0.0, 0.30, 1);
+  const V3 c_size(0.10, 0.10, 0.06);
+  Scene scene;
+  scene.add(box(a, kSize, 5), 0);
+  scene.add(box(c, c_size, 6), 1);
+  finst::FrontEndFrame f = frame_of(scene, {{0, 1}});
+  finst::FeatureMemory ma, md;
+  ma.observe_clear(voxel_centroids(box(a, kSize, 7)));
+  md.observe_clear(voxel_centroids(box(gone, kSize, 8)));
+  std::vector<finst::Individual> out;
+  const auto given = finst::split_by_feature(scene.cloud, f, f.voxels.voxel_of_points(scene.cloud.size()), f.segments[0].voxels,
+                                             f.segments[0].points, {&ma, &md}, finst::RectificationParams{}, out);
+  EXPECT_EQ(given, (std::vector<bool>{true, false}));
+  EXPECT_TRUE(md.track.has_value());  // kept: the object is occluded, not lost
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].rectified, finst::Rectified::split);
+  EXPECT_EQ(out[1].rectified, finst::Rectified::none);  // new
+  EXPECT_GE(of_part(out[0], scene, 0), 0.85 * part_size(scene, 0));
+  EXPECT_GE(of_part(out[1], scene, 1), 0.85 * part_size(scene, 1));
+  EXPECT_GE(of_part(out[1], scene, 1), 0.9 * out[1].points.size());
+  EXPECT_FALSE(out[1].memory.clear_points.empty());  // learnt from its voxels
+}
+
+TEST(SplitByFeature, LeftoverVoxelsJoinTheNearestPartWithinTheTolerance) {
+  // Voxels in a row along x, 1 cm apart where they touch: part 0 at x = 0,
+  // part 1 at 7 cm; unlabelled at 1, 2, 3 cm (a chain to part 0), 6 cm (beside
+  // part 1) and 11 cm (4 cm from anything). Tolerance 1.5 cm: a chain joins
+  // one voxel per pass, as joins take effect after the pass.
+  Cloud cloud;
+  for (const int x : {0, 1, 2, 3, 6, 7, 11}) cloud.push_back(Point{0.01f * x + 0.005f, 0.005f, 1.005f});
+  std::vector<int> all(cloud.size());
+  std::iota(all.begin(), all.end(), 0);
+  const finst::VoxelGrid g = finst::voxelize(cloud, all, 0.01f);
+  ASSERT_EQ(g.size(), cloud.size());  // one voxel each, in x order
+  std::vector<int> part(g.size(), -1);
+  part[0] = 0;
+  part[5] = 1;
+  std::vector<std::vector<Eigen::Vector3f>> pts(2);
+  std::size_t passes = 0;
+  while (finst::detail::attach_leftovers(g, all, 0.015f, part, pts, 2) > 0) ++passes;
+  EXPECT_EQ(part, (std::vector<int>{0, 0, 0, 0, 1, 1, -1}));
+  EXPECT_EQ(passes, 3u);
+  EXPECT_EQ(pts[0].size(), 3u);
+  EXPECT_EQ(pts[1].size(), 1u);
+  // A part number at or past `parts` (a new candidate's) attracts nothing.
+  std::vector<int> only_new(g.size(), -1);
+  only_new[0] = 2;
+  EXPECT_EQ(finst::detail::attach_leftovers(g, all, 0.015f, only_new, pts, 2), 0u);
+}
+
+// A board (a segment) and beside or under it a small patch (a fragment), the
+// previous object being the two together.
+struct FragmentScene {
+  Scene scene;
+  finst::FrontEndFrame f;
+  finst::Gaussian<double, 3> whole{Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity()};
+};
+FragmentScene fragment_scene(const V3& patch_centre) {
+  FragmentScene s;
+  finst::Rng rng(11);
+  s.scene.add(box_surface(V3(0, 0, 0.9), V3(0.08, 0.08, 0.0), 0.003, rng, {4}), 0);  // an 8 cm board facing the camera
+  s.scene.add(box_surface(patch_centre, V3(0.03, 0.03, 0.0), 0.003, rng, {4}), 1);  // a 3 cm patch: 9-16 voxels
+  s.f = frame_of(s.scene, {{0}});
+  s.whole = finst::detail::voxel_gaussian(s.f.voxels.centroids, 0.01f);
+  return s;
+}
+
+TEST(Fragments, APatchTooSmallToBeASegmentIsAFragmentWithItsVoxelsAndPoints) {
+  FragmentScene s = fragment_scene(V3(0.08, 0, 0.9));  // 2.5 cm beyond the board's edge: apart at 2 cm
+  const auto fragments = finst::fragments_of(s.f);
+  ASSERT_EQ(fragments.size(), 1u);
+  std::vector<int> patch;
+  for (std::size_t i = 0; i < s.scene.label.size(); ++i)
+    if (s.scene.label[i] == 1) patch.push_back(static_cast<int>(i));
+  EXPECT_EQ(fragments[0].points, patch);
+  EXPECT_LT(fragments[0].voxels.size(), s.f.clustering.min_size);
+  // A frame with no loose voxels has none.
+  s.f.segments[0].voxels = s.f.object_voxels;
+  EXPECT_TRUE(finst::fragments_of(s.f).empty());
+}
+
+TEST(Fragments, AFragmentOfAnObjectSeenInASegmentJoinsIt) {
+  FragmentScene s = fragment_scene(V3(0.08, 0, 0.9));
+  const auto fragments = finst::fragments_of(s.f);
+  ASSERT_EQ(fragments.size(), 1u);
+  finst::Ambiguity a = finst::ambiguity_test<double>({s.whole}, {s.f.segments[0].gaussian, fragments[0].gaussian}, finst::AmbiguityParams{});
+  ASSERT_EQ(a.separated[0].size(), 2u);  // the object seen as the board and the patch
+  const auto joins = finst::join_fragments(s.f, fragments, Eigen::Vector3f::Zero(), a);
+  EXPECT_EQ(joins, std::vector<int>{0});
+  EXPECT_EQ(s.f.segments[0].points.size(), s.scene.cloud.size());
+  EXPECT_TRUE(std::is_sorted(s.f.segments[0].points.begin(), s.f.segments[0].points.end()));
+  EXPECT_EQ(s.f.segments[0].voxels.size(), s.f.voxels.size());
+  EXPECT_NEAR((s.f.segments[0].gaussian.mean() - s.whole.mean()).norm(), 0.0, 1e-9);  // refitted on the union
+  EXPECT_EQ(a.candidates[0].kind, finst::CandidateKind::matched);  // now the object's one view
+}
+
+TEST(Fragments, AFragmentItsSegmentHidesDoesNotJoin) {
+  // The patch 5 cm behind the board's middle, seen from the camera at the
+  // origin through it: a hole in the board, not the board.
+  FragmentScene s = fragment_scene(V3(0.0, 0.0, 0.95));
+  const auto fragments = finst::fragments_of(s.f);
+  ASSERT_EQ(fragments.size(), 1u);
+  finst::Ambiguity a = finst::ambiguity_test<double>({s.whole}, {s.f.segments[0].gaussian, fragments[0].gaussian}, finst::AmbiguityParams{});
+  finst::Ambiguity unvetoed = a;
+  ASSERT_EQ(finst::fold_fragments(unvetoed, 1), std::vector<int>{0});  // the graph alone would join it
+  const std::size_t before = s.f.segments[0].points.size();
+  EXPECT_EQ(finst::join_fragments(s.f, fragments, Eigen::Vector3f::Zero(), a), std::vector<int>{-1});
+  EXPECT_EQ(s.f.segments[0].points.size(), before);
+  // Seen from beside (the eye moved to the board's plane), the board hides nothing.
+  FragmentScene t = fragment_scene(V3(0.0, 0.0, 0.95));
+  const auto t_fragments = finst::fragments_of(t.f);
+  ASSERT_EQ(t_fragments.size(), 1u);
+  finst::Ambiguity b = finst::ambiguity_test<double>({t.whole}, {t.f.segments[0].gaussian, t_fragments[0].gaussian}, finst::AmbiguityParams{});
+  EXPECT_EQ(finst::join_fragments(t.f, t_fragments, Eigen::Vector3f(1.0f, 0.0f, 0.9f), b), std::vector<int>{0});
+}
+
+}  // namespace
