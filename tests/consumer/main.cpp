@@ -4,6 +4,7 @@
 #include <finst/individuator.hpp>
 #include <finst/version.hpp>
 
+#include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
 #include <cmath>
