@@ -172,6 +172,43 @@ inline RigidPose<double> mahalanobis_procrustes_step(const std::vector<Eigen::Ve
   return step * current;
 }
 
+/// The models' first priors: each its share of all components' point counts.
+inline std::vector<double> size_priors(const std::vector<const Gmm<double, 3>*>& models) {
+  std::vector<double> prior(models.size());
+  double total = 0;
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    double c = 0;
+    for (const auto& g : models[i]->components()) c += static_cast<double>(std::max<std::size_t>(g.count(), 1));
+    total += prior[i] = c;
+  }
+  for (auto& p : prior) p = p / total;
+  return prior;
+}
+
+/// The M-step of one model whose components start at `first` among the moved
+/// components: one Mahalanobis-weighted Procrustes step between its component
+/// means and the responsibility-weighted means of the points, into `pose`.
+/// Returns whether the pose moved by more than the tolerances.
+inline bool procrustes_model(const Gmm<double, 3>& model, std::size_t first, const std::vector<double>& mass,
+                             const std::vector<Eigen::Vector3d>& weighted, const MovedComponents& moved, const RegistrationParams& params,
+                             RigidPose<double>& pose) {
+  std::vector<Eigen::Vector3d> src, dst;
+  std::vector<Eigen::Matrix3d> prec;
+  std::vector<double> wts;
+  for (std::size_t m = 0; m < model.size(); ++m)
+    if (mass[first + m] > 1e-12) {
+      src.push_back(model.component(m).mean());
+      dst.push_back(weighted[first + m] / mass[first + m]);
+      prec.push_back(moved.l_inv[first + m].transpose() * moved.l_inv[first + m]);
+      wts.push_back(mass[first + m]);
+    }
+  const RigidPose<double> next = mahalanobis_procrustes_step(src, dst, prec, wts, pose);
+  const bool far = (next.translation - pose.translation).norm() > params.translation_tolerance ||
+                   rotation_error(next, pose) > params.rotation_tolerance;
+  pose = next;
+  return far;
+}
+
 }  // namespace detail
 
 /// Registers `models` jointly into the `n` points given by `point(k)`
@@ -197,16 +234,7 @@ RegistrationResult register_gmms(const std::vector<const Gmm<double, 3>*>& model
   const double log_w = std::log(params.outlier_weight), log_1w = std::log1p(-params.outlier_weight);
   const double log_u = detail::outlier_log_density(n, point) + log_w;
   // Model priors β_i: by model size at first, then by the mass each explains.
-  std::vector<double> prior(models.size());
-  {
-    double total = 0;
-    for (std::size_t i = 0; i < models.size(); ++i) {
-      double c = 0;
-      for (const auto& g : models[i]->components()) c += static_cast<double>(std::max<std::size_t>(g.count(), 1));
-      total += prior[i] = c;
-    }
-    for (auto& p : prior) p = p / total;
-  }
+  std::vector<double> prior = detail::size_priors(models);
   const double sn2 = params.sensor_noise * params.sensor_noise;
   double extra = params.initial_noise * params.initial_noise - sn2;
   detail::MovedComponents moved;
@@ -259,9 +287,6 @@ RegistrationResult register_gmms(const std::vector<const Gmm<double, 3>*>& model
     return ll;
   };
 
-  std::vector<Eigen::Vector3d> src, dst;
-  std::vector<Eigen::Matrix3d> prec;
-  std::vector<double> wts;
   for (int it = 0; it < params.max_iterations; ++it) {
     const double s2 = sn2 + std::max(extra, 0.0);
     e_step(s2, false);
@@ -270,24 +295,9 @@ RegistrationResult register_gmms(const std::vector<const Gmm<double, 3>*>& model
     bool moved_much = false;
     std::size_t c = 0;
     for (std::size_t i = 0; i < models.size(); ++i) {
-      const std::size_t count = models[i]->size();
       const bool keep = (!fixed.empty() && fixed[i]) || out.support[i] < params.min_support;
-      if (!keep) {
-        src.clear(), dst.clear(), prec.clear(), wts.clear();
-        for (std::size_t m = 0; m < count; ++m)
-          if (mass[c + m] > 1e-12) {
-            src.push_back(models[i]->component(m).mean());
-            dst.push_back(weighted[c + m] / mass[c + m]);
-            prec.push_back(moved.l_inv[c + m].transpose() * moved.l_inv[c + m]);
-            wts.push_back(mass[c + m]);
-          }
-        const RigidPose<double> next = detail::mahalanobis_procrustes_step(src, dst, prec, wts, out.poses[i]);
-        if ((next.translation - out.poses[i].translation).norm() > params.translation_tolerance ||
-            rotation_error(next, out.poses[i]) > params.rotation_tolerance)
-          moved_much = true;
-        out.poses[i] = next;
-      }
-      c += count;
+      if (!keep) moved_much |= detail::procrustes_model(*models[i], c, mass, weighted, moved, params, out.poses[i]);
+      c += models[i]->size();
     }
     // Priors follow the explained mass (floored so that no model vanishes).
     double total = 0;

@@ -26,6 +26,38 @@ Eigen::Vector3f to_vector3f(const std::array<double, 3>& a) {
   return Eigen::Vector3d(a[0], a[1], a[2]).cast<float>();
 }
 
+// The configuration of a run: the file's (or the defaults), the method when
+// given, and the workspace a sequence.json names unless the file names one.
+IndividuatorConfig config_of(const std::string& file, const std::string& method, const std::string& input) {
+  IndividuatorConfig config;
+  if (!file.empty()) config = read_config_file(file);
+  if (!method.empty()) config.method = parse_method(method);  // only when given: the file's otherwise
+  const io::SequenceInfo info = io::read_sequence_info(input);
+  if (info.workspace && !config.front_end.workspace.centre && !config.front_end.workspace.is_box()) {
+    const auto& w = *info.workspace;
+    if (w.box_min && w.box_max) {
+      config.front_end.workspace.box_min = to_vector3f(*w.box_min);
+      config.front_end.workspace.box_max = to_vector3f(*w.box_max);
+    } else if (w.centre) {
+      config.front_end.workspace.centre = to_vector3f(*w.centre);
+      config.front_end.workspace.radius = static_cast<float>(w.radius);
+    }
+  }
+  return config;
+}
+
+// Frame k's rows of tracks.csv: its objects, then the live tracks not seen.
+void write_track_rows(std::ostream& tracks, std::size_t k, const FrameResult& r) {
+  for (const auto& obj : r.objects) {
+    char line[256];
+    const auto& m = obj.gaussian.mean();
+    std::snprintf(line, sizeof line, "%zu,%u,%zu,%.6f,%.6f,%.6f,%s,%s\n", k, obj.id, obj.points.size(), m.x(), m.y(), m.z(),
+                  to_string(obj.state), to_string(obj.rectified));
+    tracks << line;
+  }
+  for (const auto id : r.occluded) tracks << k << ',' << id << ",0,,,,occluded,none\n";
+}
+
 nlohmann::json summary(const Series& s) {
   if (s.values.empty()) return {{"mean", nullptr}, {"p50", nullptr}, {"p99", nullptr}};
   return {{"mean", s.mean()}, {"p50", s.quantile(0.5)}, {"p99", s.quantile(0.99)}};
@@ -49,22 +81,8 @@ Runner add_run(CLI::App& app) {
       ->check(CLI::IsMember({"binary", "binary_compressed"}))
       ->capture_default_str();
   return [o] {
-    IndividuatorConfig config;
-    if (!o->config.empty()) config = read_config_file(o->config);
-    if (!o->method.empty()) config.method = parse_method(o->method);  // only when given: the file's otherwise
+    const IndividuatorConfig config = config_of(o->config, o->method, o->input);
     const io::PcdSequence seq(o->input);
-    // A workspace given by the sequence (and not by the config) is used.
-    const io::SequenceInfo info = io::read_sequence_info(o->input);
-    if (info.workspace && !config.front_end.workspace.centre && !config.front_end.workspace.is_box()) {
-      const auto& w = *info.workspace;
-      if (w.box_min && w.box_max) {
-        config.front_end.workspace.box_min = to_vector3f(*w.box_min);
-        config.front_end.workspace.box_max = to_vector3f(*w.box_max);
-      } else if (w.centre) {
-        config.front_end.workspace.centre = to_vector3f(*w.centre);
-        config.front_end.workspace.radius = static_cast<float>(w.radius);
-      }
-    }
     Individuator<pcl::PointXYZRGBA> individuator(config);
     io::prepare_output_folder(o->output, {o->input});
     const fs::path out(o->output);
@@ -91,14 +109,7 @@ Runner add_run(CLI::App& app) {
       const FrameResult r = individuator.process(frame.cloud);
       io::write_labelled(out / seq.path(k).filename(), io::make_labelled(*frame.cloud, r.labels),
                          o->encoding == "binary_compressed");
-      for (const auto& obj : r.objects) {
-        char line[256];
-        const auto& m = obj.gaussian.mean();
-        std::snprintf(line, sizeof line, "%zu,%u,%zu,%.6f,%.6f,%.6f,%s,%s\n", k, obj.id, obj.points.size(), m.x(), m.y(),
-                      m.z(), to_string(obj.state), to_string(obj.rectified));
-        tracks << line;
-      }
-      for (const auto id : r.occluded) tracks << k << ',' << id << ",0,,,,occluded,none\n";
+      write_track_rows(tracks, k, r);
       objects += r.objects.size();
       timing << k;
       for (std::size_t j = 0; j < stages.size(); ++j) {

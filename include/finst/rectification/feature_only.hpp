@@ -69,7 +69,7 @@ class FeatureOnly {
     GmmParams gp = params_.gmm;
     gp.max_iterations = 5;
     const RigidPose<double> pose = t.map().pose;
-    t.model = refresh_gmm_by(t.model.transformed(pose.rotation, pose.translation), pts.size(), at, (1e-4 / 12.0), gp);
+    t.model = refresh_gmm_by(t.model.transformed(pose.rotation, pose.translation), pts.size(), at, voxel_variance(f.voxels.leaf), gp);
     t.hypotheses = {PoseHypothesis{}};
     t.reference_support = static_cast<double>(pts.size());
     o.memory.clear_points = std::move(pts);

@@ -148,7 +148,7 @@ std::vector<bool> split_by_feature(const Cloud& cloud, const FrontEndFrame& f, c
   const auto pts = f.voxels.centroids_of(voxels);
   const Eigen::Vector3d up = f.table ? Eigen::Vector3d(f.table->normal.cast<double>()) : Eigen::Vector3d(Eigen::Vector3d::UnitZ());
   const std::vector<int> label = individuate_by_feature(
-      memories, pts.size(), [&](std::size_t k) -> const Eigen::Vector3f& { return pts[k]; }, up, params, (1e-4 / 12.0));
+      memories, pts.size(), [&](std::size_t k) -> const Eigen::Vector3f& { return pts[k]; }, up, params, voxel_variance(leaf));
   // Voxel → part (memories' position), or part count + outlier cluster.
   const std::size_t parts = memories.size();
   std::vector<int> part_of_voxel(f.voxels.size(), -1);
