@@ -13,10 +13,12 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <optional>
 #include <stdexcept>
+#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -39,8 +41,18 @@ inline Eigen::Vector3i cell_of_key(std::uint64_t key) {
 
 /// The variance a voxel grid adds to a Gaussian of voxel centroids: that of a
 /// uniform distribution over one voxel's width, leaf²/12 per axis (SPEC §2).
-/// Every Gaussian and GMM fitted to voxels is regularized by it.
-inline double voxel_variance(float leaf) { return static_cast<double>(leaf) * static_cast<double>(leaf) / 12.0; }
+/// Every Gaussian and GMM fitted to voxels is regularized by it. The leaf is
+/// taken as the decimal it was written as (the shortest that reads back to
+/// the same float): 0.01f holds 0.00999999977648, whose square differs from
+/// 10 mm's 1e-4 in the eighth digit — a difference that means nothing for
+/// the grid, but that EM's iterations amplify into different object models.
+inline double voxel_variance(float leaf) {
+  char text[32];
+  const auto written = std::to_chars(text, text + sizeof text, leaf);
+  double l = static_cast<double>(leaf);
+  if (written.ec == std::errc()) std::from_chars(text, written.ptr, l);
+  return l * l / 12.0;
+}
 
 namespace detail {
 template <typename P>
