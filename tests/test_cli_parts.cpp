@@ -329,6 +329,7 @@ TEST(CliConfig, EveryParameterRoundTripsAndTyposAreNamed) {
             std::string::npos);
   EXPECT_NE(error_of(R"({"tracker": {"window": 10000000000}})").find("'tracker.window' is out of range"), std::string::npos);
   EXPECT_NE(error_of(R"({"front_end": 3})").find("'front_end' must be an object"), std::string::npos);
+  EXPECT_NE(error_of(R"({"front_end": {"band": {"viewpoint": [0, 0, 0]}}})").find("is now 'sensor.viewpoint'"), std::string::npos);
   EXPECT_NE(error_of(R"({"tracker": {"window": 0}})").find("window"), std::string::npos);  // validated
 }
 

@@ -142,6 +142,8 @@ IndividuatorConfig read_config_file(const std::string& path) {
       const std::string key = where.empty() ? it.key() : where + "." + it.key();
       if (sections.count(key))
         self(self, it.value(), key);
+      else if (key == "front_end.band.viewpoint")
+        throw fail(key, "is now 'sensor.viewpoint' (see docs/parameters.md)");
       else if (!leaves.count(key))
         throw fail(key, "is not a parameter (see docs/parameters.md)");
     }
