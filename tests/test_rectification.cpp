@@ -65,7 +65,7 @@ finst::FrontEndFrame frame_of(const Scene& scene, const std::vector<std::vector<
     std::vector<int> voxels;
     for (std::size_t v = 0; v < f.voxels.size(); ++v)
       if (segment_of[v] == static_cast<int>(s)) voxels.push_back(static_cast<int>(v));
-    auto g = finst::detail::voxel_gaussian(f.voxels.centroids_of(voxels), f.voxels.leaf);
+    auto g = finst::gaussian_of_voxels(f.voxels, voxels);
     f.segments.push_back(finst::Segment{std::move(voxels), std::move(points[s]), std::move(g)});
   }
   return f;

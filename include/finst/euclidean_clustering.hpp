@@ -64,8 +64,7 @@ struct PointCells {
       for (int k = 0; k < 3; ++k) {
         const float f = points[i][k] * inv;
         if (!(std::abs(f) < kLimit)) throw std::invalid_argument("finst::euclidean_clusters: a point is too far out");
-        const auto t = static_cast<std::int64_t>(f);  // floor without a libm call
-        c[k] = static_cast<float>(t) > f ? t - 1 : t;
+        c[k] = static_cast<std::int64_t>(fast_floor(f));
       }
       point_cell[i] = table.insert(cell_key(c[0], c[1], c[2]), static_cast<int>(cell_count.size()));
       if (point_cell[i] == static_cast<int>(cell_count.size())) cell_count.push_back(0);

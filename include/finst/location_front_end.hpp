@@ -73,6 +73,14 @@ struct FrontEndParams {
 
 
 
+/// The Gaussian of the voxels `voxels` of `grid`: of their centroids, plus
+/// voxel_variance(leaf)·I (SPEC §2) — a segment's, a fragment's, an object's.
+inline Gaussian<double, 3> gaussian_of_voxels(const VoxelGrid& grid, const std::vector<int>& voxels) {
+  return detail::fit_gaussian_by<double, 3>(
+      voxels.size(), [&](std::size_t k) -> const Eigen::Vector3f& { return grid.centroids[static_cast<std::size_t>(voxels[k])]; },
+      voxel_variance(grid.leaf));
+}
+
 /// One candidate object of a frame (a member of O_k in the paper).
 struct Segment {
   std::vector<int> voxels;  ///< into FrontEndFrame::voxels
@@ -153,12 +161,8 @@ class LocationFrontEnd {
       for (std::size_t v = 0; v < f.voxels.size(); ++v) f.object_voxels.push_back(static_cast<int>(v));
     }
     const auto t3 = clock::now();
-    std::vector<Eigen::Vector3f> object_points(f.object_voxels.size());
-    for (std::size_t k = 0; k < f.object_voxels.size(); ++k)
-      object_points[k] = f.voxels.centroids[static_cast<std::size_t>(f.object_voxels[k])];
-    const Clusters clusters = euclidean_clusters(object_points, params_.clustering);
+    const Clusters clusters = euclidean_clusters(f.voxels.centroids_of(f.object_voxels), params_.clustering);
     const auto t4 = clock::now();
-    const double eps = voxel_variance(params_.leaf);
     // Segment of every voxel (0 = none), then the input points of every segment.
     std::vector<std::uint32_t> voxel_segment(f.voxels.size(), 0);
     f.segments.reserve(clusters.clusters.size());
@@ -170,9 +174,7 @@ class LocationFrontEnd {
         voxels.push_back(v);
         voxel_segment[static_cast<std::size_t>(v)] = static_cast<std::uint32_t>(c + 1);
       }
-      auto g = detail::fit_gaussian_by<double, 3>(
-          voxels.size(), [&](std::size_t k) -> const Eigen::Vector3f& { return f.voxels.centroids[static_cast<std::size_t>(voxels[k])]; },
-          eps);
+      auto g = gaussian_of_voxels(f.voxels, voxels);
       f.segments.push_back(Segment{std::move(voxels), {}, std::move(g)});
     }
     auto points = f.voxels.points_of_parts([&](std::size_t v) { return static_cast<int>(voxel_segment[v]) - 1; },

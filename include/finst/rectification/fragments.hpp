@@ -45,7 +45,7 @@ inline std::vector<Segment> fragments_of(const FrontEndFrame& f) {
       voxels.push_back(v);
       fragment_of_voxel[static_cast<std::size_t>(v)] = static_cast<int>(out.size());
     }
-    Gaussian<double, 3> g = detail::voxel_gaussian(f.voxels.centroids_of(voxels), f.voxels.leaf);
+    Gaussian<double, 3> g = gaussian_of_voxels(f.voxels, voxels);
     out.push_back(Segment{std::move(voxels), {}, std::move(g)});
   }
   auto points = f.voxels.points_of_parts([&](std::size_t v) { return fragment_of_voxel[v]; }, out.size());
@@ -76,7 +76,7 @@ inline std::vector<int> join_fragments(FrontEndFrame& f, const std::vector<Segme
     grown[static_cast<std::size_t>(joins[g])] = true;
   }
   for (std::size_t c = 0; c < segments; ++c)
-    if (grown[c]) f.segments[c].gaussian = detail::voxel_gaussian(f.voxels.centroids_of(f.segments[c].voxels), f.voxels.leaf);
+    if (grown[c]) f.segments[c].gaussian = gaussian_of_voxels(f.voxels, f.segments[c].voxels);
   return joins;
 }
 
