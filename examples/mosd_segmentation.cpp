@@ -1,11 +1,19 @@
-// Location-only individuation on the real mOSD Kinect frames: how many truth
-// objects come out correct, merged with another (under-segmented), split
-// (over-segmented) or missed, per category of the learn set.
+// Segmentation on the real mOSD Kinect frames, every frame on its own: per
+// category of the learn set, how many truth objects come out correct, merged
+// with another, split or missed (eval/segmentation_score.hpp), for finst's
+// Euclidean front end, its convex front end and PCL's supervoxels + LCCP on
+// the points the front end keeps above the table (tests/lccp_baseline.hpp).
 //   build/release/examples/finst_mosd_segmentation ../shared/data/mosd/learn
 // Truth (SPEC §9): label / 10 is the object (≥ 2), 1–9 the table, 0 no depth.
+#include "lccp_baseline.hpp"
+
+#include <finst/eval/segmentation_score.hpp>
 #include <finst/io/pcd_sequence.hpp>
 #include <finst/location_front_end.hpp>
+#include <finst/timing.hpp>
 
+#include <array>
+#include <chrono>
 #include <cstdio>
 #include <map>
 #include <string>
@@ -19,9 +27,16 @@ const char* category(std::size_t frame) {
   return "cylinders";
 }
 
-struct Tally {
-  int frames = 0, objects = 0, correct = 0, merged = 0, split = 0, missed = 0;
+constexpr std::array<const char*, 3> kMethods = {"Euclidean", "convex", "LCCP"};
+
+struct Row {
+  int frames = 0;
+  std::array<finst::eval::SegmentationScore, kMethods.size()> score;
 };
+
+void print_cell(const finst::eval::SegmentationScore& s) {
+  std::printf(" %d / %d / %d / %d |", s.correct, s.merged, s.split, s.missed);
+}
 
 }  // namespace
 
@@ -31,62 +46,57 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    using clock = std::chrono::steady_clock;
     const finst::io::PcdSequence seq(argv[1]);
-    std::map<std::string, Tally> tally;
+    std::map<std::string, Row> rows;
     std::vector<std::string> order;
+    std::array<double, kMethods.size()> ms{};
     for (std::size_t i = 0; i < seq.size(); ++i) {
       const auto frame = seq.read<pcl::PointXYZRGBA>(i);
       if (!frame.has_truth) throw finst::io::Error(seq.path(i).string() + ": no label field");
-      finst::LocationFrontEnd front_end;  // every frame on its own
-      const auto result = front_end.process(*frame.cloud);
-      // overlap[object][segment] over input points; segment 0 = background.
-      std::map<std::uint32_t, std::map<std::uint32_t, std::size_t>> overlap;
-      std::map<std::uint32_t, std::size_t> size;
-      for (std::size_t p = 0; p < frame.truth.size(); ++p) {
-        const std::uint32_t object = frame.truth[p] / 10;
-        if (object < 2) continue;
-        ++size[object];
-        ++overlap[object][result.labels[p]];
+      std::vector<std::uint32_t> object(frame.truth.size());
+      for (std::size_t p = 0; p < object.size(); ++p) object[p] = frame.truth[p] / 10 >= 2 ? frame.truth[p] / 10 : 0;
+      std::array<std::vector<std::uint32_t>, kMethods.size()> labels;
+      for (std::size_t m = 0; m < 2; ++m) {
+        finst::FrontEndParams params;
+        params.segmentation = m == 0 ? finst::Segmentation::euclidean : finst::Segmentation::convex;
+        finst::LocationFrontEnd front_end(params);  // every frame on its own
+        const auto t0 = clock::now();
+        const auto result = front_end.process(*frame.cloud);
+        const auto t1 = clock::now();
+        ms[m] += finst::detail::ms_between(t0, t1);
+        labels[m] = result.labels;
+        if (m == 0) {
+          labels[2] = finst::testing::lccp_labels(*frame.cloud, result);
+          ms[2] += finst::detail::ms_between(t1, clock::now()) + finst::detail::ms_between(t0, t1);
+        }
       }
       const std::string cat = category(i);
-      if (!tally.count(cat)) order.push_back(cat);
-      Tally& t = tally[cat];
-      ++t.frames;
-      for (const auto& [object, by_segment] : overlap) {
-        ++t.objects;
-        // Segments holding ≥ 10 % of the object's points.
-        std::vector<std::uint32_t> holding;
-        for (const auto& [segment, n] : by_segment)
-          if (segment != 0 && n * 10 >= size[object]) holding.push_back(segment);
-        bool merged = false;
-        for (const std::uint32_t segment : holding)
-          for (const auto& [other, other_by_segment] : overlap) {
-            if (other == object) continue;
-            const auto it = other_by_segment.find(segment);
-            if (it != other_by_segment.end() && it->second * 10 >= size[other]) merged = true;
-          }
-        if (holding.empty())
-          ++t.missed;
-        else if (merged)
-          ++t.merged;
-        else if (holding.size() >= 2)
-          ++t.split;
-        else
-          ++t.correct;
-      }
+      if (!rows.count(cat)) order.push_back(cat);
+      Row& row = rows[cat];
+      ++row.frames;
+      for (std::size_t m = 0; m < kMethods.size(); ++m) row.score[m] += finst::eval::score_segmentation(object, labels[m]);
     }
-    std::printf("| category | frames | objects | correct | merged | split | missed |\n");
-    std::printf("|---|---|---|---|---|---|---|\n");
-    Tally all;
+    std::printf("correct / merged / split / missed of the truth objects\n\n| category | frames | objects |");
+    for (const char* m : kMethods) std::printf(" %s |", m);
+    std::printf("\n|---|---|---|");
+    for (std::size_t m = 0; m < kMethods.size(); ++m) std::printf("---|");
+    std::printf("\n");
+    Row all;
     for (const auto& cat : order) {
-      const Tally& t = tally[cat];
-      std::printf("| %s | %d | %d | %d | %d | %d | %d |\n", cat.c_str(), t.frames, t.objects, t.correct, t.merged,
-                  t.split, t.missed);
-      all.frames += t.frames, all.objects += t.objects, all.correct += t.correct;
-      all.merged += t.merged, all.split += t.split, all.missed += t.missed;
+      const Row& row = rows[cat];
+      std::printf("| %s | %d | %d |", cat.c_str(), row.frames, row.score[0].objects);
+      for (const auto& s : row.score) print_cell(s);
+      std::printf("\n");
+      all.frames += row.frames;
+      for (std::size_t m = 0; m < kMethods.size(); ++m) all.score[m] += row.score[m];
     }
-    std::printf("| all | %d | %d | %d | %d | %d | %d |\n", all.frames, all.objects, all.correct, all.merged, all.split,
-                all.missed);
+    std::printf("| all | %d | %d |", all.frames, all.score[0].objects);
+    for (const auto& s : all.score) print_cell(s);
+    std::printf("\n\nmean ms per frame (one fresh front end per frame; LCCP includes the front end it starts from):");
+    for (std::size_t m = 0; m < kMethods.size(); ++m)
+      std::printf(" %s %.1f", kMethods[m], ms[m] / static_cast<double>(std::max<std::size_t>(1, seq.size())));
+    std::printf("\n");
   } catch (const std::exception& e) {
     std::fprintf(stderr, "finst_mosd_segmentation: %s\n", e.what());
     return 1;

@@ -5,7 +5,7 @@ include(GoogleTest)
 # finst_core_tests: Eigen-only modules. finst_pcl_tests: PCL adaptors and I/O.
 add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp test_pmota.cpp test_imft.cpp test_gmm.cpp
   test_gmm_registration.cpp test_gaussian_sum_filter.cpp test_rng.cpp test_ambiguity.cpp
-  test_footprint.cpp test_parameter_table.cpp test_rectification.cpp test_voxel_grid.cpp)
+  test_footprint.cpp test_parameter_table.cpp test_rectification.cpp test_voxel_grid.cpp test_convex_segmentation.cpp)
 target_link_libraries(finst_core_tests PRIVATE finst::finst GTest::gtest_main)
 finst_target_warnings(finst_core_tests)
 gtest_discover_tests(finst_core_tests DISCOVERY_TIMEOUT 60)

@@ -8,6 +8,7 @@
 // workspace centre and the table plane between frames.
 #pragma once
 
+#include "finst/convex_segmentation.hpp"
 #include "finst/euclidean_clustering.hpp"
 #include "finst/footprint.hpp"
 #include "finst/gaussian.hpp"
@@ -22,6 +23,7 @@
 #include <chrono>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace finst {
@@ -56,17 +58,37 @@ struct BandRecovery {
   }
 };
 
+/// How the voxels above the table become segments.
+enum class Segmentation {
+  euclidean,  ///< connected components within the clustering tolerance (the paper's, PCL's)
+  convex,     ///< those components cut at their concave creases (convex_segmentation.hpp)
+};
+
+inline const char* to_string(Segmentation s) { return s == Segmentation::convex ? "convex" : "euclidean"; }
+
+/// "euclidean" or "convex"; throws std::invalid_argument otherwise.
+inline Segmentation parse_segmentation(const std::string& name) {
+  if (name == "euclidean") return Segmentation::euclidean;
+  if (name == "convex") return Segmentation::convex;
+  throw std::invalid_argument("unknown segmentation '" + name + "' (available: euclidean, convex)");
+}
+
 struct FrontEndParams {
   Workspace workspace;
   float leaf = 0.01f;  ///< [m] voxel size (the paper: 10 mm)
   PlaneParams plane;
+  Segmentation segmentation = Segmentation::euclidean;
   ClusteringParams clustering;
+  ConvexParams convex;  ///< used by Segmentation::convex
   BandRecovery band;
   void validate() const {
     workspace.validate();
     if (!(leaf > 0) || !std::isfinite(leaf)) throw std::invalid_argument("finst::FrontEndParams: leaf must be > 0");
     plane.validate();
+    if (segmentation != Segmentation::euclidean && segmentation != Segmentation::convex)
+      throw std::invalid_argument("finst::FrontEndParams: unknown segmentation");
     clustering.validate();
+    convex.validate();
     band.validate();
   }
 };
@@ -93,7 +115,7 @@ struct FrontEndTimings {
   double workspace_ms = 0;  ///< finding the workspace centre (first frame only)
   double voxel_ms = 0;      ///< crop to the workspace and voxel grid, one pass
   double plane_ms = 0;      ///< table plane and the voxels above it
-  double cluster_ms = 0;    ///< Euclidean clustering
+  double cluster_ms = 0;    ///< Euclidean clustering (and, by shape, the normals and convex regions)
   double segment_ms = 0;    ///< Gaussians and the labels of every input point
   double total_ms = 0;
 };
@@ -161,7 +183,14 @@ class LocationFrontEnd {
       for (std::size_t v = 0; v < f.voxels.size(); ++v) f.object_voxels.push_back(static_cast<int>(v));
     }
     const auto t3 = clock::now();
-    const Clusters clusters = euclidean_clusters(f.voxels.centroids_of(f.object_voxels), params_.clustering);
+    Clusters clusters = euclidean_clusters(f.voxels.centroids_of(f.object_voxels), params_.clustering);
+    if (params_.segmentation == Segmentation::convex) {
+      const auto normals = params_.convex.normals.from_points
+                               ? voxel_point_normals(cloud, f.voxels, f.object_voxels, sensor_.eye(), params_.convex.normals)
+                               : voxel_normals(f.voxels, f.object_voxels, sensor_.eye(), params_.convex.normals);
+      clusters.clusters = convex_regions(f.voxels, f.object_voxels, normals, clusters.clusters, params_.convex,
+                                         cells_within(params_.clustering.tolerance, params_.leaf));
+    }
     const auto t4 = clock::now();
     // Segment of every voxel (0 = none), then the input points of every segment.
     std::vector<std::uint32_t> voxel_segment(f.voxels.size(), 0);

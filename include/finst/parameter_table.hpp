@@ -20,7 +20,7 @@ template <typename T>
 constexpr bool is_parameter_section_v =
     std::is_same_v<T, IndividuatorConfig> || std::is_same_v<T, SensorParams> || std::is_same_v<T, FrontEndParams> ||
     std::is_same_v<T, Workspace> || std::is_same_v<T, PlaneParams> || std::is_same_v<T, ClusteringParams> ||
-    std::is_same_v<T, BandRecovery> || std::is_same_v<T, RectificationParams> || std::is_same_v<T, AmbiguityParams> ||
+    std::is_same_v<T, ConvexParams> || std::is_same_v<T, NormalParams> || std::is_same_v<T, BandRecovery> || std::is_same_v<T, RectificationParams> || std::is_same_v<T, AmbiguityParams> ||
     std::is_same_v<T, GmmParams> || std::is_same_v<T, RegistrationParams> || std::is_same_v<T, GsfParams> ||
     std::is_same_v<T, ImftParams>;
 
@@ -36,7 +36,8 @@ void for_each_field(S& s, Visit&& v) {
   } else if constexpr (std::is_same_v<T, SensorParams>) {
     v("viewpoint", s.viewpoint);
   } else if constexpr (std::is_same_v<T, FrontEndParams>) {
-    v("workspace", s.workspace), v("leaf", s.leaf), v("plane", s.plane), v("clustering", s.clustering), v("band", s.band);
+    v("workspace", s.workspace), v("leaf", s.leaf), v("plane", s.plane), v("segmentation", s.segmentation);
+    v("clustering", s.clustering), v("convex", s.convex), v("band", s.band);
   } else if constexpr (std::is_same_v<T, Workspace>) {
     v("centre", s.centre), v("radius", s.radius), v("box_min", s.box_min), v("box_max", s.box_max);
   } else if constexpr (std::is_same_v<T, PlaneParams>) {
@@ -44,6 +45,11 @@ void for_each_field(S& s, Visit&& v) {
     v("min_inlier_fraction", s.min_inlier_fraction), v("min_inliers", s.min_inliers), v("reuse_fraction", s.reuse_fraction);
   } else if constexpr (std::is_same_v<T, ClusteringParams>) {
     v("tolerance", s.tolerance), v("min_size", s.min_size), v("max_size", s.max_size);
+  } else if constexpr (std::is_same_v<T, ConvexParams>) {
+    v("normals", s.normals), v("concavity_deg", s.concavity_deg), v("sanity", s.sanity), v("min_region", s.min_region);
+    v("crease_deg", s.crease_deg);
+  } else if constexpr (std::is_same_v<T, NormalParams>) {
+    v("from_points", s.from_points), v("passes", s.passes), v("min_planarity", s.min_planarity);
   } else if constexpr (std::is_same_v<T, BandRecovery>) {
     v("enabled", s.enabled), v("height_margin", s.height_margin), v("footprint_margin", s.footprint_margin);
     v("edge_band", s.edge_band), v("edge_merge_deg", s.edge_merge_deg);

@@ -204,24 +204,29 @@ class VoxelNeighbours {
   /// The voxels v of `grid` for which `include(v)` holds.
   template <typename Include>
   VoxelNeighbours(const VoxelGrid& grid, Include&& include) {
+    std::vector<int> chosen;
     for (std::size_t v = 0; v < grid.size(); ++v)
-      if (include(v)) cells_.emplace_back(cell_key(grid.cells[v]), static_cast<int>(v));
-    std::sort(cells_.begin(), cells_.end());
+      if (include(v)) chosen.push_back(static_cast<int>(v));
+    build(grid, chosen);
   }
   /// The voxels of the list `voxels` for which `include(v)` holds.
   template <typename Include>
   VoxelNeighbours(const VoxelGrid& grid, const std::vector<int>& voxels, Include&& include) {
+    std::vector<int> chosen;
     for (const int v : voxels)
-      if (include(static_cast<std::size_t>(v))) cells_.emplace_back(cell_key(grid.cells[static_cast<std::size_t>(v)]), v);
-    std::sort(cells_.begin(), cells_.end());
+      if (include(static_cast<std::size_t>(v))) chosen.push_back(v);
+    build(grid, chosen);
   }
-  bool empty() const { return cells_.empty(); }
-  std::size_t size() const { return cells_.size(); }
+  bool empty() const { return size_ == 0; }
+  std::size_t size() const { return size_; }
   /// The indexed voxel in `cell`, or −1.
   int at(const Eigen::Vector3i& cell) const {
-    const std::uint64_t k = cell_key(cell);
-    const auto it = std::lower_bound(cells_.begin(), cells_.end(), std::make_pair(k, -1));
-    return it != cells_.end() && it->first == k ? it->second : -1;
+    if (!dense_.empty()) {
+      const Eigen::Vector3i c = cell - lo_;
+      if ((c.array() < 0).any() || (c.array() >= extent_).any()) return -1;
+      return dense_[static_cast<std::size_t>((c.z() * extent_.y() + c.y()) * extent_.x() + c.x())];
+    }
+    return table_.find(cell_key(cell));
   }
   /// Calls `visit(v)` for every indexed voxel v in the cube of cells within
   /// `reach` of `cell` on every axis (z, then y, then x outermost first).
@@ -244,7 +249,36 @@ class VoxelNeighbours {
   }
 
  private:
-  std::vector<std::pair<std::uint64_t, int>> cells_;  // (cell key, voxel), sorted
+  /// Boxes of at most this many cells are indexed densely (one load per
+  /// look-up, 8 MB at most); larger ones through the hash table.
+  static constexpr std::int64_t kMaxDenseCells = std::int64_t{1} << 21;
+  void build(const VoxelGrid& grid, const std::vector<int>& chosen) {
+    size_ = chosen.size();
+    if (chosen.empty()) return;
+    Eigen::Vector3i lo = grid.cells[static_cast<std::size_t>(chosen.front())], hi = lo;
+    for (const int v : chosen) {
+      lo = lo.cwiseMin(grid.cells[static_cast<std::size_t>(v)]);
+      hi = hi.cwiseMax(grid.cells[static_cast<std::size_t>(v)]);
+    }
+    const Eigen::Array<std::int64_t, 3, 1> extent = (hi - lo).cast<std::int64_t>().array() + 1;
+    if (extent.prod() <= kMaxDenseCells) {
+      lo_ = lo;
+      extent_ = extent.cast<int>();
+      dense_.assign(static_cast<std::size_t>(extent.prod()), -1);
+      for (const int v : chosen) {
+        const Eigen::Vector3i c = grid.cells[static_cast<std::size_t>(v)] - lo_;
+        dense_[static_cast<std::size_t>((c.z() * extent_.y() + c.y()) * extent_.x() + c.x())] = v;
+      }
+      return;
+    }
+    table_.reserve(2 * chosen.size());
+    for (const int v : chosen) table_.insert(cell_key(grid.cells[static_cast<std::size_t>(v)]), v);
+  }
+  std::size_t size_ = 0;
+  Eigen::Vector3i lo_ = Eigen::Vector3i::Zero();
+  Eigen::Array3i extent_ = Eigen::Array3i::Zero();
+  std::vector<int> dense_;  // per cell of the box [lo_, lo_ + extent_): its voxel, or −1
+  detail::CellTable table_{16};
 };
 
 /// How many cells a distance `tolerance` spans on a grid of `leaf`.

@@ -42,6 +42,7 @@ struct Cell {
 
 struct Options {
   std::string scenarios = "stacking,unstacking,occluding", seeds = "4,5,6", methods = "location,proposed,feature";
+  std::string segmentations;  // empty: the config's
   std::string config, json;
   int frames = 300;
   int objects = 3;
@@ -52,8 +53,20 @@ struct Options {
 struct Plan {
   std::vector<sim::ScenarioKind> kinds;
   std::vector<std::uint64_t> seeds;
-  std::vector<Method> methods;
+  /// One column per method and front end: every method with the first
+  /// segmentation, then with the next.
+  struct Column {
+    Method method;
+    Segmentation segmentation;
+  };
+  std::vector<Column> columns;
+  bool name_segmentation = false;  ///< more than one front end: the columns say which
   IndividuatorConfig base;
+  std::string name(std::size_t c) const {
+    std::string n = to_string(columns[c].method);
+    if (name_segmentation) n += std::string("/") + to_string(columns[c].segmentation);
+    return n;
+  }
 };
 
 Plan plan_of(const Options& o) {
@@ -75,15 +88,28 @@ Plan plan_of(const Options& o) {
       throw io::Error("--seeds: '" + s + "' is not a non-negative integer");
     }
   }
+  std::vector<Method> methods;
   for (const auto& m : split_list(o.methods)) {
     try {
-      p.methods.push_back(parse_method(m));
+      methods.push_back(parse_method(m));
     } catch (const std::invalid_argument& e) {
       throw io::Error(std::string("--methods: ") + e.what());
     }
   }
-  if (p.kinds.empty() || p.seeds.empty() || p.methods.empty()) throw io::Error("--scenarios, --seeds and --methods must not be empty");
+  if (p.kinds.empty() || p.seeds.empty() || methods.empty()) throw io::Error("--scenarios, --seeds and --methods must not be empty");
   if (!o.config.empty()) p.base = read_config_file(o.config);
+  std::vector<Segmentation> segmentations;
+  for (const auto& s : split_list(o.segmentations)) {
+    try {
+      segmentations.push_back(parse_segmentation(s));
+    } catch (const std::invalid_argument& e) {
+      throw io::Error(std::string("--segmentation: ") + e.what());
+    }
+  }
+  if (segmentations.empty()) segmentations.push_back(p.base.front_end.segmentation);
+  p.name_segmentation = segmentations.size() > 1;
+  for (const auto s : segmentations)
+    for (const auto m : methods) p.columns.push_back({m, s});
   return p;
 }
 
@@ -107,9 +133,10 @@ void run_seed(const Options& o, const Plan& plan, sim::ScenarioKind kind, std::u
   std::vector<eval::PmotaAccumulator> scores;
   eval::PmotaOptions po;
   if (!o.score_hand) po.ignore_labels.push_back(scenario.hand_label());
-  for (const auto m : plan.methods) {
+  for (const auto& column : plan.columns) {
     IndividuatorConfig c = plan.base;
-    c.method = m;
+    c.method = column.method;
+    c.front_end.segmentation = column.segmentation;
     runs.push_back(std::make_unique<Individuator<pcl::PointXYZRGBL>>(c));
     scores.emplace_back(po);
   }
@@ -124,7 +151,7 @@ void run_seed(const Options& o, const Plan& plan, sim::ScenarioKind kind, std::u
     scenario.render_frame(k, renderer, cloud);
     truth.resize(cloud.size());
     for (std::size_t i = 0; i < cloud.size(); ++i) truth[i] = cloud[i].label;
-    for (std::size_t m = 0; m < plan.methods.size(); ++m) {
+    for (std::size_t m = 0; m < plan.columns.size(); ++m) {
       const auto t0 = std::chrono::steady_clock::now();
       const FrameResult r = runs[m]->process(cloud);
       const auto t1 = std::chrono::steady_clock::now();
@@ -135,7 +162,7 @@ void run_seed(const Options& o, const Plan& plan, sim::ScenarioKind kind, std::u
     progress.update(k + 1, o.frames);
   }
   progress.finish();
-  for (std::size_t m = 0; m < plan.methods.size(); ++m) {
+  for (std::size_t m = 0; m < plan.columns.size(); ++m) {
     const auto s = scores[m].summary();
     for (const auto& f : s.per_frame)
       if (!std::isnan(f.pmota)) cells[m].pmota.values.push_back(f.pmota);
@@ -148,12 +175,13 @@ void run_seed(const Options& o, const Plan& plan, sim::ScenarioKind kind, std::u
 // A scenario's rows: printed, and appended to `out`.
 void print_rows(const Options& o, const Plan& plan, sim::ScenarioKind kind, const std::vector<Cell>& cells, const Cell& ceiling,
                 nlohmann::json& out) {
-  for (std::size_t m = 0; m < plan.methods.size(); ++m) {
+  for (std::size_t m = 0; m < plan.columns.size(); ++m) {
     const Cell& c = cells[m];
-    std::printf("%-11s %-9s %8.4f %7.4f %9.2f %8.2f %8.2f %6zu\n", sim::to_string(kind), to_string(plan.methods[m]), c.pmota.mean(),
+    std::printf("%-11s %-9s %8.4f %7.4f %9.2f %8.2f %8.2f %6zu\n", sim::to_string(kind), plan.name(m).c_str(), c.pmota.mean(),
                 c.pmota.stddev(), c.time_ms.mean(), c.time_ms.stddev(), c.time_ms.quantile(0.99), c.id_switches);
     out.push_back({{"scenario", sim::to_string(kind)},
-                   {"method", to_string(plan.methods[m])},
+                   {"method", to_string(plan.columns[m].method)},
+                   {"segmentation", to_string(plan.columns[m].segmentation)},
                    {"pmota_mean", c.pmota.mean()},
                    {"pmota_std", c.pmota.stddev()},
                    {"ms_mean", c.time_ms.mean()},
@@ -183,6 +211,10 @@ Runner add_bench(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--methods", o->methods, "Comma-separated methods: location, proposed, feature")
       ->capture_default_str();
+  app.add_option("--segmentation", o->segmentations,
+                 "Comma-separated front ends: euclidean, convex (default: the config file's, else euclidean); "
+                 "each method runs with each")
+      ->capture_default_str();
   app.add_option("--frames", o->frames, "Frames per sequence (>= 30)")->capture_default_str();
   app.add_option("--objects", o->objects, "Objects on the table (a scenario variation; unstacking needs >= 3)")
       ->check(CLI::Range(2, 8))
@@ -201,7 +233,7 @@ Runner add_bench(CLI::App& app) {
                 "method", "PMOTA", "std", "ms/frame", "std", "p99", "IDsw", plan.seeds.size(), o->frames, o->objects,
                 o->score_hand ? "scored" : "not scored");
     for (const auto kind : plan.kinds) {
-      std::vector<Cell> cells(plan.methods.size());
+      std::vector<Cell> cells(plan.columns.size());
       Cell ceiling;
       for (const auto seed : plan.seeds) run_seed(*o, plan, kind, seed, cells, ceiling);
       print_rows(*o, plan, kind, cells, ceiling, out);

@@ -38,6 +38,7 @@ const std::vector<std::pair<const char*, AmbiguityGate>>& names_of(AmbiguityGate
 }
 
 json to_json_value(Method m) { return to_string(m); }
+json to_json_value(Segmentation m) { return to_string(m); }
 json to_json_value(AmbiguityGate g) {
   for (const auto& [name, value] : names_of(g))
     if (value == g) return name;
@@ -58,6 +59,15 @@ std::optional<std::string> from_json_value(const json& v, Method& value) {
   if (!v.is_string()) return "must be a string";
   try {
     value = parse_method(v.get<std::string>());
+  } catch (const std::invalid_argument& e) {
+    return std::string(e.what());
+  }
+  return std::nullopt;
+}
+std::optional<std::string> from_json_value(const json& v, Segmentation& value) {
+  if (!v.is_string()) return "must be a string";
+  try {
+    value = parse_segmentation(v.get<std::string>());
   } catch (const std::invalid_argument& e) {
     return std::string(e.what());
   }

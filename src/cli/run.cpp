@@ -28,10 +28,12 @@ Eigen::Vector3f to_vector3f(const std::array<double, 3>& a) {
 
 // The configuration of a run: the file's (or the defaults), the method when
 // given, and the workspace a sequence.json names unless the file names one.
-IndividuatorConfig config_of(const std::string& file, const std::string& method, const std::string& input) {
+IndividuatorConfig config_of(const std::string& file, const std::string& method, const std::string& segmentation,
+                             const std::string& input) {
   IndividuatorConfig config;
   if (!file.empty()) config = read_config_file(file);
   if (!method.empty()) config.method = parse_method(method);  // only when given: the file's otherwise
+  if (!segmentation.empty()) config.front_end.segmentation = parse_segmentation(segmentation);
   const io::SequenceInfo info = io::read_sequence_info(input);
   if (info.workspace && !config.front_end.workspace.centre && !config.front_end.workspace.is_box()) {
     const auto& w = *info.workspace;
@@ -67,7 +69,7 @@ nlohmann::json summary(const Series& s) {
 
 Runner add_run(CLI::App& app) {
   struct Options {
-    std::string input, output, method, config, encoding = "binary_compressed";
+    std::string input, output, method, segmentation, config, encoding = "binary_compressed";
   };
   auto o = std::make_shared<Options>();
   app.add_option("--input", o->input, "Folder of PCD frames (any point type with x y z)")->required();
@@ -76,12 +78,15 @@ Runner add_run(CLI::App& app) {
   app.add_option("--method", o->method,
                  "Individuation method: proposed, location or feature (default: the config file's, else proposed)")
       ->check(CLI::IsMember({"proposed", "location", "feature"}));
+  app.add_option("--segmentation", o->segmentation,
+                 "Front end: euclidean or convex (default: the config file's front_end.segmentation, else euclidean)")
+      ->check(CLI::IsMember({"euclidean", "convex"}));
   app.add_option("--config", o->config, "JSON file with parameters (see docs/parameters.md); defaults otherwise");
   app.add_option("--encoding", o->encoding, "PCD encoding of the labelled frames")
       ->check(CLI::IsMember({"binary", "binary_compressed"}))
       ->capture_default_str();
   return [o] {
-    const IndividuatorConfig config = config_of(o->config, o->method, o->input);
+    const IndividuatorConfig config = config_of(o->config, o->method, o->segmentation, o->input);
     const io::PcdSequence seq(o->input);
     Individuator<pcl::PointXYZRGBA> individuator(config);
     io::prepare_output_folder(o->output, {o->input});
@@ -131,6 +136,7 @@ Runner add_run(CLI::App& app) {
                                 {"input", o->input},
                                 {"frames", seq.size()},
                                 {"method", to_string(config.method)},
+                                {"segmentation", to_string(config.front_end.segmentation)},
                                 {"parameters", config_to_json(config)},
                                 {"timing_ms",
                                  timing_ms}};

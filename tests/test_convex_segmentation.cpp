@@ -1,0 +1,288 @@
+// Tests of normals.hpp and convex_segmentation.hpp: the convexity predicate
+// on closed-form configurations; voxel normals on planes; hand-made scenes
+// of boxes, a cylinder, a dish and a board, sampled on the faces the eye
+// sees, whose objects are known; degenerate inputs with their defined result.
+#include "finst/convex_segmentation.hpp"
+#include "finst/euclidean_clustering.hpp"
+#include "finst/normals.hpp"
+#include "finst/voxel_grid.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <numeric>
+#include <vector>
+
+namespace {
+
+using V3 = Eigen::Vector3f;
+struct P {
+  float x, y, z;
+};
+
+const V3 kEye(-0.25f, -0.6f, 0.9f);  // above, in front and to the left of the scenes, z up
+
+TEST(ConvexConnection, ConvexEdgeJoinsConcaveEdgeCutsFlatJoins) {
+  const finst::ConvexParams p;
+  // A box edge: top face (normal +z) and front face (normal −y) meet at the
+  // line y = 0, z = 0; patches 1 cm inside each face.
+  EXPECT_TRUE(finst::convex_connection(V3(0, 0.01f, 0), V3(0, 0, 1), V3(0, 0, -0.01f), V3(0, -1, 0), p));
+  EXPECT_TRUE(finst::convex_connection(V3(0, 0, -0.01f), V3(0, -1, 0), V3(0, 0.01f, 0), V3(0, 0, 1), p));  // symmetric
+  // A crease: table-like face (normal +z, y > 0) meeting a wall rising at y = 0 facing −y... seen as a box on
+  // a box: the lower top (z = 0, y < 0, normal +z) meets the upper front face (y = 0, z > 0, normal −y).
+  EXPECT_FALSE(finst::convex_connection(V3(0, -0.01f, 0), V3(0, 0, 1), V3(0, 0, 0.01f), V3(0, -1, 0), p));
+  EXPECT_FALSE(finst::convex_connection(V3(0, 0, 0.01f), V3(0, -1, 0), V3(0, -0.01f, 0), V3(0, 0, 1), p));
+  // Flat: same normal, any offset along the surface.
+  EXPECT_TRUE(finst::convex_connection(V3(0, 0, 0), V3(0, 0, 1), V3(0.01f, 0, 0), V3(0, 0, 1), p));
+  // A gentle concave bend (normals 4° apart, under concavity_deg 5) joins; 6° does not.
+  const float a4 = 4.0f * 3.14159265f / 180.0f, a6 = 6.0f * 3.14159265f / 180.0f;
+  EXPECT_TRUE(finst::convex_connection(V3(0.01f, 0, 0), V3(-std::sin(a4), 0, std::cos(a4)), V3(0, 0, 0), V3(0, 0, 1), p));
+  EXPECT_FALSE(finst::convex_connection(V3(0.01f, 0, 0), V3(-std::sin(a6), 0, std::cos(a6)), V3(0, 0, 0), V3(0, 0, 1), p));
+  // ... and bent the other way it is convex at any angle.
+  EXPECT_TRUE(finst::convex_connection(V3(0.01f, 0, 0), V3(std::sin(a6), 0, std::cos(a6)), V3(0, 0, 0), V3(0, 0, 1), p));
+}
+
+TEST(ConvexConnection, SanityCriterionRejectsStepsAndNaNLeavesItToLocation) {
+  finst::ConvexParams p;
+  // Normals 60° apart whose crossing line (along x) is the direction between
+  // the patches: convex by sign, but no edge lies between them.
+  const float a = 60.0f * 3.14159265f / 180.0f;
+  const V3 ns(0, -std::sin(a), std::cos(a)), nt(0, 0, 1);
+  const V3 ps(0.01f, -0.0001f, 0), pt(0, 0, 0);  // d nearly along ns × nt = x
+  ASSERT_GT((ns - nt).dot(ps - pt), 0.0f);
+  EXPECT_FALSE(finst::convex_connection(ps, ns, pt, nt, p));
+  p.sanity = false;
+  EXPECT_TRUE(finst::convex_connection(ps, ns, pt, nt, p));
+  const V3 nan = V3::Constant(std::nanf(""));
+  EXPECT_TRUE(finst::convex_connection(ps, nan, pt, nt, p));
+  EXPECT_TRUE(finst::convex_connection(ps, ns, pt, nan, p));
+}
+
+// ---- scenes
+struct Box {
+  V3 lo, hi;
+  bool contains(const V3& q, float eps) const {
+    return (q.array() > lo.array() - eps).all() && (q.array() < hi.array() + eps).all();
+  }
+};
+
+struct Scene {
+  std::vector<P> points;
+  std::vector<int> object;  // per point
+};
+
+void add_point(Scene& s, const V3& q, int object) {
+  s.points.push_back({q.x(), q.y(), q.z()});
+  s.object.push_back(object);
+}
+
+// The faces of `box` (not its bottom) that the eye sees, sampled every 2 mm,
+// without the points inside another solid of the scene.
+void add_box(Scene& s, const Box& box, int object, const std::function<bool(const V3&)>& inside_other) {
+  const float step = 0.002f;
+  for (int axis = 0; axis < 3; ++axis)
+    for (int side = 0; side < 2; ++side) {
+      if (axis == 2 && side == 0) continue;  // on the table
+      V3 n = V3::Zero();
+      n[axis] = side ? 1.0f : -1.0f;
+      const float at = side ? box.hi[axis] : box.lo[axis];
+      const int u = (axis + 1) % 3, v = (axis + 2) % 3;
+      for (float a = box.lo[u] + step / 2; a < box.hi[u]; a += step)
+        for (float b = box.lo[v] + step / 2; b < box.hi[v]; b += step) {
+          V3 q;
+          q[axis] = at, q[u] = a, q[v] = b;
+          if (n.dot(kEye - q) <= 0 || inside_other(q)) continue;
+          add_point(s, q, object);
+        }
+    }
+}
+
+Scene boxes(const std::vector<Box>& list) {
+  Scene s;
+  for (std::size_t i = 0; i < list.size(); ++i)
+    add_box(s, list[i], static_cast<int>(i), [&](const V3& q) {
+      for (std::size_t j = 0; j < list.size(); ++j)
+        if (j != i && list[j].contains(q, 1e-4f)) return true;
+      return false;
+    });
+  return s;
+}
+
+struct Segmented {
+  std::vector<std::vector<int>> regions;  // voxel lists
+  finst::VoxelGrid grid;
+  std::vector<int> voxel_object;  // per voxel: the object of all its points, −1 for a voxel of two (on a crease)
+};
+
+Segmented segment(const Scene& s, const finst::ConvexParams& params = {}) {
+  Segmented out;
+  std::vector<int> all(s.points.size());
+  std::iota(all.begin(), all.end(), 0);
+  out.grid = finst::voxelize(s.points, all, 0.01f);
+  std::vector<int> voxels(out.grid.size());
+  std::iota(voxels.begin(), voxels.end(), 0);
+  const auto clusters = finst::euclidean_clusters(out.grid.centroids, finst::ClusteringParams{});
+  const auto normals = finst::voxel_point_normals(s.points, out.grid, voxels, kEye, params.normals);
+  out.regions = finst::convex_regions(out.grid, voxels, normals, clusters.clusters, params, 2);
+  std::vector<std::map<int, int>> votes(out.grid.size());
+  for (std::size_t k = 0; k < out.grid.points.size(); ++k) ++votes[static_cast<std::size_t>(out.grid.voxel_of[k])][s.object[static_cast<std::size_t>(out.grid.points[k])]];
+  for (const auto& v : votes) out.voxel_object.push_back(v.size() == 1 ? v.begin()->first : -1);
+  return out;
+}
+
+// `objects` regions, one per object: of the voxels that hold one object
+// only, at least `share` of each object's in its region, and at least
+// `share` of each region's of its object (a voxel on the crease holds both
+// objects' points and may go either way).
+void expect_objects(const Segmented& r, int objects, double share = 0.95) {
+  ASSERT_EQ(static_cast<int>(r.regions.size()), objects);
+  std::vector<int> object_size(static_cast<std::size_t>(objects), 0);
+  for (const int o : r.voxel_object)
+    if (o >= 0) ++object_size[static_cast<std::size_t>(o)];
+  std::vector<bool> matched(static_cast<std::size_t>(objects), false);
+  for (const auto& region : r.regions) {
+    std::vector<int> count(static_cast<std::size_t>(objects), 0);
+    int pure = 0;
+    for (const int v : region) {
+      const int o = r.voxel_object[static_cast<std::size_t>(v)];
+      if (o >= 0) ++count[static_cast<std::size_t>(o)], ++pure;
+    }
+    const auto best = static_cast<std::size_t>(std::max_element(count.begin(), count.end()) - count.begin());
+    EXPECT_GE(count[best], share * pure) << "a region of " << region.size() << " voxels mixes objects";
+    EXPECT_GE(count[best], share * object_size[best]) << "object " << best << " is cut";
+    matched[best] = true;
+  }
+  for (int o = 0; o < objects; ++o) EXPECT_TRUE(matched[static_cast<std::size_t>(o)]) << "object " << o << " has no region";
+}
+
+TEST(ConvexRegions, TwoTouchingBoxesSideBySideAreTwo) {
+  expect_objects(segment(boxes({{V3(-0.10f, 0, 0), V3(0, 0.10f, 0.10f)}, {V3(0, 0.03f, 0), V3(0.10f, 0.13f, 0.15f)}})), 2);
+}
+
+// Known failure of the current convex front end (issue #20 stays open): the
+// lower box comes out in two regions (3 in all).
+TEST(ConvexRegions, DISABLED_ABoxOnALargerBoxIsTwo) {
+  expect_objects(segment(boxes({{V3(-0.10f, 0, 0), V3(0.10f, 0.20f, 0.08f)}, {V3(-0.04f, 0.05f, 0.08f), V3(0.04f, 0.13f, 0.14f)}})), 2);
+}
+
+TEST(ConvexRegions, ABoxOnABoxSetBackIsTwo) {
+  // The upper box 2 cm narrower and set back by 4 cm: its front and side
+  // faces rise from the lower top, a concave crease all along. (Flush side
+  // faces would be one plane: no shape cue can cut there.)
+  expect_objects(segment(boxes({{V3(-0.06f, 0, 0), V3(0.06f, 0.12f, 0.07f)}, {V3(-0.04f, 0.04f, 0.07f), V3(0.04f, 0.16f, 0.14f)}})), 2);
+}
+
+TEST(ConvexRegions, ASingleBoxIsOneItsFacesNeverCut) {
+  const auto r = segment(boxes({{V3(-0.07f, 0, 0), V3(0.07f, 0.10f, 0.12f)}}));
+  ASSERT_EQ(r.regions.size(), 1u);
+  EXPECT_EQ(r.regions[0].size(), r.grid.size());
+}
+
+TEST(ConvexRegions, AThinBoardOnTheTableIsOne) {
+  const auto r = segment(boxes({{V3(-0.10f, 0, 0), V3(0.10f, 0.20f, 0.015f)}}));
+  ASSERT_EQ(r.regions.size(), 1u);
+  EXPECT_EQ(r.regions[0].size(), r.grid.size());
+}
+
+// Known failure of the current convex front end (issue #20 stays open): the
+// cylinder and the box come out as one region.
+TEST(ConvexRegions, DISABLED_ACylinderLyingAgainstABoxIsTwo) {
+  // Box x ∈ [0, 0.1]; a cylinder of radius 4 cm along y, lying on the table
+  // and touching the box's face x = 0.
+  const Box box{V3(0, 0, 0), V3(0.10f, 0.12f, 0.10f)};
+  const float r = 0.04f;
+  const V3 axis_at(-r, 0, r);
+  Scene s;
+  add_box(s, box, 0, [&](const V3& q) { return (V3(q.x(), 0, q.z()) - V3(axis_at.x(), 0, axis_at.z())).norm() < r - 1e-4f; });
+  for (float y = 0.001f; y < 0.12f; y += 0.002f)
+    for (float t = 0; t < 6.2831853f; t += 0.002f / r) {
+      const V3 n(std::cos(t), 0, std::sin(t));
+      const V3 q = axis_at + r * n + V3(0, y, 0);
+      if (q.z() < 0.002f || n.dot(kEye - q) <= 0 || box.contains(q, 1e-4f)) continue;
+      add_point(s, q, 1);
+    }
+  expect_objects(segment(s), 2);
+}
+
+TEST(ConvexRegions, AConcaveDishIsOneObject) {
+  // The inside of a spherical cap (radius 12 cm, 6 cm deep) seen from above:
+  // concave everywhere, gently (≈5° between neighbouring voxels).
+  Scene s;
+  const float R = 0.12f;
+  const V3 centre(0, 0.05f, 0.12f);
+  for (float x = -0.1f; x <= 0.1f; x += 0.002f)
+    for (float y = -0.05f; y <= 0.15f; y += 0.002f) {
+      const float dx = x - centre.x(), dy = y - centre.y();
+      if (dx * dx + dy * dy > 0.0081f) continue;  // rim at 9 cm from the axis
+      add_point(s, V3(x, y, centre.z() - std::sqrt(R * R - dx * dx - dy * dy)), 0);
+    }
+  const auto r = segment(s);
+  ASSERT_EQ(r.regions.size(), 1u);
+  EXPECT_EQ(r.regions[0].size(), r.grid.size());
+}
+
+TEST(ConvexRegions, DegenerateInputsHaveDefinedResults) {
+  finst::VoxelGrid grid;
+  grid.leaf = 0.01f;
+  // No voxels: no normals, no regions.
+  EXPECT_TRUE(finst::voxel_normals(grid, {}, kEye).empty());
+  EXPECT_TRUE(finst::convex_regions(grid, {}, {}, {}, finst::ConvexParams{}).empty());
+  // One voxel: no normal (NaN); a cluster of it is one region.
+  grid.centroids = {V3(0.005f, 0.005f, 0.005f)};
+  grid.cells = {Eigen::Vector3i(0, 0, 0)};
+  grid.counts = {1};
+  const auto one = finst::voxel_normals(grid, {0}, kEye);
+  ASSERT_EQ(one.size(), 1u);
+  EXPECT_FALSE(one[0].allFinite());
+  EXPECT_EQ(finst::convex_regions(grid, {0}, one, {{0}}, finst::ConvexParams{}), (std::vector<std::vector<int>>{{0}}));
+  // A line of voxels: no surface, no normals; location decides — one region.
+  grid = {};
+  for (int i = 0; i < 40; ++i) {
+    grid.centroids.push_back(V3(0.01f * static_cast<float>(i) + 0.005f, 0.005f, 0.005f));
+    grid.cells.emplace_back(i, 0, 0);
+    grid.counts.push_back(1);
+  }
+  std::vector<int> line(40);
+  std::iota(line.begin(), line.end(), 0);
+  const auto normals = finst::voxel_normals(grid, line, kEye);
+  for (const auto& n : normals) EXPECT_FALSE(n.allFinite());
+  const auto regions = finst::convex_regions(grid, line, normals, {line}, finst::ConvexParams{});
+  ASSERT_EQ(regions.size(), 1u);
+  EXPECT_EQ(regions[0], line);
+  // Voxels in no cluster are in no region; a wrong normal count is an error.
+  EXPECT_TRUE(finst::convex_regions(grid, line, normals, {}, finst::ConvexParams{}).empty());
+  EXPECT_THROW(finst::convex_regions(grid, line, {}, {line}, finst::ConvexParams{}), std::invalid_argument);
+  finst::ConvexParams bad;
+  bad.normals.passes = 9;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = {};
+  bad.concavity_deg = std::nanf("");
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+}
+
+TEST(VoxelNormals, APlaneGivesItsNormalTurnedToTheEye) {
+  Scene s;
+  const V3 n = V3(0.3f, -0.2f, 1.0f).normalized();
+  const V3 u = n.unitOrthogonal(), w = n.cross(u);
+  for (float a = -0.05f; a <= 0.05f; a += 0.002f)
+    for (float b = -0.05f; b <= 0.05f; b += 0.002f) add_point(s, V3(0, 0.1f, 0.2f) + a * u + b * w, 0);
+  std::vector<int> all(s.points.size());
+  std::iota(all.begin(), all.end(), 0);
+  const auto grid = finst::voxelize(s.points, all, 0.01f);
+  std::vector<int> voxels(grid.size());
+  std::iota(voxels.begin(), voxels.end(), 0);
+  for (const bool from_points : {true, false}) {
+    finst::NormalParams p;
+    p.from_points = from_points;
+    p.passes = from_points ? 1 : 2;
+    const auto normals = from_points ? finst::voxel_point_normals(s.points, grid, voxels, kEye, p) : finst::voxel_normals(grid, voxels, kEye, p);
+    for (const auto& m : normals) {
+      ASSERT_TRUE(m.allFinite());
+      EXPECT_GT(m.dot(n), 0.999f);  // n faces the eye: (eye − p)·n > 0 here
+    }
+  }
+}
+
+}  // namespace
