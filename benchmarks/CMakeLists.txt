@@ -14,6 +14,7 @@ add_executable(finst_bench_front_end bench_front_end.cpp)
 target_link_libraries(finst_bench_front_end PRIVATE finst::finst benchmark::benchmark_main
   pcl_filters pcl_sample_consensus pcl_search pcl_kdtree pcl_segmentation)
 target_compile_definitions(finst_bench_front_end PRIVATE FINST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")
+target_include_directories(finst_bench_front_end PRIVATE "${PROJECT_SOURCE_DIR}/tests")  # the LCCP baseline
 finst_target_warnings(finst_bench_front_end)
 
 add_executable(finst_bench_pipeline bench_pipeline.cpp)

@@ -6,6 +6,8 @@
 //   build/release/benchmarks/finst_bench_front_end
 // Counters: clusters = mean clusters per frame; identical = 1 when finst's
 // clusters equal PCL's as sets on every frame of the set.
+#include "lccp_baseline.hpp"
+
 #include "finst/io/pcd_sequence.hpp"
 #include "finst/location_front_end.hpp"
 #include "finst/sim/scenario.hpp"
@@ -199,14 +201,17 @@ void BM_Finst_FrontEnd_WithBand(benchmark::State& state) {
   state.SetLabel(dataset_name(static_cast<int>(state.range(0))));
 }
 
-// finst in a stream: consecutive synthetic frames, the table plane reused.
+// finst in a stream: consecutive synthetic frames, the table plane reused;
+// range(0): 0 Euclidean, 1 convex segmentation.
 void BM_Finst_FrontEnd_Stream(benchmark::State& state) {
   finst::sim::ScenarioConfig c;
   c.seed = 3;
   const finst::sim::Scenario s(c);
   std::vector<pcl::PointCloud<pcl::PointXYZRGBL>> frames;
   for (int k = 120; k < 150; ++k) frames.push_back(s.render_frame(k));
-  finst::LocationFrontEnd fe;
+  finst::FrontEndParams params;
+  params.segmentation = state.range(0) == 0 ? finst::Segmentation::euclidean : finst::Segmentation::convex;
+  finst::LocationFrontEnd fe(params);
   fe.process(frames[0]);
   std::size_t k = 0;
   double ws = 0, vox = 0, plane = 0, cl = 0, seg = 0;
@@ -222,6 +227,42 @@ void BM_Finst_FrontEnd_Stream(benchmark::State& state) {
   state.counters["plane_ms"] = plane / n;
   state.counters["cluster_ms"] = cl / n;
   state.counters["segment_ms"] = seg / n;
+  state.SetLabel(finst::to_string(params.segmentation));
+}
+
+// Segmentation by shape on the real frames, band recovery on (the defaults):
+// range(0) = 0 finst Euclidean, 1 finst convex, 2 PCL's supervoxels + LCCP
+// on the points finst's Euclidean front end keeps (tests/lccp_baseline.hpp:
+// the LCCP chain's time is that front end's plus LCCP's); range(1) = 0 a
+// fresh front end per frame, 1 one front end through all frames (LCCP has
+// no state to keep: fresh only).
+void BM_Shape(benchmark::State& state) {
+  const Dataset& d = dataset(1);
+  if (skip_if_empty(state, d)) return;
+  const int method = static_cast<int>(state.range(0));
+  const bool stream = state.range(1) == 1;
+  finst::FrontEndParams params;
+  params.segmentation = method == 1 ? finst::Segmentation::convex : finst::Segmentation::euclidean;
+  finst::LocationFrontEnd kept(params);
+  std::size_t k = 0, segments = 0;
+  for (auto _ : state) {
+    if (stream) {
+      segments += kept.process(*d.frames[k]).segments.size();
+    } else {
+      finst::LocationFrontEnd fe(params);
+      const auto f = fe.process(*d.frames[k]);
+      if (method == 2) {
+        const auto labels = finst::testing::lccp_labels(*d.frames[k], f);
+        segments += std::set<std::uint32_t>(labels.begin(), labels.end()).size() - 1;
+      } else {
+        segments += f.segments.size();
+      }
+    }
+    k = (k + 1) % d.frames.size();
+  }
+  state.counters["segments"] = static_cast<double>(segments) / static_cast<double>(state.iterations());
+  static const char* names[] = {"finst euclidean", "finst convex", "pcl lccp"};
+  state.SetLabel(std::string(names[method]) + (stream ? " in-stream" : " fresh"));
 }
 
 // ---- stage by stage, on the same inputs
@@ -311,7 +352,8 @@ void BM_Stage_Cluster(benchmark::State& state) {
 BENCHMARK(BM_Pcl_Chain)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Finst_FrontEnd)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Finst_FrontEnd_WithBand)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Finst_FrontEnd_Stream)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Finst_FrontEnd_Stream)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Shape)->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Crop)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Voxel)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Plane)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);

@@ -71,9 +71,21 @@ struct Box {
 struct Scene {
   std::vector<P> points;
   std::vector<int> object;  // per point
+  std::vector<std::function<bool(const V3&)>> solids;  // strictly inside each object
+  // Whether the ray from q to the eye passes through a solid (2 mm steps,
+  // from 3 mm off the surface): a depth camera does not see q then.
+  bool hidden(const V3& q) const {
+    const V3 d = kEye - q;
+    const float length = d.norm();
+    for (float t = 0.003f; t < length; t += 0.002f)
+      for (const auto& inside : solids)
+        if (inside(q + (t / length) * d)) return true;
+    return false;
+  }
 };
 
 void add_point(Scene& s, const V3& q, int object) {
+  if (s.hidden(q)) return;
   s.points.push_back({q.x(), q.y(), q.z()});
   s.object.push_back(object);
 }
@@ -101,6 +113,7 @@ void add_box(Scene& s, const Box& box, int object, const std::function<bool(cons
 
 Scene boxes(const std::vector<Box>& list) {
   Scene s;
+  for (const auto& b : list) s.solids.push_back([b](const V3& q) { return b.contains(q, -1e-4f); });
   for (std::size_t i = 0; i < list.size(); ++i)
     add_box(s, list[i], static_cast<int>(i), [&](const V3& q) {
       for (std::size_t j = 0; j < list.size(); ++j)
@@ -113,10 +126,11 @@ Scene boxes(const std::vector<Box>& list) {
 struct Segmented {
   std::vector<std::vector<int>> regions;  // voxel lists
   finst::VoxelGrid grid;
-  std::vector<int> voxel_object;  // per voxel: the object of all its points, −1 for a voxel of two (on a crease)
+  std::vector<int> voxel_object;  // per voxel: the object of all its points, −1 at a contact (see segment)
 };
 
-Segmented segment(const Scene& s, const finst::ConvexParams& params = {}) {
+// `colour_of[o]`: the colour of object o's points (none: shape alone).
+Segmented segment(const Scene& s, const finst::ConvexParams& params = {}, const std::vector<V3>& colour_of = {}) {
   Segmented out;
   std::vector<int> all(s.points.size());
   std::iota(all.begin(), all.end(), 0);
@@ -125,17 +139,32 @@ Segmented segment(const Scene& s, const finst::ConvexParams& params = {}) {
   std::iota(voxels.begin(), voxels.end(), 0);
   const auto clusters = finst::euclidean_clusters(out.grid.centroids, finst::ClusteringParams{});
   const auto normals = finst::voxel_point_normals(s.points, out.grid, voxels, kEye, params.normals);
-  out.regions = finst::convex_regions(out.grid, voxels, normals, clusters.clusters, params, 2);
+  std::vector<V3> colours;
+  if (!colour_of.empty()) {
+    colours.assign(out.grid.size(), V3::Zero());
+    for (std::size_t k = 0; k < out.grid.points.size(); ++k)
+      colours[static_cast<std::size_t>(out.grid.voxel_of[k])] +=
+          colour_of[static_cast<std::size_t>(s.object[static_cast<std::size_t>(out.grid.points[k])])] /
+          static_cast<float>(out.grid.counts[static_cast<std::size_t>(out.grid.voxel_of[k])]);
+  }
+  out.regions = finst::convex_regions(out.grid, voxels, normals, clusters.clusters, params, 2, colours);
   std::vector<std::map<int, int>> votes(out.grid.size());
   for (std::size_t k = 0; k < out.grid.points.size(); ++k) ++votes[static_cast<std::size_t>(out.grid.voxel_of[k])][s.object[static_cast<std::size_t>(out.grid.points[k])]];
-  for (const auto& v : votes) out.voxel_object.push_back(v.size() == 1 ? v.begin()->first : -1);
+  // A voxel within one cell of another object's points is at the contact:
+  // its normal, from the 3×3×3 cells around it, sees both, and either side
+  // is right for it.
+  std::vector<std::map<int, int>> near(out.grid.size());
+  for (std::size_t v = 0; v < out.grid.size(); ++v)
+    for (std::size_t u = 0; u < out.grid.size(); ++u)
+      if ((out.grid.cells[u] - out.grid.cells[v]).cwiseAbs().maxCoeff() <= 1)
+        for (const auto& [o, n] : votes[u]) near[v][o] += n;
+  for (const auto& v : near) out.voxel_object.push_back(v.size() == 1 ? v.begin()->first : -1);
   return out;
 }
 
-// `objects` regions, one per object: of the voxels that hold one object
-// only, at least `share` of each object's in its region, and at least
-// `share` of each region's of its object (a voxel on the crease holds both
-// objects' points and may go either way).
+// `objects` regions, one per object: of the voxels away from the contact,
+// at least `share` of each object's in its region, and at least `share` of
+// each region's of its object.
 void expect_objects(const Segmented& r, int objects, double share = 0.95) {
   ASSERT_EQ(static_cast<int>(r.regions.size()), objects);
   std::vector<int> object_size(static_cast<std::size_t>(objects), 0);
@@ -161,9 +190,7 @@ TEST(ConvexRegions, TwoTouchingBoxesSideBySideAreTwo) {
   expect_objects(segment(boxes({{V3(-0.10f, 0, 0), V3(0, 0.10f, 0.10f)}, {V3(0, 0.03f, 0), V3(0.10f, 0.13f, 0.15f)}})), 2);
 }
 
-// Known failure of the current convex front end (issue #20 stays open): the
-// lower box comes out in two regions (3 in all).
-TEST(ConvexRegions, DISABLED_ABoxOnALargerBoxIsTwo) {
+TEST(ConvexRegions, ABoxOnALargerBoxIsTwo) {
   expect_objects(segment(boxes({{V3(-0.10f, 0, 0), V3(0.10f, 0.20f, 0.08f)}, {V3(-0.04f, 0.05f, 0.08f), V3(0.04f, 0.13f, 0.14f)}})), 2);
 }
 
@@ -194,8 +221,12 @@ TEST(ConvexRegions, DISABLED_ACylinderLyingAgainstABoxIsTwo) {
   const Box box{V3(0, 0, 0), V3(0.10f, 0.12f, 0.10f)};
   const float r = 0.04f;
   const V3 axis_at(-r, 0, r);
+  const auto in_cylinder = [&](const V3& q, float eps) {
+    return q.y() > -eps && q.y() < 0.12f + eps && (V3(q.x(), 0, q.z()) - V3(axis_at.x(), 0, axis_at.z())).norm() < r + eps;
+  };
   Scene s;
-  add_box(s, box, 0, [&](const V3& q) { return (V3(q.x(), 0, q.z()) - V3(axis_at.x(), 0, axis_at.z())).norm() < r - 1e-4f; });
+  s.solids = {[&](const V3& q) { return box.contains(q, -1e-4f); }, [&](const V3& q) { return in_cylinder(q, -1e-4f); }};
+  add_box(s, box, 0, [&](const V3& q) { return in_cylinder(q, -1e-4f); });
   for (float y = 0.001f; y < 0.12f; y += 0.002f)
     for (float t = 0; t < 6.2831853f; t += 0.002f / r) {
       const V3 n(std::cos(t), 0, std::sin(t));
@@ -221,6 +252,62 @@ TEST(ConvexRegions, AConcaveDishIsOneObject) {
   const auto r = segment(s);
   ASSERT_EQ(r.regions.size(), 1u);
   EXPECT_EQ(r.regions[0].size(), r.grid.size());
+}
+
+TEST(ConvexRegions, ColourEdgesCutOnlyAlongACrease) {
+  // Two boxes side by side whose fronts are one plane (y = 0), the right one
+  // taller: by shape alone one region (the fronts join them); in different
+  // colours two — the colour edge on the front plane closes the cut that the
+  // crease between the left top and the right side begins (20 cm of crease
+  // against 6 cm of colour edge).
+  const Scene s = boxes({{V3(-0.10f, 0, 0), V3(0, 0.20f, 0.06f)}, {V3(0, 0, 0), V3(0.10f, 0.20f, 0.12f)}});
+  EXPECT_EQ(segment(s).regions.size(), 1u);
+  expect_objects(segment(s, {}, {V3(200, 40, 40), V3(40, 40, 200)}), 2);
+  // The same colour: one region again.
+  EXPECT_EQ(segment(s, {}, {V3(200, 40, 40), V3(200, 40, 40)}).regions.size(), 1u);
+  // A board printed in two colours, no crease anywhere: one region.
+  Scene board = boxes({{V3(-0.10f, 0, 0), V3(0, 0.20f, 0.02f)}, {V3(0, 0, 0), V3(0.10f, 0.20f, 0.02f)}});
+  const auto r = segment(board, {}, {V3(200, 40, 40), V3(40, 40, 200)});
+  ASSERT_EQ(r.regions.size(), 1u);
+  EXPECT_EQ(r.regions[0].size(), r.grid.size());
+}
+
+TEST(JoinRegionsByColour, AlikeNeighboursOfOneClusterJoin) {
+  // Four regions of one voxel row: 0–9 | 10–19 | 20–29 in cluster 0, and
+  // 30–39 in cluster 1, touching the third.
+  finst::VoxelGrid grid;
+  std::vector<int> voxels, cluster_of;
+  for (int i = 0; i < 40; ++i) {
+    grid.centroids.push_back(V3(0.01f * static_cast<float>(i), 0, 0));
+    grid.cells.emplace_back(i, 0, 0);
+    grid.counts.push_back(1);
+    voxels.push_back(i);
+    cluster_of.push_back(i < 30 ? 0 : 1);
+  }
+  const auto run = [&](const std::vector<V3>& colour, finst::ColourJoin p = {}) {
+    std::vector<std::vector<int>> regions(4);
+    for (int i = 0; i < 40; ++i) regions[static_cast<std::size_t>(i / 10)].push_back(i);
+    return finst::join_regions_by_colour(grid, voxels, regions, colour, cluster_of, p);
+  };
+  const V3 red(200, 40, 40), dark_red(170, 34, 34), blue(40, 40, 200);
+  // Alike in RGB and hue: the first two join; the third is blue; the fourth
+  // is red like the first but of another cluster.
+  finst::ColourJoin one;
+  one.min_contacts = 1;
+  auto out = run({red, red + V3(10, 0, 0), blue, red}, one);
+  ASSERT_EQ(out.size(), 3u);
+  EXPECT_EQ(out[0].size(), 20u);
+  // Same hue, too different in brightness (RGB distance 36 > 30): apart.
+  finst::ColourJoin strict = one;
+  strict.max_rgb = 30;
+  EXPECT_EQ(run({red, dark_red, blue, blue}, strict).size(), 4u);
+  // A region pair touching at one voxel pair joins only when one contact is enough.
+  EXPECT_EQ(run({red, blue, blue, red}, one).size(), 3u);  // 1 and 2 join; 2 and 3 are alike but of different clusters
+  EXPECT_EQ(run({red, blue, blue, blue}, one).size(), 3u);
+  finst::ColourJoin two;
+  two.min_contacts = 2;
+  EXPECT_EQ(run({red, blue, blue, blue}, two).size(), 4u);  // a row touches at one pair
+  EXPECT_THROW(run({red}), std::invalid_argument);
 }
 
 TEST(ConvexRegions, DegenerateInputsHaveDefinedResults) {

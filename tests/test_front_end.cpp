@@ -3,6 +3,9 @@
 // tolerance), the same clusters as pcl::EuclideanClusterExtraction — on
 // synthetic frames and on the real mOSD Kinect frames — and a defined result
 // for every degenerate cloud.
+#include "lccp_baseline.hpp"
+
+#include "finst/eval/segmentation_score.hpp"
 #include "finst/io/pcd_sequence.hpp"
 #include "finst/location_front_end.hpp"
 #include "finst/sim/scenario.hpp"
@@ -147,6 +150,38 @@ TEST(FrontEnd, EqualsPclOnRealKinectFrames) {
   }
 }
 
+// The convex front end against PCL's supervoxels + LCCP (as a new user sets
+// it up) on the eight stacked-boxes frames of the mOSD learn set, by the
+// truth labels: at least as many objects correct as LCCP, and more than
+// Euclidean clustering (which merges every stack).
+TEST(FrontEnd, ConvexSegmentationIsNoWorseThanPclLccpOnStackedBoxes) {
+  const fs::path dir = shared_data() / "mosd" / "learn";
+  if (!fs::is_directory(dir)) GTEST_SKIP() << "no mOSD frames in " << dir << " (set FINST_DATA_DIR)";
+  const finst::io::PcdSequence seq(dir);
+  int euclidean = 0, convex = 0, lccp = 0, frames = 0;
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    const std::string name = seq.path(i).stem().string();
+    const int number = name.rfind("learn", 0) == 0 ? std::atoi(name.c_str() + 5) : -1;
+    if (number < 17 || number > 24) continue;  // the stacked boxes
+    ++frames;
+    const auto frame = seq.read<pcl::PointXYZRGBA>(i);
+    ASSERT_TRUE(frame.has_truth);
+    std::vector<std::uint32_t> object(frame.truth.size());
+    for (std::size_t k = 0; k < object.size(); ++k) object[k] = frame.truth[k] / 10 >= 2 ? frame.truth[k] / 10 : 0;
+    finst::LocationFrontEnd by_location;
+    const auto located = by_location.process(*frame.cloud);
+    euclidean += finst::eval::score_segmentation(object, located.labels).correct;
+    lccp += finst::eval::score_segmentation(object, finst::testing::lccp_labels(*frame.cloud, located)).correct;
+    finst::FrontEndParams p;
+    p.segmentation = finst::Segmentation::convex;
+    finst::LocationFrontEnd by_shape(p);
+    convex += finst::eval::score_segmentation(object, by_shape.process(*frame.cloud).labels).correct;
+  }
+  ASSERT_EQ(frames, 8);
+  EXPECT_GE(convex, lccp) << "of 20 stacked boxes: convex " << convex << ", LCCP " << lccp;
+  EXPECT_GT(convex, euclidean);
+}
+
 TEST(FrontEnd, ReusesTheTablePlaneOnTheNextFrame) {
   finst::sim::ScenarioConfig c;
   c.seed = 32;
@@ -170,23 +205,26 @@ pcl::PointCloud<pcl::PointXYZ> organized(std::uint32_t w, std::uint32_t h, float
   return c;
 }
 
-TEST(FrontEnd, DegenerateCloudsGiveDefinedResults) {
+void check_degenerate_clouds(finst::Segmentation segmentation) {
+  SCOPED_TRACE(finst::to_string(segmentation));
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  finst::FrontEndParams params;
+  params.segmentation = segmentation;
   {  // empty
-    finst::LocationFrontEnd fe;
+    finst::LocationFrontEnd fe(params);
     const auto f = fe.process(pcl::PointCloud<pcl::PointXYZ>());
     EXPECT_TRUE(f.labels.empty());
     EXPECT_TRUE(f.segments.empty());
   }
   {  // organized, all NaN: one background label per point, no centre yet
-    finst::LocationFrontEnd fe;
+    finst::LocationFrontEnd fe(params);
     const auto f = fe.process(organized(64, 48, nan));
     EXPECT_EQ(f.labels.size(), 64u * 48);
     EXPECT_TRUE(f.segments.empty());
     EXPECT_FALSE(fe.workspace_centre().has_value());
   }
   {  // one point; then all points in one voxel
-    finst::LocationFrontEnd fe;
+    finst::LocationFrontEnd fe(params);
     pcl::PointCloud<pcl::PointXYZ> one;
     one.push_back(pcl::PointXYZ(0.01f, 0.02f, 1.0f));
     EXPECT_TRUE(fe.process(one).segments.empty());
@@ -201,7 +239,7 @@ TEST(FrontEnd, DegenerateCloudsGiveDefinedResults) {
     finst::sim::Scene scene;
     const auto cam = finst::sim::Camera::looking_at(Eigen::Vector3d(0, -0.5, 0.9), Eigen::Vector3d(0, 0.05, 0));
     finst::Rng rng(1);
-    finst::LocationFrontEnd fe;
+    finst::LocationFrontEnd fe(params);
     const auto f = fe.process(finst::sim::render(scene, cam, finst::sim::DepthNoise{}, rng));
     ASSERT_TRUE(f.table.has_value());
     EXPECT_TRUE(f.segments.empty());
@@ -214,7 +252,7 @@ TEST(FrontEnd, DegenerateCloudsGiveDefinedResults) {
       for (int i = 0; i < 3000; ++i)
         blobs.push_back(pcl::PointXYZ(static_cast<float>(-0.1 + 0.2 * b + 0.02 * rng.normal()),
                                       static_cast<float>(0.02 * rng.normal()), static_cast<float>(1.0 + 0.02 * rng.normal())));
-    finst::FrontEndParams p;
+    finst::FrontEndParams p = params;
     p.workspace.centre = Eigen::Vector3f(0, 0, 1);
     finst::LocationFrontEnd fe(p);
     const auto f = fe.process(blobs);
@@ -222,6 +260,15 @@ TEST(FrontEnd, DegenerateCloudsGiveDefinedResults) {
     EXPECT_EQ(f.segments.size(), 2u);
   }
 }
+
+
+// The same for both segmentations: convex segmentation only cuts segments
+// that are there, so a degenerate cloud gives what it gives by location.
+TEST(FrontEnd, DegenerateCloudsGiveDefinedResults) {
+  for (const auto segmentation : {finst::Segmentation::euclidean, finst::Segmentation::convex})
+    check_degenerate_clouds(segmentation);
+}
+
 
 TEST(FrontEnd, AbsurdParametersAreRejected) {
   finst::FrontEndParams p;

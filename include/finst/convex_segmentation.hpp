@@ -24,6 +24,28 @@
 
 namespace finst {
 
+/// The colour cue, where the cloud has colour: neighbouring regions of one
+/// Euclidean cluster whose mean colours are alike in both brightness and hue
+/// are one object that its shape cut (the inside and the outside of a bowl
+/// across its thin rim, a mug's handle).
+struct ColourJoin {
+  bool enabled = true;
+  float max_rgb = 45.0f;     ///< mean colours within this RGB distance (0–255 a channel)
+  float max_chroma = 12.0f;  ///< ... and chromaticities r,g,b/(r+g+b)·255 within this distance
+  std::size_t min_contacts = 3;  ///< neighbouring voxel pairs between the two regions, at least
+  /// [0–255] neighbouring voxels whose mean colours differ by more are not
+  /// joined by shape either; a boundary they make stands only where it also
+  /// runs along a concave crease. 0: no colour edges.
+  float edge_rgb = 80.0f;
+  void validate() const {
+    if (!(max_rgb >= 0) || !std::isfinite(max_rgb)) throw std::invalid_argument("finst::ColourJoin: max_rgb must be finite and >= 0");
+    if (!(max_chroma >= 0) || !std::isfinite(max_chroma))
+      throw std::invalid_argument("finst::ColourJoin: max_chroma must be finite and >= 0");
+    if (!(edge_rgb >= 0) || !std::isfinite(edge_rgb)) throw std::invalid_argument("finst::ColourJoin: edge_rgb must be finite and >= 0");
+    if (min_contacts < 1) throw std::invalid_argument("finst::ColourJoin: min_contacts must be >= 1");
+  }
+};
+
 struct ConvexParams {
   NormalParams normals;
   /// [deg] concave connections whose normals differ by less than this are
@@ -40,10 +62,24 @@ struct ConvexParams {
   /// (the inside of a bowl or a mug, cut voxel by voxel) are joined again.
   /// 0: every cut stands.
   float crease_deg = 15.0f;
+  /// Two regions stay apart only where at least this share of the cut
+  /// connections between them are creases (concave, or steps) rather than
+  /// colour edges (ColourJoin::edge_rgb): a printed face is not cut.
+  float min_crease_share = 0.15f;
+  /// A region of which at least this share of voxels border another region
+  /// is a crease, not an object: it joins the region it touches most.
+  /// 1: only `min_region` decides.
+  float max_border_share = 0.8f;
+  ColourJoin colour;
   void validate() const {
     normals.validate();
+    colour.validate();
     if (!(concavity_deg >= 0 && concavity_deg <= 180))
       throw std::invalid_argument("finst::ConvexParams: concavity_deg must be in [0, 180]");
+    if (!(min_crease_share >= 0 && min_crease_share <= 1))
+      throw std::invalid_argument("finst::ConvexParams: min_crease_share must be in [0, 1]");
+    if (!(max_border_share > 0 && max_border_share <= 1))
+      throw std::invalid_argument("finst::ConvexParams: max_border_share must be in (0, 1]");
     if (min_region > (std::size_t{1} << 30)) throw std::invalid_argument("finst::ConvexParams: min_region is absurd");
   }
 };
@@ -55,29 +91,57 @@ inline float angle_deg(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
 }
 }  // namespace detail
 
-/// Whether two neighbouring surface patches (centroids `ps`, `pt`, unit
-/// normals `ns`, `nt`, both turned towards the eye) are one surface: flat
-/// (normals within `concavity_deg`), or convex — (ns − nt)·(ps − pt) > 0, each
-/// normal leaning away from the other patch — and, with `sanity`, the line
-/// ns × nt where the two planes cross is no closer in direction to ps − pt
-/// than 60° / (1 + e^(−0.25 (β − 25°))) for normals β apart. A patch without
-/// a normal (NaN) is joined: location alone decides there.
-inline bool convex_connection(const Eigen::Vector3f& ps, const Eigen::Vector3f& ns, const Eigen::Vector3f& pt,
-                              const Eigen::Vector3f& nt, const ConvexParams& params) {
-  if (!ns.allFinite() || !nt.allFinite()) return true;
+/// How two neighbouring surface patches connect (convex_connection).
+enum class Connection {
+  joined,   ///< flat or convex: one surface
+  concave,  ///< a crease between two surfaces
+  step,     ///< convex by sign, but undecidable (the sanity criterion)
+};
+
+/// How two neighbouring surface patches (centroids `ps`, `pt`, unit normals
+/// `ns`, `nt`, both turned towards the eye) connect: joined when flat
+/// (normals within `concavity_deg`) or convex — (ns − nt)·(ps − pt) > 0, each
+/// normal leaning away from the other patch — unless, with `sanity`, the line
+/// ns × nt where the two planes cross is closer in direction to ps − pt than
+/// 60° / (1 + e^(−0.25 (β − 25°))) for normals β apart (a step). A patch
+/// without a normal (NaN) is joined: location alone decides there.
+inline Connection classify_connection(const Eigen::Vector3f& ps, const Eigen::Vector3f& ns, const Eigen::Vector3f& pt,
+                                      const Eigen::Vector3f& nt, const ConvexParams& params) {
+  if (!ns.allFinite() || !nt.allFinite()) return Connection::joined;
   const float beta = detail::angle_deg(ns, nt);
-  if (beta < params.concavity_deg) return true;
+  if (beta < params.concavity_deg) return Connection::joined;
   const Eigen::Vector3f d = ps - pt;
-  if (!((ns - nt).dot(d) > 0)) return false;  // concave
-  if (!params.sanity) return true;
+  if (!((ns - nt).dot(d) > 0)) return Connection::concave;
+  if (!params.sanity) return Connection::joined;
   const Eigen::Vector3f crossing = ns.cross(nt);
-  if (!(crossing.squaredNorm() > 0) || !(d.squaredNorm() > 0)) return false;
+  if (!(crossing.squaredNorm() > 0) || !(d.squaredNorm() > 0)) return Connection::step;
   const float theta = detail::angle_deg(crossing, d);
   const float folded = std::min(theta, 180.0f - theta);
-  return folded >= 60.0f / (1.0f + std::exp(-0.25f * (beta - 25.0f)));
+  return folded >= 60.0f / (1.0f + std::exp(-0.25f * (beta - 25.0f))) ? Connection::joined : Connection::step;
+}
+
+/// Whether two neighbouring patches are one surface (classify_connection).
+inline bool convex_connection(const Eigen::Vector3f& ps, const Eigen::Vector3f& ns, const Eigen::Vector3f& pt,
+                              const Eigen::Vector3f& nt, const ConvexParams& params) {
+  return classify_connection(ps, ns, pt, nt, params) == Connection::joined;
 }
 
 namespace detail {
+/// The non-empty lists of `groups`, each sorted, largest first, then by
+/// first element.
+inline std::vector<std::vector<int>> sorted_regions(std::vector<std::vector<int>>& groups) {
+  std::vector<std::vector<int>> out;
+  for (auto& m : groups)
+    if (!m.empty()) {
+      std::sort(m.begin(), m.end());
+      out.push_back(std::move(m));
+    }
+  std::stable_sort(out.begin(), out.end(), [](const std::vector<int>& x, const std::vector<int>& y) {
+    return x.size() != y.size() ? x.size() > y.size() : x.front() < y.front();
+  });
+  return out;
+}
+
 inline int find_root(std::vector<int>& parent, int i) {
   while (parent[static_cast<std::size_t>(i)] != i) {
     parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
@@ -98,9 +162,12 @@ inline int find_root(std::vector<int>& parent, int i) {
 inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const std::vector<int>& voxels,
                                                     const std::vector<Eigen::Vector3f>& normals,
                                                     const std::vector<std::vector<int>>& clusters,
-                                                    const ConvexParams& params, int reach = 2) {
+                                                    const ConvexParams& params, int reach = 2,
+                                                    const std::vector<Eigen::Vector3f>& colours = {}) {
   params.validate();
   if (normals.size() != voxels.size()) throw std::invalid_argument("finst::convex_regions: one normal per voxel");
+  if (!colours.empty() && colours.size() != voxels.size()) throw std::invalid_argument("finst::convex_regions: one colour per voxel");
+  const bool colour_edges = !colours.empty() && params.colour.enabled && params.colour.edge_rgb > 0;
   const std::size_t n = voxels.size();
   std::vector<int> cluster_of(n, -1), position(grid.size(), -1);
   for (std::size_t c = 0; c < clusters.size(); ++c)
@@ -119,7 +186,8 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
   std::iota(parent.begin(), parent.end(), 0);
   struct Cut {
     int a, b;
-    float beta;
+    float beta;    // the normals' angle
+    bool concave;  // a crease (not a colour edge)
   };
   std::vector<Cut> cuts;
   for (std::size_t k = 0; k < n; ++k) {
@@ -127,11 +195,14 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
     const Eigen::Vector3f& p = grid.centroids[static_cast<std::size_t>(voxels[k])];
     neighbours(k, 1, [&](std::size_t j) {
       if (j < k) return;
-      if (convex_connection(p, normals[k], grid.centroids[static_cast<std::size_t>(voxels[j])], normals[j], params)) {
+      const Connection shape = classify_connection(p, normals[k], grid.centroids[static_cast<std::size_t>(voxels[j])], normals[j], params);
+      const bool colour = !colour_edges || (colours[k] - colours[j]).norm() < params.colour.edge_rgb;
+      if (shape == Connection::joined && colour) {
         const int a = detail::find_root(parent, static_cast<int>(k)), b = detail::find_root(parent, static_cast<int>(j));
         if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-      } else if (params.crease_deg > 0) {
-        cuts.push_back({static_cast<int>(k), static_cast<int>(j), detail::angle_deg(normals[k], normals[j])});
+      } else if (params.crease_deg > 0 || colour_edges) {
+        const bool concave = shape != Connection::joined;
+        cuts.push_back({static_cast<int>(k), static_cast<int>(j), concave ? detail::angle_deg(normals[k], normals[j]) : 0.0f, concave});
       }
     });
   }
@@ -144,10 +215,13 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
     std::sort(cuts.begin(), cuts.end(), [](const Cut& x, const Cut& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
     std::vector<std::pair<int, int>> joins;
     for (std::size_t i = 0; i < cuts.size();) {
-      std::size_t e = i;
+      std::size_t e = i, concave = 0;
       double sum = 0;
-      for (; e < cuts.size() && cuts[e].a == cuts[i].a && cuts[e].b == cuts[i].b; ++e) sum += static_cast<double>(cuts[e].beta);
-      if (cuts[i].a != cuts[i].b && sum < static_cast<double>(params.crease_deg) * static_cast<double>(e - i))
+      for (; e < cuts.size() && cuts[e].a == cuts[i].a && cuts[e].b == cuts[i].b; ++e)
+        if (cuts[e].concave) sum += static_cast<double>(cuts[e].beta), ++concave;
+      // A boundary mostly of colour edges (few creases along it) cuts nothing.
+      if (cuts[i].a != cuts[i].b && (static_cast<double>(concave) < static_cast<double>(params.min_crease_share) * static_cast<double>(e - i) ||
+                                     sum < static_cast<double>(params.crease_deg) * static_cast<double>(concave)))
         joins.emplace_back(cuts[i].a, cuts[i].b);
       i = e;
     }
@@ -160,17 +234,32 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
   std::vector<std::vector<int>> members(n);
   for (std::size_t k = 0; k < n; ++k)
     if (cluster_of[k] >= 0) members[static_cast<std::size_t>(detail::find_root(parent, static_cast<int>(k)))].push_back(static_cast<int>(k));
-  // Small regions join the neighbour they touch most, smallest first.
+  // Small regions, and thin ones (a crease: most of their voxels border
+  // another region), join the neighbour they touch most, smallest first.
+  std::vector<int> border(n, 0);  // per root: its voxels next to another region
+  if (params.max_border_share < 1)
+    for (std::size_t k = 0; k < n; ++k) {
+      if (cluster_of[k] < 0) continue;
+      const int a = detail::find_root(parent, static_cast<int>(k));
+      bool at_border = false;
+      neighbours(k, 1, [&](std::size_t j) { at_border = at_border || detail::find_root(parent, static_cast<int>(j)) != a; });
+      border[static_cast<std::size_t>(a)] += at_border;
+    }
+  const auto absorbed = [&](std::size_t r) {
+    if (members[r].empty()) return false;
+    const double size = static_cast<double>(members[r].size());
+    return members[r].size() < params.min_region || static_cast<double>(border[r]) >= static_cast<double>(params.max_border_share) * size;
+  };
   std::vector<int> small;
   for (std::size_t r = 0; r < n; ++r)
-    if (!members[r].empty() && members[r].size() < params.min_region) small.push_back(static_cast<int>(r));
+    if (!members[r].empty() && absorbed(r)) small.push_back(static_cast<int>(r));
   std::stable_sort(small.begin(), small.end(), [&](int a, int b) {
     return members[static_cast<std::size_t>(a)].size() < members[static_cast<std::size_t>(b)].size();
   });
   std::vector<std::pair<int, int>> contacts;  // (root, count)
   for (const int r : small) {
     const int root = detail::find_root(parent, r);
-    if (root != r || members[static_cast<std::size_t>(r)].size() >= params.min_region) continue;  // grown by a join
+    if (root != r || !absorbed(static_cast<std::size_t>(r))) continue;  // joined already, or grown by joins
     for (const int at : {1, reach}) {
       contacts.clear();
       for (const int k : members[static_cast<std::size_t>(r)])
@@ -193,17 +282,65 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
     auto& to = members[static_cast<std::size_t>(into)];
     to.insert(to.end(), members[static_cast<std::size_t>(r)].begin(), members[static_cast<std::size_t>(r)].end());
     members[static_cast<std::size_t>(r)].clear();
+    border[static_cast<std::size_t>(into)] += border[static_cast<std::size_t>(r)];  // a bound: some of them are inside now
   }
-  std::vector<std::vector<int>> regions;
-  for (auto& m : members)
-    if (!m.empty()) {
-      std::sort(m.begin(), m.end());
-      regions.push_back(std::move(m));
+  return detail::sorted_regions(members);
+}
+
+/// Joins the neighbouring `regions` (lists of positions into `voxels`, as
+/// convex_regions gives them) of one cluster (`cluster_of[k]` for position
+/// k) whose mean colours `colour` (RGB, 0–255, one per region) are alike
+/// (ColourJoin). Returns the joined regions in convex_regions' order.
+inline std::vector<std::vector<int>> join_regions_by_colour(const VoxelGrid& grid, const std::vector<int>& voxels,
+                                                            std::vector<std::vector<int>> regions,
+                                                            const std::vector<Eigen::Vector3f>& colour,
+                                                            const std::vector<int>& cluster_of, const ColourJoin& params) {
+  params.validate();
+  if (colour.size() != regions.size()) throw std::invalid_argument("finst::join_regions_by_colour: one colour per region");
+  if (cluster_of.size() != voxels.size()) throw std::invalid_argument("finst::join_regions_by_colour: one cluster per voxel");
+  if (!params.enabled || regions.size() < 2) return regions;
+  std::vector<int> region_cluster(regions.size(), -1);
+  for (std::size_t r = 0; r < regions.size(); ++r)
+    if (!regions[r].empty()) region_cluster[r] = cluster_of[static_cast<std::size_t>(regions[r].front())];
+  std::vector<int> region_of(grid.size(), -1);
+  std::vector<int> listed;
+  for (std::size_t r = 0; r < regions.size(); ++r)
+    for (const int k : regions[r]) {
+      const int v = voxels[static_cast<std::size_t>(k)];
+      region_of[static_cast<std::size_t>(v)] = static_cast<int>(r);
+      listed.push_back(v);
     }
-  std::stable_sort(regions.begin(), regions.end(), [](const std::vector<int>& a, const std::vector<int>& b) {
-    return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();
-  });
-  return regions;
+  const VoxelNeighbours index(grid, listed, [](std::size_t) { return true; });
+  std::vector<std::pair<int, int>> pairs;  // (lower region, higher region) per touching voxel pair
+  for (const int v : listed) {
+    const int a = region_of[static_cast<std::size_t>(v)];
+    index.for_each_neighbour(grid.cells[static_cast<std::size_t>(v)], 1, [&](int u) {
+      const int b = region_of[static_cast<std::size_t>(u)];
+      if (a < b && region_cluster[static_cast<std::size_t>(a)] == region_cluster[static_cast<std::size_t>(b)]) pairs.emplace_back(a, b);
+    });
+  }
+  std::sort(pairs.begin(), pairs.end());
+  const auto chroma = [&](std::size_t r) -> Eigen::Vector3f { return colour[r] * (255.0f / std::max(1.0f, colour[r].sum())); };
+  std::vector<int> parent(regions.size());
+  std::iota(parent.begin(), parent.end(), 0);
+  for (std::size_t i = 0; i < pairs.size();) {
+    std::size_t e = i;
+    while (e < pairs.size() && pairs[e] == pairs[i]) ++e;
+    const auto [a, b] = pairs[i];
+    const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>(b);
+    if (e - i >= params.min_contacts && (colour[ua] - colour[ub]).norm() < params.max_rgb &&
+        (chroma(ua) - chroma(ub)).norm() < params.max_chroma) {
+      const int ra = detail::find_root(parent, a), rb = detail::find_root(parent, b);
+      if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+    }
+    i = e;
+  }
+  std::vector<std::vector<int>> joined(regions.size());
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    auto& to = joined[static_cast<std::size_t>(detail::find_root(parent, static_cast<int>(r)))];
+    to.insert(to.end(), regions[r].begin(), regions[r].end());
+  }
+  return detail::sorted_regions(joined);
 }
 
 }  // namespace finst

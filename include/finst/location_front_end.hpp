@@ -24,9 +24,22 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace finst {
+
+namespace detail {
+/// Whether points of type P carry colour (r, g, b members, as PCL's RGB types).
+template <typename P, typename = void>
+struct has_rgb : std::false_type {};
+template <typename P>
+struct has_rgb<P, std::void_t<decltype(std::declval<const P&>().r), decltype(std::declval<const P&>().g),
+                              decltype(std::declval<const P&>().b)>> : std::true_type {};
+template <typename P>
+constexpr bool has_rgb_v = has_rgb<P>::value;
+}  // namespace detail
 
 /// The table band: removing every point within the plane threshold also
 /// removes the lowest centimetre of every object standing on the table. Band
@@ -184,13 +197,7 @@ class LocationFrontEnd {
     }
     const auto t3 = clock::now();
     Clusters clusters = euclidean_clusters(f.voxels.centroids_of(f.object_voxels), params_.clustering);
-    if (params_.segmentation == Segmentation::convex) {
-      const auto normals = params_.convex.normals.from_points
-                               ? voxel_point_normals(cloud, f.voxels, f.object_voxels, sensor_.eye(), params_.convex.normals)
-                               : voxel_normals(f.voxels, f.object_voxels, sensor_.eye(), params_.convex.normals);
-      clusters.clusters = convex_regions(f.voxels, f.object_voxels, normals, clusters.clusters, params_.convex,
-                                         cells_within(params_.clustering.tolerance, params_.leaf));
-    }
+    if (params_.segmentation == Segmentation::convex) clusters.clusters = shape_regions(cloud, f, clusters.clusters);
     const auto t4 = clock::now();
     // Segment of every voxel (0 = none), then the input points of every segment.
     std::vector<std::uint32_t> voxel_segment(f.voxels.size(), 0);
@@ -219,6 +226,50 @@ class LocationFrontEnd {
   }
 
  private:
+  // The Euclidean clusters (positions into f.object_voxels) cut by shape,
+  // and joined again by colour where the cloud has it.
+  template <typename Cloud>
+  std::vector<std::vector<int>> shape_regions(const Cloud& cloud, const FrontEndFrame& f,
+                                              const std::vector<std::vector<int>>& clusters) const {
+    const ConvexParams& p = params_.convex;
+    const auto normals = p.normals.from_points ? voxel_point_normals(cloud, f.voxels, f.object_voxels, sensor_.eye(), p.normals)
+                                               : voxel_normals(f.voxels, f.object_voxels, sensor_.eye(), p.normals);
+    const int reach = cells_within(params_.clustering.tolerance, params_.leaf);
+    using Point = std::decay_t<decltype(cloud[0])>;
+    if constexpr (detail::has_rgb_v<Point>) {
+      if (p.colour.enabled) {
+        // Per object voxel: the sum of its points' colours and their count.
+        const std::size_t n = f.object_voxels.size();
+        std::vector<int> position(f.voxels.size(), -1);
+        for (std::size_t k = 0; k < n; ++k) position[static_cast<std::size_t>(f.object_voxels[k])] = static_cast<int>(k);
+        std::vector<Eigen::Vector3f> sum(n, Eigen::Vector3f::Zero()), mean;
+        std::vector<float> count(n, 0.0f);
+        for (std::size_t k = 0; k < f.voxels.points.size(); ++k) {
+          const int at = position[static_cast<std::size_t>(f.voxels.voxel_of[k])];
+          if (at < 0) continue;
+          const auto& q = cloud[static_cast<std::size_t>(f.voxels.points[k])];
+          sum[static_cast<std::size_t>(at)] += Eigen::Vector3f(q.r, q.g, q.b);
+          count[static_cast<std::size_t>(at)] += 1;
+        }
+        if (p.colour.edge_rgb > 0)
+          for (std::size_t k = 0; k < n; ++k) mean.push_back(sum[k] / std::max(1.0f, count[k]));
+        auto regions = convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, mean);
+        std::vector<int> cluster_of(n, -1);
+        for (std::size_t c = 0; c < clusters.size(); ++c)
+          for (const int k : clusters[c]) cluster_of[static_cast<std::size_t>(k)] = static_cast<int>(c);
+        std::vector<Eigen::Vector3f> colour;
+        for (const auto& r : regions) {
+          Eigen::Vector3f s = Eigen::Vector3f::Zero();
+          float m = 0;
+          for (const int k : r) s += sum[static_cast<std::size_t>(k)], m += count[static_cast<std::size_t>(k)];
+          colour.push_back(s / std::max(1.0f, m));
+        }
+        return join_regions_by_colour(f.voxels, f.object_voxels, std::move(regions), colour, cluster_of, p.colour);
+      }
+    }
+    return convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach);
+  }
+
   // Gives the table-band points beside a segment back to it (BandRecovery).
   template <typename Cloud>
   void recover_band(const Cloud& cloud, FrontEndFrame& f, const std::vector<std::uint32_t>& voxel_segment) const {

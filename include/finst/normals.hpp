@@ -28,8 +28,12 @@ struct NormalParams {
   /// A neighbourhood whose second spread is below this fraction of its first
   /// is a line (or a point): no surface, no normal (NaN).
   float min_planarity = 0.01f;
+  /// A voxel with at least this many moments of its own (input points, with
+  /// `from_points`) takes its normal from them alone, without the passes:
+  /// sharp at creases where its points suffice. 0: never.
+  std::size_t own_points = 40;
   void validate() const {
-    if (passes < 0 || passes > 4) throw std::invalid_argument("finst::NormalParams: passes must be in [1, 4]");
+    if (passes < 0 || passes > 4) throw std::invalid_argument("finst::NormalParams: passes must be in [0, 4]");
     if (!(min_planarity >= 0 && min_planarity < 1))
       throw std::invalid_argument("finst::NormalParams: min_planarity must be in [0, 1)");
   }
@@ -66,6 +70,7 @@ inline std::vector<Eigen::Vector3f> normals_of_moments(const VoxelGrid& grid, co
   for (std::size_t k = 0; k < n; ++k) position[static_cast<std::size_t>(voxels[k])] = static_cast<int>(k);
   const VoxelNeighbours index(grid, voxels, [](std::size_t) { return true; });
   std::vector<Moments> next(n);
+  const std::vector<Moments> own = params.own_points > 0 ? moments : std::vector<Moments>();
   for (int pass = 0; pass < params.passes; ++pass) {
     for (std::size_t k = 0; k < n; ++k) {
       Moments sum;
@@ -75,6 +80,8 @@ inline std::vector<Eigen::Vector3f> normals_of_moments(const VoxelGrid& grid, co
     }
     moments.swap(next);
   }
+  for (std::size_t k = 0; k < own.size(); ++k)
+    if (own[k].m[0] >= static_cast<double>(params.own_points)) moments[k] = own[k];
   for (std::size_t k = 0; k < n; ++k) {
     const auto& m = moments[k].m;
     if (m[0] < 3) continue;

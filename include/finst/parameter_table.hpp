@@ -20,7 +20,7 @@ template <typename T>
 constexpr bool is_parameter_section_v =
     std::is_same_v<T, IndividuatorConfig> || std::is_same_v<T, SensorParams> || std::is_same_v<T, FrontEndParams> ||
     std::is_same_v<T, Workspace> || std::is_same_v<T, PlaneParams> || std::is_same_v<T, ClusteringParams> ||
-    std::is_same_v<T, ConvexParams> || std::is_same_v<T, NormalParams> || std::is_same_v<T, BandRecovery> || std::is_same_v<T, RectificationParams> || std::is_same_v<T, AmbiguityParams> ||
+    std::is_same_v<T, ConvexParams> || std::is_same_v<T, NormalParams> || std::is_same_v<T, ColourJoin> || std::is_same_v<T, BandRecovery> || std::is_same_v<T, RectificationParams> || std::is_same_v<T, AmbiguityParams> ||
     std::is_same_v<T, GmmParams> || std::is_same_v<T, RegistrationParams> || std::is_same_v<T, GsfParams> ||
     std::is_same_v<T, ImftParams>;
 
@@ -47,9 +47,13 @@ void for_each_field(S& s, Visit&& v) {
     v("tolerance", s.tolerance), v("min_size", s.min_size), v("max_size", s.max_size);
   } else if constexpr (std::is_same_v<T, ConvexParams>) {
     v("normals", s.normals), v("concavity_deg", s.concavity_deg), v("sanity", s.sanity), v("min_region", s.min_region);
-    v("crease_deg", s.crease_deg);
+    v("crease_deg", s.crease_deg), v("min_crease_share", s.min_crease_share), v("max_border_share", s.max_border_share);
+    v("colour", s.colour);
+  } else if constexpr (std::is_same_v<T, ColourJoin>) {
+    v("enabled", s.enabled), v("max_rgb", s.max_rgb), v("max_chroma", s.max_chroma), v("min_contacts", s.min_contacts);
+    v("edge_rgb", s.edge_rgb);
   } else if constexpr (std::is_same_v<T, NormalParams>) {
-    v("from_points", s.from_points), v("passes", s.passes), v("min_planarity", s.min_planarity);
+    v("from_points", s.from_points), v("passes", s.passes), v("own_points", s.own_points), v("min_planarity", s.min_planarity);
   } else if constexpr (std::is_same_v<T, BandRecovery>) {
     v("enabled", s.enabled), v("height_margin", s.height_margin), v("footprint_margin", s.footprint_margin);
     v("edge_band", s.edge_band), v("edge_merge_deg", s.edge_merge_deg);
