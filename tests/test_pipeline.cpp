@@ -99,9 +99,11 @@ pcl::PointCloud<pcl::PointXYZRGBL> contact_frame(int k, finst::sim::Renderer& re
   return render(scene, 2000 + static_cast<std::uint64_t>(k), renderer);
 }
 
-double contact_pmota(finst::Method method, int* two_objects_in_contact) {
+double contact_pmota(finst::Method method, int* two_objects_in_contact,
+                     finst::Segmentation segmentation = finst::Segmentation::euclidean) {
   finst::IndividuatorConfig config;
   config.method = method;
+  config.front_end.segmentation = segmentation;
   finst::Individuator<pcl::PointXYZRGBL> individuator(config);
   finst::eval::PmotaAccumulator acc;
   finst::sim::Renderer renderer;
@@ -117,6 +119,8 @@ double contact_pmota(finst::Method method, int* two_objects_in_contact) {
   return acc.summary().pmota_mean;
 }
 
+// With the Euclidean front end (the paper's), which merges the two boxes
+// while they touch: rectification must split them.
 TEST(Pipeline, RectificationSplitsTouchingBoxes) {
   int location_two = 0, proposed_two = 0, feature_two = 0;
   const double location = contact_pmota(finst::Method::location_only, &location_two);
@@ -130,6 +134,18 @@ TEST(Pipeline, RectificationSplitsTouchingBoxes) {
   EXPECT_GE(feature_two, 20);
   EXPECT_GT(proposed, location + 0.1);
   EXPECT_GT(proposed, 0.95);
+}
+
+// The convex front end (the pipeline's default) sees the same two touching
+// boxes apart by itself: location-only keeps two objects through the contact.
+TEST(Pipeline, ConvexFrontEndSeesTouchingBoxesApart) {
+  int two = 0;
+  const double location = contact_pmota(finst::Method::location_only, &two, finst::Segmentation::convex);
+  EXPECT_GE(two, 20);
+  EXPECT_GT(location, 0.95);
+  int proposed_two = 0;
+  EXPECT_GT(contact_pmota(finst::Method::proposed, &proposed_two, finst::Segmentation::convex), 0.95);
+  EXPECT_GE(proposed_two, 20);
 }
 
 // A thin pole slides between the camera and a box: while it stands in front

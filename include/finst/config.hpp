@@ -44,7 +44,16 @@ inline Method parse_method(const std::string& name) {
 struct IndividuatorConfig {
   Method method = Method::proposed;
   SensorParams sensor;                ///< where the camera sees from
-  FrontEndParams front_end;           ///< workspace, voxel leaf, table plane, clustering
+  /// workspace, voxel leaf, table plane, segmentation. The pipeline's front
+  /// end segments by shape (Segmentation::convex: better than Euclidean
+  /// clustering for every method in both readings of the synthetic
+  /// benchmark and on the real frames, docs/segmentation.md); a
+  /// FrontEndParams of its own stays Euclidean, the paper's and PCL's.
+  FrontEndParams front_end = [] {
+    FrontEndParams f;
+    f.segmentation = Segmentation::convex;
+    return f;
+  }();
   RectificationParams rectification;  ///< ambiguity graph, GMMs, registration, pose filter
   ImftParams tracker;                 ///< window, weights
   /// Throws std::invalid_argument naming the absurd value.

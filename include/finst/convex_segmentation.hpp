@@ -17,7 +17,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -34,13 +36,18 @@ struct ColourJoin {
   float max_chroma = 12.0f;  ///< ... and chromaticities r,g,b/(r+g+b)·255 within this distance
   std::size_t min_contacts = 3;  ///< neighbouring voxel pairs between the two regions, at least
   /// [0–255] neighbouring voxels whose mean colours differ by more are not
-  /// joined by shape either; a boundary they make stands only where it also
-  /// runs along a concave crease. 0: no colour edges.
+  /// joined by shape either (a colour edge); a boundary they make stands
+  /// only where it also runs along a crease (min_crease_share). 0: no RGB edges.
   float edge_rgb = 80.0f;
+  /// [0–255] ... or whose chromaticities (r, g, b)/(r+g+b)·255 differ by
+  /// more: a change of hue at any brightness. 0: no hue edges.
+  float edge_chroma = 30.0f;
   void validate() const {
     if (!(max_rgb >= 0) || !std::isfinite(max_rgb)) throw std::invalid_argument("finst::ColourJoin: max_rgb must be finite and >= 0");
     if (!(max_chroma >= 0) || !std::isfinite(max_chroma))
       throw std::invalid_argument("finst::ColourJoin: max_chroma must be finite and >= 0");
+    if (!(edge_chroma >= 0) || !std::isfinite(edge_chroma))
+      throw std::invalid_argument("finst::ColourJoin: edge_chroma must be finite and >= 0");
     if (!(edge_rgb >= 0) || !std::isfinite(edge_rgb)) throw std::invalid_argument("finst::ColourJoin: edge_rgb must be finite and >= 0");
     if (min_contacts < 1) throw std::invalid_argument("finst::ColourJoin: min_contacts must be >= 1");
   }
@@ -98,6 +105,29 @@ enum class Connection {
   step,     ///< convex by sign, but undecidable (the sanity criterion)
 };
 
+namespace detail {
+/// classify_connection with its thresholds worked out once.
+struct ConnectionTest {
+  explicit ConnectionTest(const ConvexParams& p)
+      : cos_concavity(std::cos(p.concavity_deg * (3.14159265358979f / 180.0f))), sanity(p.sanity) {}
+  float cos_concavity;
+  bool sanity;
+  Connection operator()(const Eigen::Vector3f& ps, const Eigen::Vector3f& ns, const Eigen::Vector3f& pt,
+                        const Eigen::Vector3f& nt) const {
+    if (!ns.allFinite() || !nt.allFinite()) return Connection::joined;
+    if (ns.dot(nt) > cos_concavity) return Connection::joined;  // normals within concavity_deg
+    const Eigen::Vector3f d = ps - pt;
+    if (!((ns - nt).dot(d) > 0)) return Connection::concave;
+    if (!sanity) return Connection::joined;
+    const Eigen::Vector3f crossing = ns.cross(nt);
+    if (!(crossing.squaredNorm() > 0) || !(d.squaredNorm() > 0)) return Connection::step;
+    const float beta = angle_deg(ns, nt), theta = angle_deg(crossing, d);
+    const float folded = std::min(theta, 180.0f - theta);
+    return folded >= 60.0f / (1.0f + std::exp(-0.25f * (beta - 25.0f))) ? Connection::joined : Connection::step;
+  }
+};
+}  // namespace detail
+
 /// How two neighbouring surface patches (centroids `ps`, `pt`, unit normals
 /// `ns`, `nt`, both turned towards the eye) connect: joined when flat
 /// (normals within `concavity_deg`) or convex — (ns − nt)·(ps − pt) > 0, each
@@ -107,17 +137,7 @@ enum class Connection {
 /// without a normal (NaN) is joined: location alone decides there.
 inline Connection classify_connection(const Eigen::Vector3f& ps, const Eigen::Vector3f& ns, const Eigen::Vector3f& pt,
                                       const Eigen::Vector3f& nt, const ConvexParams& params) {
-  if (!ns.allFinite() || !nt.allFinite()) return Connection::joined;
-  const float beta = detail::angle_deg(ns, nt);
-  if (beta < params.concavity_deg) return Connection::joined;
-  const Eigen::Vector3f d = ps - pt;
-  if (!((ns - nt).dot(d) > 0)) return Connection::concave;
-  if (!params.sanity) return Connection::joined;
-  const Eigen::Vector3f crossing = ns.cross(nt);
-  if (!(crossing.squaredNorm() > 0) || !(d.squaredNorm() > 0)) return Connection::step;
-  const float theta = detail::angle_deg(crossing, d);
-  const float folded = std::min(theta, 180.0f - theta);
-  return folded >= 60.0f / (1.0f + std::exp(-0.25f * (beta - 25.0f))) ? Connection::joined : Connection::step;
+  return detail::ConnectionTest(params)(ps, ns, pt, nt);
 }
 
 /// Whether two neighbouring patches are one surface (classify_connection).
@@ -163,22 +183,29 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
                                                     const std::vector<Eigen::Vector3f>& normals,
                                                     const std::vector<std::vector<int>>& clusters,
                                                     const ConvexParams& params, int reach = 2,
-                                                    const std::vector<Eigen::Vector3f>& colours = {}) {
+                                                    const std::vector<Eigen::Vector3f>& colours = {},
+                                                    const VoxelNeighbours* index = nullptr) {
   params.validate();
   if (normals.size() != voxels.size()) throw std::invalid_argument("finst::convex_regions: one normal per voxel");
   if (!colours.empty() && colours.size() != voxels.size()) throw std::invalid_argument("finst::convex_regions: one colour per voxel");
-  const bool colour_edges = !colours.empty() && params.colour.enabled && params.colour.edge_rgb > 0;
+  const bool colour_edges = !colours.empty() && params.colour.enabled && (params.colour.edge_rgb > 0 || params.colour.edge_chroma > 0);
+  const float edge_rgb = params.colour.edge_rgb > 0 ? params.colour.edge_rgb : std::numeric_limits<float>::infinity();
+  const float edge_chroma = params.colour.edge_chroma > 0 ? params.colour.edge_chroma : std::numeric_limits<float>::infinity();
+  const auto chroma = [](const Eigen::Vector3f& c) -> Eigen::Vector3f { return c * (255.0f / std::max(1.0f, c.sum())); };
   const std::size_t n = voxels.size();
   std::vector<int> cluster_of(n, -1), position(grid.size(), -1);
   for (std::size_t c = 0; c < clusters.size(); ++c)
     for (const int k : clusters[c]) cluster_of[static_cast<std::size_t>(k)] = static_cast<int>(c);
   for (std::size_t k = 0; k < n; ++k)
     if (cluster_of[k] >= 0) position[static_cast<std::size_t>(voxels[k])] = static_cast<int>(k);
-  const VoxelNeighbours index(grid, voxels, [&](std::size_t v) { return position[v] >= 0; });
+  std::optional<VoxelNeighbours> own;
+  if (!index) index = &own.emplace(grid, voxels, [&](std::size_t v) { return position[v] >= 0; });
+  const detail::ConnectionTest test(params);
   const auto neighbours = [&](std::size_t k, int r, auto&& visit) {
-    index.for_each_neighbour(grid.cells[static_cast<std::size_t>(voxels[k])], r, [&](int u) {
+    index->for_each_neighbour(grid.cells[static_cast<std::size_t>(voxels[k])], r, [&](int u) {
       const int j = position[static_cast<std::size_t>(u)];
-      if (j != static_cast<int>(k) && cluster_of[static_cast<std::size_t>(j)] == cluster_of[k]) visit(static_cast<std::size_t>(j));
+      if (j >= 0 && j != static_cast<int>(k) && cluster_of[static_cast<std::size_t>(j)] == cluster_of[k])
+        visit(static_cast<std::size_t>(j));
     });
   };
   // Regions: connected components over the convex connections.
@@ -195,8 +222,9 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
     const Eigen::Vector3f& p = grid.centroids[static_cast<std::size_t>(voxels[k])];
     neighbours(k, 1, [&](std::size_t j) {
       if (j < k) return;
-      const Connection shape = classify_connection(p, normals[k], grid.centroids[static_cast<std::size_t>(voxels[j])], normals[j], params);
-      const bool colour = !colour_edges || (colours[k] - colours[j]).norm() < params.colour.edge_rgb;
+      const Connection shape = test(p, normals[k], grid.centroids[static_cast<std::size_t>(voxels[j])], normals[j]);
+      const bool colour = !colour_edges || ((colours[k] - colours[j]).norm() < edge_rgb &&
+                                            (chroma(colours[k]) - chroma(colours[j])).norm() < edge_chroma);
       if (shape == Connection::joined && colour) {
         const int a = detail::find_root(parent, static_cast<int>(k)), b = detail::find_root(parent, static_cast<int>(j));
         if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
@@ -294,7 +322,8 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
 inline std::vector<std::vector<int>> join_regions_by_colour(const VoxelGrid& grid, const std::vector<int>& voxels,
                                                             std::vector<std::vector<int>> regions,
                                                             const std::vector<Eigen::Vector3f>& colour,
-                                                            const std::vector<int>& cluster_of, const ColourJoin& params) {
+                                                            const std::vector<int>& cluster_of, const ColourJoin& params,
+                                                            const VoxelNeighbours* index = nullptr) {
   params.validate();
   if (colour.size() != regions.size()) throw std::invalid_argument("finst::join_regions_by_colour: one colour per region");
   if (cluster_of.size() != voxels.size()) throw std::invalid_argument("finst::join_regions_by_colour: one cluster per voxel");
@@ -310,11 +339,12 @@ inline std::vector<std::vector<int>> join_regions_by_colour(const VoxelGrid& gri
       region_of[static_cast<std::size_t>(v)] = static_cast<int>(r);
       listed.push_back(v);
     }
-  const VoxelNeighbours index(grid, listed, [](std::size_t) { return true; });
+  std::optional<VoxelNeighbours> own;
+  if (!index) index = &own.emplace(grid, listed, [](std::size_t) { return true; });
   std::vector<std::pair<int, int>> pairs;  // (lower region, higher region) per touching voxel pair
   for (const int v : listed) {
     const int a = region_of[static_cast<std::size_t>(v)];
-    index.for_each_neighbour(grid.cells[static_cast<std::size_t>(v)], 1, [&](int u) {
+    index->for_each_neighbour(grid.cells[static_cast<std::size_t>(v)], 1, [&](int u) {
       const int b = region_of[static_cast<std::size_t>(u)];
       if (a < b && region_cluster[static_cast<std::size_t>(a)] == region_cluster[static_cast<std::size_t>(b)]) pairs.emplace_back(a, b);
     });

@@ -232,8 +232,10 @@ class LocationFrontEnd {
   std::vector<std::vector<int>> shape_regions(const Cloud& cloud, const FrontEndFrame& f,
                                               const std::vector<std::vector<int>>& clusters) const {
     const ConvexParams& p = params_.convex;
-    const auto normals = p.normals.from_points ? voxel_point_normals(cloud, f.voxels, f.object_voxels, sensor_.eye(), p.normals)
-                                               : voxel_normals(f.voxels, f.object_voxels, sensor_.eye(), p.normals);
+    const VoxelNeighbours index(f.voxels, f.object_voxels, [](std::size_t) { return true; });  // one for every step
+    const auto normals = p.normals.from_points
+                             ? voxel_point_normals(cloud, f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index)
+                             : voxel_normals(f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index);
     const int reach = cells_within(params_.clustering.tolerance, params_.leaf);
     using Point = std::decay_t<decltype(cloud[0])>;
     if constexpr (detail::has_rgb_v<Point>) {
@@ -253,7 +255,7 @@ class LocationFrontEnd {
         }
         if (p.colour.edge_rgb > 0)
           for (std::size_t k = 0; k < n; ++k) mean.push_back(sum[k] / std::max(1.0f, count[k]));
-        auto regions = convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, mean);
+        auto regions = convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, mean, &index);
         std::vector<int> cluster_of(n, -1);
         for (std::size_t c = 0; c < clusters.size(); ++c)
           for (const int k : clusters[c]) cluster_of[static_cast<std::size_t>(k)] = static_cast<int>(c);
@@ -264,10 +266,10 @@ class LocationFrontEnd {
           for (const int k : r) s += sum[static_cast<std::size_t>(k)], m += count[static_cast<std::size_t>(k)];
           colour.push_back(s / std::max(1.0f, m));
         }
-        return join_regions_by_colour(f.voxels, f.object_voxels, std::move(regions), colour, cluster_of, p.colour);
+        return join_regions_by_colour(f.voxels, f.object_voxels, std::move(regions), colour, cluster_of, p.colour, &index);
       }
     }
-    return convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach);
+    return convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, {}, &index);
   }
 
   // Gives the table-band points beside a segment back to it (BandRecovery).

@@ -16,6 +16,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <vector>
 
@@ -61,21 +62,24 @@ namespace detail {
 /// direction of least spread, turned towards `eye`.
 inline std::vector<Eigen::Vector3f> normals_of_moments(const VoxelGrid& grid, const std::vector<int>& voxels,
                                                        std::vector<Moments> moments, const Eigen::Vector3f& eye,
-                                                       const NormalParams& params) {
+                                                       const NormalParams& params, const VoxelNeighbours* index) {
   const std::size_t n = voxels.size();
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::vector<Eigen::Vector3f> normals(n, Eigen::Vector3f::Constant(nan));
   if (n == 0) return normals;
   std::vector<int> position(grid.size(), -1);
   for (std::size_t k = 0; k < n; ++k) position[static_cast<std::size_t>(voxels[k])] = static_cast<int>(k);
-  const VoxelNeighbours index(grid, voxels, [](std::size_t) { return true; });
+  std::optional<VoxelNeighbours> own_index;
+  if (!index) index = &own_index.emplace(grid, voxels, [](std::size_t) { return true; });
   std::vector<Moments> next(n);
   const std::vector<Moments> own = params.own_points > 0 ? moments : std::vector<Moments>();
   for (int pass = 0; pass < params.passes; ++pass) {
     for (std::size_t k = 0; k < n; ++k) {
       Moments sum;
-      index.for_each_neighbour(grid.cells[static_cast<std::size_t>(voxels[k])], 1,
-                               [&](int u) { sum.add(moments[static_cast<std::size_t>(position[static_cast<std::size_t>(u)])]); });
+      index->for_each_neighbour(grid.cells[static_cast<std::size_t>(voxels[k])], 1, [&](int u) {
+        const int at = position[static_cast<std::size_t>(u)];
+        if (at >= 0) sum.add(moments[static_cast<std::size_t>(at)]);
+      });
       next[k] = sum;
     }
     moments.swap(next);
@@ -106,16 +110,18 @@ inline std::vector<Eigen::Vector3f> normals_of_moments(const VoxelGrid& grid, co
 /// `eye` (n · (eye − p) ≥ 0) from the centroids of the voxels within
 /// params.passes cells (`from_points` is not read), or NaN where they are no
 /// surface: fewer than three voxels, or a line (NormalParams). Only the
-/// voxels of the list are neighbours of each other.
+/// voxels of the list are neighbours of each other. `index`: a neighbour
+/// index over them (or more) to reuse; built when not given.
 inline std::vector<Eigen::Vector3f> voxel_normals(const VoxelGrid& grid, const std::vector<int>& voxels,
-                                                  const Eigen::Vector3f& eye, const NormalParams& params = {}) {
+                                                  const Eigen::Vector3f& eye, const NormalParams& params = {},
+                                                  const VoxelNeighbours* index = nullptr) {
   params.validate();
   if (voxels.empty()) return {};
   const Eigen::Vector3d origin = grid.centroids[static_cast<std::size_t>(voxels.front())].cast<double>();
   std::vector<detail::Moments> moments(voxels.size());
   for (std::size_t k = 0; k < voxels.size(); ++k)
     moments[k].add(grid.centroids[static_cast<std::size_t>(voxels[k])].cast<double>() - origin);
-  return detail::normals_of_moments(grid, voxels, std::move(moments), eye, params);
+  return detail::normals_of_moments(grid, voxels, std::move(moments), eye, params, index);
 }
 
 /// The same from the input points of the voxels within params.passes cells
@@ -123,7 +129,8 @@ inline std::vector<Eigen::Vector3f> voxel_normals(const VoxelGrid& grid, const s
 /// points alone (NaN below three, or in a line).
 template <typename Cloud>
 std::vector<Eigen::Vector3f> voxel_point_normals(const Cloud& cloud, const VoxelGrid& grid, const std::vector<int>& voxels,
-                                                 const Eigen::Vector3f& eye, const NormalParams& params = {}) {
+                                                 const Eigen::Vector3f& eye, const NormalParams& params = {},
+                                                 const VoxelNeighbours* index = nullptr) {
   params.validate();
   if (voxels.empty()) return {};
   std::vector<int> position(grid.size(), -1);
@@ -136,7 +143,7 @@ std::vector<Eigen::Vector3f> voxel_point_normals(const Cloud& cloud, const Voxel
     const auto& p = cloud[static_cast<std::size_t>(grid.points[k])];
     moments[static_cast<std::size_t>(at)].add(Eigen::Vector3d(p.x, p.y, p.z) - origin);
   }
-  return detail::normals_of_moments(grid, voxels, std::move(moments), eye, params);
+  return detail::normals_of_moments(grid, voxels, std::move(moments), eye, params, index);
 }
 
 }  // namespace finst

@@ -250,7 +250,9 @@ class VoxelNeighbours {
 
  private:
   /// Boxes of at most this many cells are indexed densely (one load per
-  /// look-up, 8 MB at most); larger ones through the hash table.
+  /// look-up, 8 MB at most); larger ones through the hash table. (Dense
+  /// boxes as sparse as 1 voxel in 64 cells still beat the hash table per
+  /// frame of the convex front end: measured.)
   static constexpr std::int64_t kMaxDenseCells = std::int64_t{1} << 21;
   void build(const VoxelGrid& grid, const std::vector<int>& chosen) {
     size_ = chosen.size();
