@@ -62,6 +62,7 @@ struct Plan {
   std::vector<Column> columns;
   bool name_segmentation = false;  ///< more than one front end: the columns say which
   IndividuatorConfig base;
+  int name_width() const { return name_segmentation ? 18 : 9; }
   std::string name(std::size_t c) const {
     std::string n = to_string(columns[c].method);
     if (name_segmentation) n += std::string("/") + to_string(columns[c].segmentation);
@@ -107,6 +108,7 @@ Plan plan_of(const Options& o) {
     }
   }
   if (segmentations.empty()) segmentations.push_back(p.base.front_end.segmentation);
+  p.base.front_end.segmentation = segmentations.front();  // the ceiling's front end
   p.name_segmentation = segmentations.size() > 1;
   for (const auto s : segmentations)
     for (const auto m : methods) p.columns.push_back({m, s});
@@ -177,7 +179,7 @@ void print_rows(const Options& o, const Plan& plan, sim::ScenarioKind kind, cons
                 nlohmann::json& out) {
   for (std::size_t m = 0; m < plan.columns.size(); ++m) {
     const Cell& c = cells[m];
-    std::printf("%-11s %-9s %8.4f %7.4f %9.2f %8.2f %8.2f %6zu\n", sim::to_string(kind), plan.name(m).c_str(), c.pmota.mean(),
+    std::printf("%-11s %-*s %8.4f %7.4f %9.2f %8.2f %8.2f %6zu\n", sim::to_string(kind), plan.name_width(), plan.name(m).c_str(), c.pmota.mean(),
                 c.pmota.stddev(), c.time_ms.mean(), c.time_ms.stddev(), c.time_ms.quantile(0.99), c.id_switches);
     out.push_back({{"scenario", sim::to_string(kind)},
                    {"method", to_string(plan.columns[m].method)},
@@ -191,7 +193,7 @@ void print_rows(const Options& o, const Plan& plan, sim::ScenarioKind kind, cons
                    {"frames", c.time_ms.values.size()}});
   }
   if (o.ceiling) {
-    std::printf("%-11s %-9s %8.4f %7.4f %9s %8s %8s %6s\n", sim::to_string(kind), "ceiling", ceiling.pmota.mean(), ceiling.pmota.stddev(),
+    std::printf("%-11s %-*s %8.4f %7.4f %9s %8s %8s %6s\n", sim::to_string(kind), plan.name_width(), "ceiling", ceiling.pmota.mean(), ceiling.pmota.stddev(),
                 "-", "-", "-", "-");
     out.push_back({{"scenario", sim::to_string(kind)},
                    {"method", "seen-apart ceiling"},
@@ -229,7 +231,7 @@ Runner add_bench(CLI::App& app) {
   return [o]() -> int {
     const Plan plan = plan_of(*o);
     nlohmann::json out = nlohmann::json::array();
-    std::printf("%-11s %-9s %8s %7s %9s %8s %8s %6s  (%zu seeds, %d frames, %d objects each, hand %s)\n", "scenario",
+    std::printf("%-11s %-*s %8s %7s %9s %8s %8s %6s  (%zu seeds, %d frames, %d objects each, hand %s)\n", "scenario", plan.name_width(),
                 "method", "PMOTA", "std", "ms/frame", "std", "p99", "IDsw", plan.seeds.size(), o->frames, o->objects,
                 o->score_hand ? "scored" : "not scored");
     for (const auto kind : plan.kinds) {
