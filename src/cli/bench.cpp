@@ -70,15 +70,23 @@ struct Plan {
   }
 };
 
-Plan plan_of(const Options& o) {
-  Plan p;
-  for (const auto& s : split_list(o.scenarios)) {
+// The names of a comma-separated flag, each parsed; an error names the flag.
+template <typename T>
+std::vector<T> parsed_list(const std::string& text, T (*parse)(const std::string&), const char* flag) {
+  std::vector<T> out;
+  for (const auto& name : split_list(text)) {
     try {
-      p.kinds.push_back(sim::parse_scenario_kind(s));
+      out.push_back(parse(name));
     } catch (const std::invalid_argument& e) {
-      throw io::Error(std::string("--scenarios: ") + e.what());
+      throw io::Error(std::string(flag) + ": " + e.what());
     }
   }
+  return out;
+}
+
+Plan plan_of(const Options& o) {
+  Plan p;
+  p.kinds = parsed_list(o.scenarios, &sim::parse_scenario_kind, "--scenarios");
   for (const auto& s : split_list(o.seeds)) {
     try {
       std::size_t used = 0;
@@ -89,24 +97,10 @@ Plan plan_of(const Options& o) {
       throw io::Error("--seeds: '" + s + "' is not a non-negative integer");
     }
   }
-  std::vector<Method> methods;
-  for (const auto& m : split_list(o.methods)) {
-    try {
-      methods.push_back(parse_method(m));
-    } catch (const std::invalid_argument& e) {
-      throw io::Error(std::string("--methods: ") + e.what());
-    }
-  }
+  const std::vector<Method> methods = parsed_list(o.methods, &parse_method, "--methods");
   if (p.kinds.empty() || p.seeds.empty() || methods.empty()) throw io::Error("--scenarios, --seeds and --methods must not be empty");
   if (!o.config.empty()) p.base = read_config_file(o.config);
-  std::vector<Segmentation> segmentations;
-  for (const auto& s : split_list(o.segmentations)) {
-    try {
-      segmentations.push_back(parse_segmentation(s));
-    } catch (const std::invalid_argument& e) {
-      throw io::Error(std::string("--segmentation: ") + e.what());
-    }
-  }
+  std::vector<Segmentation> segmentations = parsed_list(o.segmentations, &parse_segmentation, "--segmentation");
   if (segmentations.empty()) segmentations.push_back(p.base.front_end.segmentation);
   p.base.front_end.segmentation = segmentations.front();  // the ceiling's front end
   p.name_segmentation = segmentations.size() > 1;

@@ -55,23 +55,19 @@ json to_json_value(const T& v) {
 }
 
 // Reads `v` into `value`; returns what is wrong with it, or nothing.
-std::optional<std::string> from_json_value(const json& v, Method& value) {
+template <typename Enum>
+std::optional<std::string> parsed_name(const json& v, Enum& value, Enum (*parse)(const std::string&)) {
   if (!v.is_string()) return "must be a string";
   try {
-    value = parse_method(v.get<std::string>());
+    value = parse(v.get<std::string>());
   } catch (const std::invalid_argument& e) {
     return std::string(e.what());
   }
   return std::nullopt;
 }
+std::optional<std::string> from_json_value(const json& v, Method& value) { return parsed_name(v, value, &parse_method); }
 std::optional<std::string> from_json_value(const json& v, Segmentation& value) {
-  if (!v.is_string()) return "must be a string";
-  try {
-    value = parse_segmentation(v.get<std::string>());
-  } catch (const std::invalid_argument& e) {
-    return std::string(e.what());
-  }
-  return std::nullopt;
+  return parsed_name(v, value, &parse_segmentation);
 }
 std::optional<std::string> from_json_value(const json& v, AmbiguityGate& value) {
   for (const auto& [name, g] : names_of(value))
