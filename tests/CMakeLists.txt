@@ -25,6 +25,11 @@ gtest_discover_tests(finst_pcl_tests DISCOVERY_TIMEOUT 60)
 
 # Consumer test: install finst into a staging prefix, then configure, build and
 # run tests/consumer, a separate project that only knows find_package(finst).
+if(FINST_SANITIZE)
+  # PCL's precompiled SupervoxelClustering frees, with plain free(), Eigen-aligned vectors that
+  # the sanitized headers allocated: the LCCP baseline cannot run under ASan.
+  target_compile_definitions(finst_pcl_tests PRIVATE FINST_SANITIZED=1)
+endif()
 set(FINST_STAGING "${CMAKE_CURRENT_BINARY_DIR}/staging")
 set(FINST_CONSUMER_FLAGS "${CMAKE_CXX_FLAGS}")
 if(FINST_SANITIZE)

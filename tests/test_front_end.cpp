@@ -155,6 +155,9 @@ TEST(FrontEnd, EqualsPclOnRealKinectFrames) {
 // truth labels: at least as many objects correct as LCCP, and more than
 // Euclidean clustering (which merges every stack).
 TEST(FrontEnd, ConvexSegmentationIsNoWorseThanPclLccpOnStackedBoxes) {
+#ifdef FINST_SANITIZED
+  GTEST_SKIP() << "PCL's precompiled SupervoxelClustering frees memory the sanitized build allocated (tests/CMakeLists.txt)";
+#endif
   const fs::path dir = shared_data() / "mosd" / "learn";
   if (!fs::is_directory(dir)) GTEST_SKIP() << "no mOSD frames in " << dir << " (set FINST_DATA_DIR)";
   const finst::io::PcdSequence seq(dir);
