@@ -92,6 +92,9 @@ struct ConvexParams {
 };
 
 namespace detail {
+/// A colour's chromaticity (r, g, b)/(r+g+b), scaled to 0–255.
+inline Eigen::Vector3f chromaticity(const Eigen::Vector3f& c) { return c * (255.0f / std::max(1.0f, c.sum())); }
+
 inline float angle_deg(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
   const float c = a.dot(b) / std::sqrt(a.squaredNorm() * b.squaredNorm());
   return std::acos(std::clamp(c, -1.0f, 1.0f)) * (180.0f / 3.14159265358979f);
@@ -191,7 +194,6 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
   const bool colour_edges = !colours.empty() && params.colour.enabled && (params.colour.edge_rgb > 0 || params.colour.edge_chroma > 0);
   const float edge_rgb = params.colour.edge_rgb > 0 ? params.colour.edge_rgb : std::numeric_limits<float>::infinity();
   const float edge_chroma = params.colour.edge_chroma > 0 ? params.colour.edge_chroma : std::numeric_limits<float>::infinity();
-  const auto chroma = [](const Eigen::Vector3f& c) -> Eigen::Vector3f { return c * (255.0f / std::max(1.0f, c.sum())); };
   const std::size_t n = voxels.size();
   std::vector<int> cluster_of(n, -1), position(grid.size(), -1);
   for (std::size_t c = 0; c < clusters.size(); ++c)
@@ -224,7 +226,7 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       if (j < k) return;
       const Connection shape = test(p, normals[k], grid.centroids[static_cast<std::size_t>(voxels[j])], normals[j]);
       const bool colour = !colour_edges || ((colours[k] - colours[j]).norm() < edge_rgb &&
-                                            (chroma(colours[k]) - chroma(colours[j])).norm() < edge_chroma);
+                                            (detail::chromaticity(colours[k]) - detail::chromaticity(colours[j])).norm() < edge_chroma);
       if (shape == Connection::joined && colour) {
         const int a = detail::find_root(parent, static_cast<int>(k)), b = detail::find_root(parent, static_cast<int>(j));
         if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
@@ -350,7 +352,6 @@ inline std::vector<std::vector<int>> join_regions_by_colour(const VoxelGrid& gri
     });
   }
   std::sort(pairs.begin(), pairs.end());
-  const auto chroma = [&](std::size_t r) -> Eigen::Vector3f { return colour[r] * (255.0f / std::max(1.0f, colour[r].sum())); };
   std::vector<int> parent(regions.size());
   std::iota(parent.begin(), parent.end(), 0);
   for (std::size_t i = 0; i < pairs.size();) {
@@ -359,7 +360,7 @@ inline std::vector<std::vector<int>> join_regions_by_colour(const VoxelGrid& gri
     const auto [a, b] = pairs[i];
     const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>(b);
     if (e - i >= params.min_contacts && (colour[ua] - colour[ub]).norm() < params.max_rgb &&
-        (chroma(ua) - chroma(ub)).norm() < params.max_chroma) {
+        (detail::chromaticity(colour[ua]) - detail::chromaticity(colour[ub])).norm() < params.max_chroma) {
       const int ra = detail::find_root(parent, a), rb = detail::find_root(parent, b);
       if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
     }

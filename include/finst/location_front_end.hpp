@@ -253,7 +253,7 @@ class LocationFrontEnd {
           sum[static_cast<std::size_t>(at)] += Eigen::Vector3f(q.r, q.g, q.b);
           count[static_cast<std::size_t>(at)] += 1;
         }
-        if (p.colour.edge_rgb > 0)
+        if (p.colour.edge_rgb > 0 || p.colour.edge_chroma > 0)  // colour edges of either kind
           for (std::size_t k = 0; k < n; ++k) mean.push_back(sum[k] / std::max(1.0f, count[k]));
         auto regions = convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, mean, &index);
         std::vector<int> cluster_of(n, -1);
