@@ -32,12 +32,15 @@ include(CMakePackageConfigHelpers)
 
 # ---------------------------------------------------------------- the library
 # Header-mostly: the templated modules live in include/finst/; src/ holds what
-# need not be a template (PCD sequence I/O, the scene renderer).
+# need not be a template (PCD sequence I/O, the scene renderer) and the
+# pipeline compiled once for PCL's common point types (finst/pcl/individuator.hpp).
 add_library(finst STATIC
   src/io/pcd_parser.cpp
   src/io/pcd_sequence.cpp
   src/io/output_folder.cpp
   src/io/sequence_info.cpp
+  src/pipeline/individuator_xyz.cpp
+  src/pipeline/individuator_rgba.cpp
   src/sim/render.cpp
   src/sim/scenario.cpp
   src/sim/simulate.cpp)
@@ -107,13 +110,14 @@ endif()
 # ---------------------------------------------------------------- the tool
 find_package(CLI11 REQUIRED)
 find_package(PNG REQUIRED)
+find_package(Threads REQUIRED)
 # The subcommands in a static library, so that the tests reach its parts
 # (images, plots, scoring) without going through argv.
 add_library(finst_cli_core STATIC src/cli/sim.cpp src/cli/run.cpp src/cli/config_json.cpp src/cli/eval.cpp
   src/cli/render.cpp src/cli/report.cpp src/cli/bench.cpp src/cli/image.cpp src/cli/frame_image.cpp
   src/cli/svg_plot.cpp src/cli/scoring.cpp src/cli/progress.cpp)
 target_include_directories(finst_cli_core PUBLIC "${PROJECT_SOURCE_DIR}/src/cli")
-target_link_libraries(finst_cli_core PUBLIC finst::finst CLI11::CLI11 PNG::PNG nlohmann_json::nlohmann_json)
+target_link_libraries(finst_cli_core PUBLIC finst::finst CLI11::CLI11 PNG::PNG nlohmann_json::nlohmann_json Threads::Threads)
 finst_target_warnings(finst_cli_core)
 add_executable(finst_cli src/cli/main.cpp)
 set_target_properties(finst_cli PROPERTIES OUTPUT_NAME finst)

@@ -10,7 +10,7 @@ finst_target_warnings(finst_bench_sim)
 
 # Against the stock PCL chain: PCL's filters and segmentation are the baseline.
 find_package(PCL 1.10 REQUIRED COMPONENTS filters sample_consensus search kdtree segmentation)
-add_executable(finst_bench_front_end bench_front_end.cpp)
+add_executable(finst_bench_front_end bench_front_end.cpp bench_io.cpp)
 target_link_libraries(finst_bench_front_end PRIVATE finst::finst benchmark::benchmark_main
   pcl_filters pcl_sample_consensus pcl_search pcl_kdtree pcl_segmentation)
 target_compile_definitions(finst_bench_front_end PRIVATE FINST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data")

@@ -6,7 +6,7 @@
 // finst_bench_front_end.
 //   build/release/benchmarks/finst_bench_pipeline
 // Counters: mean, p50 and p99 of the per-frame latency, and per stage.
-#include "finst/individuator.hpp"
+#include "finst/pcl/individuator.hpp"
 #include "finst/sim/scenario.hpp"
 #include "hostile_clouds.hpp"
 

@@ -4,7 +4,7 @@
 //   build/release/examples/finst_mosd_sequence ../shared/data/mosd/learn [first (17)] [last (24)]
 // Truth (SPEC §9): label / 10 is the object (≥ 2), 1-9 the table, 0 no depth.
 #include <finst/eval/pmota.hpp>
-#include <finst/individuator.hpp>
+#include <finst/pcl/individuator.hpp>
 #include <finst/io/pcd_sequence.hpp>
 
 #include <cstdio>

@@ -5,7 +5,7 @@
 // and the latency from capture to labels, then the summary.
 //   build/release/examples/finst_stream [frames (150)] [stacking|unstacking|occluding|apart]
 // The frames come from finst's scene renderer, so this needs no camera.
-#include <finst/individuator.hpp>
+#include <finst/pcl/individuator.hpp>
 #include <finst/sim/scenario.hpp>
 
 #include <algorithm>

@@ -23,17 +23,26 @@ target_compile_definitions(finst_pcl_tests PRIVATE
   FINST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data" FINST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(finst_pcl_tests DISCOVERY_TIMEOUT 60)
 
-# Consumer test: install finst into a staging prefix, then configure, build and
-# run tests/consumer, a separate project that only knows find_package(finst).
 if(FINST_SANITIZE)
-  # PCL's precompiled SupervoxelClustering frees, with plain free(), Eigen-aligned vectors that
-  # the sanitized headers allocated: the LCCP baseline cannot run under ASan.
+  # Two kinds of test are left to Release there (each says why): the LCCP baseline (PCL's
+  # precompiled SupervoxelClustering frees, with plain free(), Eigen-aligned vectors that the
+  # sanitized headers allocated) and the simulator's whole-sequence properties (minutes each).
   target_compile_definitions(finst_pcl_tests PRIVATE FINST_SANITIZED=1)
 endif()
+
+# Consumer test: install finst into a staging prefix, then configure, build and
+# run tests/consumer, a separate project that only knows find_package(finst).
 set(FINST_STAGING "${CMAKE_CURRENT_BINARY_DIR}/staging")
 set(FINST_CONSUMER_FLAGS "${CMAKE_CXX_FLAGS}")
-if(FINST_SANITIZE)
+if(FINST_SANITIZE OR FINST_FUZZ)
   string(APPEND FINST_CONSUMER_FLAGS " -fsanitize=address,undefined")
+endif()
+# The downstream projects are built with this tree's compilers (a sanitized
+# libfinst.a needs the same compiler's runtime) and its compiler launcher.
+set(FINST_CONSUMER_TOOLS "-DCMAKE_C_COMPILER=${CMAKE_C_COMPILER}" "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}")
+if(CMAKE_CXX_COMPILER_LAUNCHER)
+  list(APPEND FINST_CONSUMER_TOOLS "-DCMAKE_C_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}"
+    "-DCMAKE_CXX_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}")
 endif()
 add_test(NAME finst_install
   COMMAND "${CMAKE_COMMAND}" --install "${PROJECT_BINARY_DIR}" --prefix "${FINST_STAGING}" --config $<CONFIG>)
@@ -43,7 +52,7 @@ add_test(NAME finst_consumer
     "${CMAKE_CURRENT_SOURCE_DIR}/consumer" "${CMAKE_CURRENT_BINARY_DIR}/consumer"
     --build-generator "${CMAKE_GENERATOR}"
     --build-options "-DCMAKE_PREFIX_PATH=${FINST_STAGING}" "-DCMAKE_BUILD_TYPE=$<CONFIG>"
-      "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}"
+      "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}" ${FINST_CONSUMER_TOOLS}
     --test-command finst_consumer)
 set_tests_properties(finst_consumer PROPERTIES FIXTURES_REQUIRED finst_staged TIMEOUT 900)
 
@@ -72,6 +81,7 @@ function(finst_example_minimal_test name find_option fixtures pass)
       "${PROJECT_SOURCE_DIR}/examples/minimal" "${CMAKE_CURRENT_BINARY_DIR}/${name}"
       --build-generator "${CMAKE_GENERATOR}"
       --build-options "${find_option}" "-DCMAKE_BUILD_TYPE=$<CONFIG>" "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}"
+        ${FINST_CONSUMER_TOOLS}
       --test-command finst_minimal "${CMAKE_CURRENT_BINARY_DIR}/example_frames")
   set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED "${fixtures}" TIMEOUT 900 PASS_REGULAR_EXPRESSION "${pass}")
 endfunction()
@@ -79,8 +89,7 @@ endfunction()
 finst_example_minimal_test(finst_example_minimal "-DCMAKE_PREFIX_PATH=${FINST_STAGING}"
   "finst_staged;finst_example_frames" "frame 29 \\([0-9.]+ ms\\): \\[id [0-9]+, [0-9]+ points at .*\\[id .*\\[id ")
 # Against the build tree (-Dfinst_DIR=<build>, no install); not again under the
-# sanitizers, where each downstream build takes minutes and this one tests
-# only the package files.
+# sanitizers, where it would test only the package files again.
 if(NOT FINST_SANITIZE)
   finst_example_minimal_test(finst_example_minimal_build_tree "-Dfinst_DIR=${PROJECT_BINARY_DIR}" finst_example_frames
     "frame 29 ")

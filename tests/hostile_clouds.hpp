@@ -9,7 +9,7 @@
 // tests, the fuzzer's bytes for the fuzzers (one decision, one draw).
 #pragma once
 
-#include "finst/individuator.hpp"
+#include "finst/pcl/individuator.hpp"
 #include "finst/sim/scene.hpp"
 
 #include <pcl/point_cloud.h>

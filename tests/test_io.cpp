@@ -97,6 +97,65 @@ TEST(PcdIo, ReadsAnyStoredTypeIntoAnyRequestedType) {
   EXPECT_EQ((*as_rgbl.cloud)[5].x, plain[5].x);
 }
 
+// One reader over files of other sizes, encodings and fields in turn: every
+// frame as PCL reads it, nothing left over from the frame before, and a cloud
+// someone else holds never overwritten.
+TEST(PcdIo, OneReaderReadsEveryFrameAsPclDoes) {
+  const fs::path dir = scratch("reader");
+  pcl::PCDWriter w;
+  std::vector<fs::path> files;
+  for (int k = 0; k < 6; ++k) {
+    const fs::path file = dir / ("f" + std::to_string(k) + ".pcd");
+    const std::uint32_t width = 3 + 2 * static_cast<std::uint32_t>(k % 3), height = 2 + static_cast<std::uint32_t>(k % 2);
+    if (k % 2 == 0) {  // labelled, colour as rgba
+      const auto c = organized_cloud<pcl::PointXYZRGBL>(width, height, 10 + k);
+      ASSERT_EQ(k % 3 == 0 ? w.writeBinaryCompressed(file.string(), c) : w.writeBinary(file.string(), c), 0);
+    } else {  // no label, no colour
+      const auto c = organized_cloud<pcl::PointXYZ>(width, height, 10 + k);
+      ASSERT_EQ(k % 3 == 1 ? w.writeBinaryCompressed(file.string(), c) : w.writeASCII(file.string(), c, 9), 0);
+    }
+    files.push_back(file);
+  }
+  finst::io::PcdReader reader;
+  finst::io::Frame<pcl::PointXYZRGBL> frame;
+  std::vector<std::uint32_t> labels;
+  for (int pass = 0; pass < 2; ++pass)
+    for (const auto& file : files) {
+      SCOPED_TRACE(file.string());
+      // The second pass holds on to the frame before: it must stay as it was.
+      std::shared_ptr<const pcl::PointCloud<pcl::PointXYZRGBL>> held;
+      if (pass == 1) held = frame.cloud;
+      const auto before = held ? *held : pcl::PointCloud<pcl::PointXYZRGBL>();
+      reader.read(file, frame);
+      pcl::PointCloud<pcl::PointXYZRGBL> oracle;
+      ASSERT_EQ(pcl::io::loadPCDFile(file.string(), oracle), 0);
+      ASSERT_EQ(frame.cloud->width, oracle.width);
+      ASSERT_EQ(frame.cloud->height, oracle.height);
+      const bool labelled = finst::io::read_pcd_info(file).has_field("label");
+      EXPECT_EQ(frame.has_truth, labelled);
+      EXPECT_EQ(frame.truth.size(), labelled ? oracle.size() : 0u);
+      for (std::size_t i = 0; i < oracle.size(); ++i) {
+        const auto& p = (*frame.cloud)[i];
+        ASSERT_TRUE(same_float(p.x, oracle[i].x) && same_float(p.y, oracle[i].y) && same_float(p.z, oracle[i].z)) << i;
+        ASSERT_EQ(p.rgba, oracle[i].rgba) << i;
+        ASSERT_EQ(p.label, oracle[i].label) << i;
+        if (labelled) {
+          ASSERT_EQ(frame.truth[i], oracle[i].label) << i;
+        }
+      }
+      EXPECT_EQ(frame.cloud->is_dense, false);  // every seventh point is NaN
+      if (held) {
+        EXPECT_NE(held.get(), frame.cloud.get());
+        ASSERT_EQ(held->size(), before.size());
+        for (std::size_t i = 0; i < before.size(); ++i) ASSERT_TRUE(same_float((*held)[i].x, before[i].x)) << i;
+      }
+      EXPECT_EQ(reader.read_labels(file, labels), labelled);
+      if (labelled) {
+        EXPECT_EQ(labels, frame.truth);
+      }
+    }
+}
+
 TEST(PcdIo, WriteLabelledKeepsLayoutAndOrder) {
   const fs::path dir = scratch("labelled");
   const auto cloud = organized_cloud<pcl::PointXYZRGB>(5, 4, 2);

@@ -34,10 +34,16 @@ struct AnyField {
   operator T() const;  // declared only: used in unevaluated contexts
 };
 
+// Counting by trying is the point here: Clang's warnings on the elided braces
+// and the fields left out of each try are off for this one test.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmissing-field-initializers"
+#pragma GCC diagnostic ignored "-Wmissing-braces"
 template <typename T, typename... A>
 constexpr auto brace_initializable(int) -> decltype(T{std::declval<A>()...}, true) {
   return true;
 }
+#pragma GCC diagnostic pop
 template <typename T, typename... A>
 constexpr bool brace_initializable(...) {
   return false;

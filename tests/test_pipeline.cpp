@@ -1,7 +1,7 @@
 // The Individuator end to end on rendered sequences, scored by PMOTA against
 // the renderer's truth.
 #include "finst/eval/pmota.hpp"
-#include "finst/individuator.hpp"
+#include "finst/pcl/individuator.hpp"
 #include "finst/sim/scenario.hpp"
 
 #include <gtest/gtest.h>

@@ -3,7 +3,7 @@
 // clouds keep the result's rules; a 10,000-frame stream holds bounded state.
 #include "hostile_clouds.hpp"
 
-#include "finst/individuator.hpp"
+#include "finst/pcl/individuator.hpp"
 #include "finst/sim/scene.hpp"
 
 #include <gtest/gtest.h>

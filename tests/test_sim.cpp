@@ -235,7 +235,19 @@ int max_of(const std::map<std::uint32_t, int>& m) {
   return best;
 }
 
+// The three tests below render and analyse whole 300-frame sequences, two
+// seeds each: 6-13 s in Release, 4-9 min each in the sanitizer build. There
+// they are left to Release; the renderer and the analysis run under the
+// sanitizers in the other tests of this file (the apart scenario's whole
+// sequence, simulate's 30 frames) and in the pipeline tests.
+#ifdef FINST_SANITIZED
+#define FINST_RELEASE_ONLY() GTEST_SKIP() << "a whole-sequence property of the simulator: checked in the Release build"
+#else
+#define FINST_RELEASE_ONLY() (void)0
+#endif
+
 TEST(Scenario, StackingTouchesInAtLeastAThirdOfTheFrames) {
+  FINST_RELEASE_ONLY();
   for (const std::uint64_t seed : {11u, 12u}) {
     const finst::sim::Scenario s(config(finst::sim::ScenarioKind::stacking, seed));
     const Counts c = analyse(s);
@@ -247,6 +259,7 @@ TEST(Scenario, StackingTouchesInAtLeastAThirdOfTheFrames) {
 }
 
 TEST(Scenario, UnstackingTakesAPileOfThreeApart) {
+  FINST_RELEASE_ONLY();
   const finst::sim::Scenario s(config(finst::sim::ScenarioKind::unstacking, 13));
   const Counts c = analyse(s);
   const std::vector<std::pair<std::uint32_t, std::uint32_t>> pile{{1, 2}, {2, 3}};
@@ -255,6 +268,7 @@ TEST(Scenario, UnstackingTakesAPileOfThreeApart) {
 }
 
 TEST(Scenario, OccludingSplitsOneObjectAndHidesAnother) {
+  FINST_RELEASE_ONLY();
   for (const std::uint64_t seed : {14u, 15u}) {
     const finst::sim::Scenario s(config(finst::sim::ScenarioKind::occluding, seed));
     const Counts c = analyse(s);

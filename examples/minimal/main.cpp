@@ -1,6 +1,6 @@
 // Reads a folder of PCD frames in name order, individuates every frame with
 // finst's default (the proposed method) and prints each frame's objects.
-#include <finst/individuator.hpp>
+#include <finst/pcl/individuator.hpp>
 #include <finst/io/pcd_sequence.hpp>
 
 #include <cstdio>

@@ -97,27 +97,7 @@ class Individuator {
   /// shared pointer to one (a pcl::PointCloud<PointT>::ConstPtr). Throws
   /// std::invalid_argument for a null pointer.
   template <typename Cloud>
-  FrameResult process(const Cloud& cloud) {
-    if constexpr (detail::is_shared_ptr<Cloud>::value) {
-      if (!cloud) throw std::invalid_argument("finst::Individuator::process: null cloud");
-      return process(*cloud);
-    } else {
-      static_assert(std::is_same_v<std::decay_t<decltype(cloud[0])>, PointT>, "a cloud of the Individuator's point type");
-      const auto t0 = detail::Clock::now();
-      FrontEndFrame f = front_end_.process(cloud);
-      const auto t1 = detail::Clock::now();
-      FrameResult r;
-      std::vector<Individual> individuals = individuate(cloud, f, r.graph);
-      const auto t2 = detail::Clock::now();
-      const auto assignment = tracker_.update(gaussians_of(individuals));
-      if (config_.method == Method::proposed) rectifier_.remember(individuals);
-      if (config_.method == Method::feature_only) feature_only_.remember(individuals);
-      label(cloud.size(), individuals, assignment, r);
-      const auto t3 = detail::Clock::now();
-      r.timings = {detail::ms_between(t0, t1), detail::ms_between(t1, t2), detail::ms_between(t2, t3), detail::ms_between(t0, t3), f.timings};
-      return r;
-    }
-  }
+  FrameResult process(const Cloud& cloud);
 
   /// What this instance holds between frames now.
   IndividuatorState state() const {
@@ -178,5 +158,31 @@ class Individuator {
   FeatureOnly feature_only_;
   Imft<double> tracker_;
 };
+
+// Defined outside the class, so not inline: an `extern template` of it (as in
+// finst/pcl/individuator.hpp) keeps a translation unit from compiling it again.
+template <typename PointT>
+template <typename Cloud>
+FrameResult Individuator<PointT>::process(const Cloud& cloud) {
+  if constexpr (detail::is_shared_ptr<Cloud>::value) {
+    if (!cloud) throw std::invalid_argument("finst::Individuator::process: null cloud");
+    return process(*cloud);
+  } else {
+    static_assert(std::is_same_v<std::decay_t<decltype(cloud[0])>, PointT>, "a cloud of the Individuator's point type");
+    const auto t0 = detail::Clock::now();
+    FrontEndFrame f = front_end_.process(cloud);
+    const auto t1 = detail::Clock::now();
+    FrameResult r;
+    std::vector<Individual> individuals = individuate(cloud, f, r.graph);
+    const auto t2 = detail::Clock::now();
+    const auto assignment = tracker_.update(gaussians_of(individuals));
+    if (config_.method == Method::proposed) rectifier_.remember(individuals);
+    if (config_.method == Method::feature_only) feature_only_.remember(individuals);
+    label(cloud.size(), individuals, assignment, r);
+    const auto t3 = detail::Clock::now();
+    r.timings = {detail::ms_between(t0, t1), detail::ms_between(t1, t2), detail::ms_between(t2, t3), detail::ms_between(t0, t3), f.timings};
+    return r;
+  }
+}
 
 }  // namespace finst

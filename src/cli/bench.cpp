@@ -8,7 +8,7 @@
 
 #include "finst/eval/pmota.hpp"
 #include "finst/eval/seen_apart.hpp"
-#include "finst/individuator.hpp"
+#include "finst/pcl/individuator.hpp"
 #include "finst/io/error.hpp"
 #include "finst/sim/scenario.hpp"
 

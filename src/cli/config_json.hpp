@@ -2,7 +2,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
-#include "finst/individuator.hpp"
+#include "finst/config.hpp"
 
 #include <nlohmann/json.hpp>
 

@@ -4,7 +4,7 @@
 
 #include "config_json.hpp"
 #include "series.hpp"
-#include "finst/individuator.hpp"
+#include "finst/pcl/individuator.hpp"
 #include "finst/io/output_folder.hpp"
 #include "finst/io/pcd_sequence.hpp"
 #include "finst/io/sequence_info.hpp"
@@ -109,8 +109,10 @@ Runner add_run(CLI::App& app) {
     timing << '\n';
     Progress progress("finst run");
     std::size_t objects = 0;
+    io::PcdReader reader;  // one for the stream: no allocation per frame
+    io::Frame<pcl::PointXYZRGBA> frame;
     for (std::size_t k = 0; k < seq.size(); ++k) {
-      const auto frame = seq.read<pcl::PointXYZRGBA>(k);
+      reader.read(seq.path(k), frame);
       const FrameResult r = individuator.process(frame.cloud);
       io::write_labelled(out / seq.path(k).filename(), io::make_labelled(*frame.cloud, r.labels),
                          o->encoding == "binary_compressed");

@@ -6,8 +6,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
+#include <exception>
 #include <fstream>
+#include <future>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace finst::cli {
@@ -15,10 +19,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::vector<std::uint32_t> labels_of(const fs::path& file, const char* what) {
-  auto frame = io::read_frame<pcl::PointXYZ>(file);
-  if (!frame.has_truth) throw io::Error(file.string() + ": has no 'label' field, so it cannot serve as " + what);
-  return std::move(frame.truth);
+void read_labels(io::PcdReader& reader, const fs::path& file, const char* what, std::vector<std::uint32_t>& out) {
+  if (!reader.read_labels(file, out))
+    throw io::Error(file.string() + ": has no 'label' field, so it cannot serve as " + what);
 }
 
 }  // namespace
@@ -46,16 +49,47 @@ std::vector<eval::PmotaSummary> score_folders(const fs::path& truth_dir, const s
                       truth_dir.string() + " has " + std::to_string(truth.size()));
   }
   std::vector<eval::PmotaAccumulator> acc(results.size(), eval::PmotaAccumulator(options));
-  for (std::size_t i = 0; i < truth.size(); ++i) {
-    const auto g = labels_of(truth.path(i), "truth");
-    for (std::size_t r = 0; r < results.size(); ++r) {
-      const auto h = labels_of(results[r].path(i), "a result");
-      if (g.size() != h.size())
-        throw io::Error(results[r].path(i).string() + ": " + std::to_string(h.size()) + " points, but its truth " +
-                        truth.path(i).string() + " has " + std::to_string(g.size()));
-      acc[r].add_frame(g, h);
+  // Reading is most of the time: the frames of a block are read on every
+  // core, each thread with its own reader, then scored in order. An error is
+  // the one of the earliest frame, as when reading one frame after another.
+  const std::size_t threads = std::clamp<std::size_t>(std::thread::hardware_concurrency(), 1, 8);
+  const std::size_t block = 2 * threads;
+  std::vector<io::PcdReader> readers(threads);
+  // labels[k][0] the truth of the block's frame k, labels[k][1 + r] result r.
+  std::vector<std::vector<std::vector<std::uint32_t>>> labels(block,
+                                                              std::vector<std::vector<std::uint32_t>>(1 + results.size()));
+  for (std::size_t first = 0; first < truth.size(); first += block) {
+    const std::size_t count = std::min(block, truth.size() - first);
+    std::vector<std::exception_ptr> errors(count);
+    {
+      std::vector<std::future<void>> jobs;
+      for (std::size_t t = 0; t < std::min(threads, count); ++t)
+        jobs.push_back(std::async(std::launch::async, [&, t] {
+          for (std::size_t k = t; k < count; k += threads) {
+            try {
+              read_labels(readers[t], truth.path(first + k), "truth", labels[k][0]);
+              for (std::size_t r = 0; r < results.size(); ++r)
+                read_labels(readers[t], results[r].path(first + k), "a result", labels[k][1 + r]);
+            } catch (...) {
+              errors[k] = std::current_exception();
+              return;
+            }
+          }
+        }));
+    }  // the futures wait for their threads here
+    for (std::size_t k = 0; k < count; ++k) {
+      if (errors[k]) std::rethrow_exception(errors[k]);
+      const std::size_t i = first + k;
+      const auto& g = labels[k][0];
+      for (std::size_t r = 0; r < results.size(); ++r) {
+        const auto& h = labels[k][1 + r];
+        if (g.size() != h.size())
+          throw io::Error(results[r].path(i).string() + ": " + std::to_string(h.size()) + " points, but its truth " +
+                          truth.path(i).string() + " has " + std::to_string(g.size()));
+        acc[r].add_frame(g, h);
+      }
+      if (progress) progress(static_cast<int>(i + 1), static_cast<int>(truth.size()));
     }
-    if (progress) progress(static_cast<int>(i + 1), static_cast<int>(truth.size()));
   }
   std::vector<eval::PmotaSummary> out;
   for (const auto& a : acc) out.push_back(a.summary());

@@ -179,8 +179,8 @@ void read_ascii(const fs::path& path, std::ifstream& in, PcdBlob& blob) {
 
 }  // namespace
 
-double read_value(const std::uint8_t* point, const PcdField& f, std::uint32_t k) {
-  const std::uint8_t* p = point + f.offset + k * f.size;
+double read_value(const std::uint8_t* value, const PcdField& f, std::uint32_t k) {
+  const std::uint8_t* p = value + k * f.size;
   if (f.type == 'F') {
     if (f.size == 4) {
       float v;
@@ -228,7 +228,14 @@ bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::vector<std
       const std::size_t back = ((ctrl & 0x1f) << 8) + *ip++ + 1;
       len += 2;
       if (back > op || out_size - op < len) return false;
-      for (std::size_t k = 0; k < len; ++k, ++op) out[op] = out[op - back];  // may overlap
+      std::uint8_t* o = out.data() + op;
+      const std::uint8_t* from = o - back;
+      if (back >= len) {
+        std::memcpy(o, from, len);
+      } else {
+        for (std::size_t k = 0; k < len; ++k) o[k] = from[k];  // overlapping: a repeated run
+      }
+      op += len;
     }
   }
   return op == out_size;
@@ -240,14 +247,16 @@ PcdBlob parse_pcd_header(const fs::path& path) {
   return read_header(path, in).blob;
 }
 
-PcdBlob parse_pcd(const fs::path& path) {
+void parse_pcd(const fs::path& path, PcdBlob& out, std::vector<std::uint8_t>& packed) {
   std::error_code ec;
   const std::uint64_t file_size = fs::file_size(path, ec);
   if (ec) fail(path, "cannot read its size: " + ec.message());
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot open");
   Header h = read_header(path, in);
-  PcdBlob& blob = h.blob;
+  h.blob.data.swap(out.data);  // the storage of the frame read before
+  out = std::move(h.blob);
+  PcdBlob& blob = out;
   const std::uint64_t n = blob.points();
   const std::uint64_t bytes = n * blob.point_step;
   const std::uint64_t available = file_size > h.data_offset ? file_size - h.data_offset : 0;
@@ -266,8 +275,9 @@ PcdBlob parse_pcd(const fs::path& path) {
     in.read(reinterpret_cast<char*>(blob.data.data()), static_cast<std::streamsize>(bytes));
     if (!in && bytes > 0) fail(path, "could not read the point data");
   } else {
+    blob.data.clear();
     std::uint32_t sizes[2] = {0, 0};
-    if (n == 0 && available < 8) return blob;
+    if (n == 0 && available < 8) return;
     if (available < 8) fail(path, "truncated: no compressed-size words after the header");
     in.read(reinterpret_cast<char*>(sizes), 8);
     const std::uint64_t compressed = sizes[0], uncompressed = sizes[1];
@@ -278,27 +288,20 @@ PcdBlob parse_pcd(const fs::path& path) {
       fail(path, "truncated: the compressed block needs " + std::to_string(compressed) + " bytes, " +
                      std::to_string(available - 8) + " remain");
     if (uncompressed > compressed * kMaxLzfRatio + 64) fail(path, "impossible compression ratio: corrupt");
-    std::vector<std::uint8_t> packed(compressed);
+    packed.resize(compressed);
     in.read(reinterpret_cast<char*>(packed.data()), static_cast<std::streamsize>(compressed));
     if (!in && compressed > 0) fail(path, "could not read the compressed point data");
-    std::vector<std::uint8_t> soa(uncompressed);
-    if (!lzf_decompress(packed.data(), packed.size(), soa)) fail(path, "corrupt compressed point data");
-    // binary_compressed stores each field for all points in turn; interleave.
-    blob.data.resize(bytes);
+    // binary_compressed stores each field for all points in turn: kept so,
+    // the reader takes each value from its field's block.
+    blob.data.resize(uncompressed);
+    if (!lzf_decompress(packed.data(), packed.size(), blob.data)) fail(path, "corrupt compressed point data");
+    blob.field_major = true;
     std::uint64_t at = 0;
-    for (const auto& f : blob.fields) {
-      const std::uint32_t fb = f.size * f.count;
-      std::uint8_t* out = blob.data.data() + f.offset;
-      const std::uint8_t* in = soa.data() + at;
-      if (fb == 4) {  // the usual case, with a fixed-size copy the compiler inlines
-        for (std::uint64_t i = 0; i < n; ++i) std::memcpy(out + i * blob.point_step, in + 4 * i, 4);
-      } else {
-        for (std::uint64_t i = 0; i < n; ++i) std::memcpy(out + i * blob.point_step, in + fb * i, fb);
-      }
-      at += fb * n;
+    for (auto& f : blob.fields) {
+      f.block = at;
+      at += std::uint64_t{f.bytes()} * n;
     }
   }
-  return blob;
 }
 
 }  // namespace finst::io::detail

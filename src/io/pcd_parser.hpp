@@ -20,16 +20,22 @@ struct PcdField {
   std::uint32_t size = 4;
   std::uint32_t count = 1;
   std::uint32_t offset = 0;  ///< in the point, in bytes
+  std::uint64_t block = 0;   ///< field-major data: where this field's values begin
+  std::uint32_t bytes() const { return size * count; }
 };
 
-/// A PCD file's content: the fields and the points as an array of
-/// structures (`point_step` bytes per point, fields at their offsets).
+/// A PCD file's content: the fields and the points, either as an array of
+/// structures (`point_step` bytes per point, fields at their offsets: ascii,
+/// binary) or field-major as binary_compressed stores them (each field's
+/// values for all points in turn, from `block`). `values(f)` and `stride(f)`
+/// reach value i of field f in either layout.
 struct PcdBlob {
   std::vector<PcdField> fields;
   std::uint32_t width = 0;
   std::uint32_t height = 0;
   std::uint32_t point_step = 0;
   std::string encoding;  ///< ascii, binary, binary_compressed
+  bool field_major = false;
   std::vector<std::uint8_t> data;
 
   const PcdField* field(const std::string& name) const {
@@ -38,16 +44,19 @@ struct PcdBlob {
     return nullptr;
   }
   std::uint64_t points() const { return std::uint64_t{width} * height; }
+  const std::uint8_t* values(const PcdField& f) const { return data.data() + (field_major ? f.block : f.offset); }
+  std::size_t stride(const PcdField& f) const { return field_major ? f.bytes() : point_step; }
 };
 
 /// Parses the header only (`data` stays empty).
 PcdBlob parse_pcd_header(const std::filesystem::path& path);
 
-/// Parses the whole file.
-PcdBlob parse_pcd(const std::filesystem::path& path);
+/// Parses the whole file into `blob`, reusing the storage of `blob.data` and
+/// of `packed` (the compressed bytes) from the file read before.
+void parse_pcd(const std::filesystem::path& path, PcdBlob& blob, std::vector<std::uint8_t>& packed);
 
-/// Reads field `f` (element `k`) of the point at `point` as a double.
-double read_value(const std::uint8_t* point, const PcdField& f, std::uint32_t k = 0);
+/// Reads the value at `value` (element `k` of field `f`) as a double.
+double read_value(const std::uint8_t* value, const PcdField& f, std::uint32_t k = 0);
 
 /// LZF decompression (the codec of binary_compressed), bounds-checked.
 /// Returns false on corrupt input or when the output would not be exactly

@@ -54,72 +54,130 @@ PcdInfo read_pcd_info(const fs::path& path) {
   return info;
 }
 
-template <typename PointT>
-Frame<PointT> read_frame(const fs::path& path) {
-  check_readable_file(path);
-  const detail::PcdBlob blob = detail::parse_pcd(path);
-  check_xyz(path, blob);
+struct PcdReader::Buffers {
+  detail::PcdBlob blob;
+  std::vector<std::uint8_t> packed;
+};
 
-  Frame<PointT> frame;
-  frame.cloud.reset(new pcl::PointCloud<PointT>);
+PcdReader::PcdReader() : buffers_(std::make_unique<Buffers>()) {}
+PcdReader::~PcdReader() = default;
+PcdReader::PcdReader(PcdReader&&) noexcept = default;
+PcdReader& PcdReader::operator=(PcdReader&&) noexcept = default;
+
+namespace {
+
+const detail::PcdField* label_field(const fs::path& path, const detail::PcdBlob& blob) {
+  const detail::PcdField* label = blob.field("label");
+  if (label && label->type == 'F') fail(path, "field 'label' is a float; labels must be integers");
+  return label;
+}
+
+// The labels of field `label` into `out` (which has one slot per point).
+void copy_labels(const fs::path& path, const detail::PcdBlob& blob, const detail::PcdField& label, std::uint32_t* out) {
+  const std::size_t n = static_cast<std::size_t>(blob.points());
+  const std::uint8_t* v = blob.values(label);
+  const std::size_t stride = blob.stride(label);
+  if (label.type == 'U' && label.size == 4) {
+    for (std::size_t i = 0; i < n; ++i) std::memcpy(out + i, v + i * stride, 4);
+    return;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const double x = detail::read_value(v + i * stride, label);
+    if (!(x >= 0) || x > std::numeric_limits<std::uint32_t>::max()) {
+      std::ostringstream msg;
+      msg << "point " << i << " has label " << x << "; labels must be in [0, 2^32)";
+      fail(path, msg.str());
+    }
+    out[i] = static_cast<std::uint32_t>(x);
+  }
+}
+
+// One coordinate of every point (`axis` 0, 1, 2: x, y, z, PCL's data[axis]) into the cloud.
+template <typename PointT>
+void copy_axis(const detail::PcdBlob& blob, const detail::PcdField& f, pcl::PointCloud<PointT>& cloud, int axis) {
+  const std::size_t n = cloud.size();
+  const std::uint8_t* v = blob.values(f);
+  const std::size_t stride = blob.stride(f);
+  if (f.type == 'F' && f.size == 4) {
+    for (std::size_t i = 0; i < n; ++i) std::memcpy(&cloud[i].data[axis], v + i * stride, 4);
+  } else {
+    for (std::size_t i = 0; i < n; ++i) cloud[i].data[axis] = static_cast<float>(detail::read_value(v + i * stride, f));
+  }
+}
+
+}  // namespace
+
+template <typename PointT>
+void PcdReader::read(const fs::path& path, Frame<PointT>& frame) {
+  check_readable_file(path);
+  detail::PcdBlob& blob = buffers_->blob;
+  detail::parse_pcd(path, blob, buffers_->packed);
+  check_xyz(path, blob);
+  const detail::PcdField* label = label_field(path, blob);
+
+  if (!frame.cloud || frame.cloud.use_count() != 1) frame.cloud.reset(new pcl::PointCloud<PointT>);
   auto& cloud = *frame.cloud;
   const std::size_t n = static_cast<std::size_t>(blob.points());
   cloud.resize(n);
   cloud.width = blob.width;  // resize() makes the cloud unorganized: restore the layout
   cloud.height = blob.height;
+  cloud.sensor_origin_ = Eigen::Vector4f::Zero();
+  cloud.sensor_orientation_ = Eigen::Quaternionf::Identity();
 
-  const auto& fx = *blob.field("x");
-  const auto& fy = *blob.field("y");
-  const auto& fz = *blob.field("z");
-  const detail::PcdField* colour = blob.field("rgba");
-  if (!colour) colour = blob.field("rgb");
-  if (colour && colour->size != 4) colour = nullptr;
-  const detail::PcdField* label = blob.field("label");
-  if (label && label->type == 'F') fail(path, "field 'label' is a float; labels must be integers");
-  frame.has_truth = label != nullptr;
-  if (label) frame.truth.resize(n);
-
-  // The common layout (float32 x y z, uint32 label) is copied directly; any
-  // other number type goes through read_value.
-  const bool float_xyz = fx.type == 'F' && fx.size == 4 && fy.type == 'F' && fy.size == 4 && fz.type == 'F' && fz.size == 4;
-  const bool u32_label = label && label->type == 'U' && label->size == 4;
+  // Field by field: in the field-major layout of binary_compressed each is
+  // one contiguous run.
+  copy_axis(blob, *blob.field("x"), cloud, 0);
+  copy_axis(blob, *blob.field("y"), cloud, 1);
+  copy_axis(blob, *blob.field("z"), cloud, 2);
   bool dense = true;
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t* base = blob.data.data() + i * blob.point_step;
-    PointT& p = cloud[i];
-    if (float_xyz) {
-      std::memcpy(&p.x, base + fx.offset, 4);
-      std::memcpy(&p.y, base + fy.offset, 4);
-      std::memcpy(&p.z, base + fz.offset, 4);
-    } else {
-      p.x = static_cast<float>(detail::read_value(base, fx));
-      p.y = static_cast<float>(detail::read_value(base, fy));
-      p.z = static_cast<float>(detail::read_value(base, fz));
-    }
-    dense = dense && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-    if constexpr (pcl::traits::has_color_v<PointT>) {
-      if (colour) {
+  for (std::size_t i = 0; i < n; ++i) dense = dense && std::isfinite(cloud[i].x) && std::isfinite(cloud[i].y) && std::isfinite(cloud[i].z);
+  cloud.is_dense = dense;
+  if constexpr (pcl::traits::has_color_v<PointT>) {
+    const detail::PcdField* colour = blob.field("rgba");
+    if (!colour) colour = blob.field("rgb");
+    if (colour && colour->size == 4) {
+      const std::uint8_t* v = blob.values(*colour);
+      const std::size_t stride = blob.stride(*colour);
+      const std::uint32_t opaque = colour->name == "rgb" ? 0xff000000u : 0u;
+      for (std::size_t i = 0; i < n; ++i) {
         std::uint32_t rgba;
-        std::memcpy(&rgba, base + colour->offset, 4);
-        p.rgba = rgba;
-        if (colour->name == "rgb") p.a = 255;
+        std::memcpy(&rgba, v + i * stride, 4);
+        cloud[i].rgba = rgba | opaque;
       }
-    }
-    if (u32_label) {
-      std::memcpy(&frame.truth[i], base + label->offset, 4);
-      if constexpr (pcl::traits::has_label_v<PointT>) p.label = frame.truth[i];
-    } else if (label) {
-      const double v = detail::read_value(base, *label);
-      if (!(v >= 0) || v > std::numeric_limits<std::uint32_t>::max()) {
-        std::ostringstream msg;
-        msg << "point " << i << " has label " << v << "; labels must be in [0, 2^32)";
-        fail(path, msg.str());
-      }
-      frame.truth[i] = static_cast<std::uint32_t>(v);
-      if constexpr (pcl::traits::has_label_v<PointT>) p.label = frame.truth[i];
+    } else {
+      const std::uint32_t none = PointT{}.rgba;  // what a new point has
+      for (std::size_t i = 0; i < n; ++i) cloud[i].rgba = none;
     }
   }
-  cloud.is_dense = dense;
+  frame.has_truth = label != nullptr;
+  if (label) {
+    frame.truth.resize(n);
+    copy_labels(path, blob, *label, frame.truth.data());
+    if constexpr (pcl::traits::has_label_v<PointT>)
+      for (std::size_t i = 0; i < n; ++i) cloud[i].label = frame.truth[i];
+  } else {
+    frame.truth.clear();
+    if constexpr (pcl::traits::has_label_v<PointT>)
+      for (std::size_t i = 0; i < n; ++i) cloud[i].label = 0;
+  }
+}
+
+bool PcdReader::read_labels(const fs::path& path, std::vector<std::uint32_t>& labels) {
+  check_readable_file(path);
+  detail::PcdBlob& blob = buffers_->blob;
+  detail::parse_pcd(path, blob, buffers_->packed);
+  check_xyz(path, blob);
+  const detail::PcdField* label = label_field(path, blob);
+  if (!label) return false;
+  labels.resize(static_cast<std::size_t>(blob.points()));
+  copy_labels(path, blob, *label, labels.data());
+  return true;
+}
+
+template <typename PointT>
+Frame<PointT> read_frame(const fs::path& path) {
+  Frame<PointT> frame;
+  PcdReader().read(path, frame);
   return frame;
 }
 
@@ -211,6 +269,10 @@ pcl::PointCloud<pcl::PointXYZRGBL> make_labelled(const pcl::PointCloud<PointT>& 
   return out;
 }
 
+template void PcdReader::read(const fs::path&, Frame<pcl::PointXYZ>&);
+template void PcdReader::read(const fs::path&, Frame<pcl::PointXYZRGB>&);
+template void PcdReader::read(const fs::path&, Frame<pcl::PointXYZRGBA>&);
+template void PcdReader::read(const fs::path&, Frame<pcl::PointXYZRGBL>&);
 template Frame<pcl::PointXYZ> read_frame<pcl::PointXYZ>(const fs::path&);
 template Frame<pcl::PointXYZRGB> read_frame<pcl::PointXYZRGB>(const fs::path&);
 template Frame<pcl::PointXYZRGBA> read_frame<pcl::PointXYZRGBA>(const fs::path&);

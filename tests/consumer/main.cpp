@@ -1,7 +1,7 @@
 // Uses the installed finst and checks values against closed forms.
 #include <finst/distances.hpp>
 #include <finst/gaussian.hpp>
-#include <finst/individuator.hpp>
+#include <finst/pcl/individuator.hpp>
 #include <finst/version.hpp>
 
 #include <pcl/point_cloud.h>

@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,33 @@ PcdInfo read_pcd_info(const std::filesystem::path& path);
 /// or malformed, or lacks x, y, z.
 template <typename PointT>
 Frame<PointT> read_frame(const std::filesystem::path& path);
+
+/// Reads PCD files one after another into the same storage: the file's
+/// bytes, the decompressed data, and the cloud and truth of the frame it is
+/// given when that frame's cloud is not shared, so that a stream of frames of
+/// one size allocates nothing after the first. One per thread (it holds
+/// buffers, nothing global); checks and errors are read_frame's.
+class PcdReader {
+ public:
+  PcdReader();
+  ~PcdReader();
+  PcdReader(PcdReader&&) noexcept;
+  PcdReader& operator=(PcdReader&&) noexcept;
+
+  /// Reads `path` into `frame` (as read_frame does). Its cloud is reused when
+  /// no one else holds it, replaced by a new one otherwise. After an Error
+  /// the frame may hold part of the file.
+  template <typename PointT>
+  void read(const std::filesystem::path& path, Frame<PointT>& frame);
+
+  /// Only the `label` field of `path`, one per point, into `labels`. Returns
+  /// false when the file has none; throws Error as read_frame does.
+  bool read_labels(const std::filesystem::path& path, std::vector<std::uint32_t>& labels);
+
+ private:
+  struct Buffers;
+  std::unique_ptr<Buffers> buffers_;
+};
 
 /// Natural order of file names: runs of digits compare as numbers.
 bool natural_less(const std::string& a, const std::string& b);
@@ -86,6 +114,10 @@ template <typename PointT>
 pcl::PointCloud<pcl::PointXYZRGBL> make_labelled(const pcl::PointCloud<PointT>& cloud,
                                                  const std::vector<std::uint32_t>& labels);
 
+extern template void PcdReader::read(const std::filesystem::path&, Frame<pcl::PointXYZ>&);
+extern template void PcdReader::read(const std::filesystem::path&, Frame<pcl::PointXYZRGB>&);
+extern template void PcdReader::read(const std::filesystem::path&, Frame<pcl::PointXYZRGBA>&);
+extern template void PcdReader::read(const std::filesystem::path&, Frame<pcl::PointXYZRGBL>&);
 extern template Frame<pcl::PointXYZ> read_frame<pcl::PointXYZ>(const std::filesystem::path&);
 extern template Frame<pcl::PointXYZRGB> read_frame<pcl::PointXYZRGB>(const std::filesystem::path&);
 extern template Frame<pcl::PointXYZRGBA> read_frame<pcl::PointXYZRGBA>(const std::filesystem::path&);
