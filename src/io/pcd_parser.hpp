@@ -44,7 +44,10 @@ struct PcdBlob {
     return nullptr;
   }
   std::uint64_t points() const { return std::uint64_t{width} * height; }
-  const std::uint8_t* values(const PcdField& f) const { return data.data() + (field_major ? f.block : f.offset); }
+  /// Field f's first value; null when there are no points.
+  const std::uint8_t* values(const PcdField& f) const {
+    return data.empty() ? nullptr : data.data() + (field_major ? f.block : f.offset);
+  }
   std::size_t stride(const PcdField& f) const { return field_major ? f.bytes() : point_step; }
 };
 
