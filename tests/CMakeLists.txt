@@ -3,15 +3,12 @@ include(GoogleTest)
 
 # Few executables on purpose: each PCL-including translation unit is costly.
 # finst_core_tests: Eigen-only modules. finst_pcl_tests: PCL adaptors and I/O.
-add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp test_pmota.cpp test_imft.cpp test_gmm.cpp
-  test_gmm_registration.cpp test_gaussian_sum_filter.cpp test_rng.cpp test_ambiguity.cpp
-  test_footprint.cpp test_parameter_table.cpp test_rectification.cpp test_voxel_grid.cpp test_convex_segmentation.cpp)
-target_link_libraries(finst_core_tests PRIVATE finst::finst GTest::gtest_main)
-finst_target_warnings(finst_core_tests)
-gtest_discover_tests(finst_core_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(finst_pcl_tests test_pcl_adaptors.cpp test_io.cpp test_sim.cpp test_front_end.cpp
-  test_pipeline.cpp test_reliability.cpp test_cli_parts.cpp)
+# The slowest tests first (ctest starts them in this order, so that under the
+# sanitizers the long ones do not run last on one core): the reliability and
+# pipeline suites, then the rest.
+add_executable(finst_pcl_tests test_reliability.cpp test_pipeline.cpp test_pcl_adaptors.cpp test_io.cpp test_sim.cpp
+  test_front_end.cpp test_cli_parts.cpp)
 # PCL's own filters and segmentation serve as the oracle of the front end.
 find_package(PCL 1.10 REQUIRED COMPONENTS filters sample_consensus search kdtree segmentation)
 find_package(Threads REQUIRED)
@@ -22,6 +19,13 @@ finst_target_warnings(finst_pcl_tests)
 target_compile_definitions(finst_pcl_tests PRIVATE
   FINST_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data" FINST_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(finst_pcl_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp test_pmota.cpp test_imft.cpp test_gmm.cpp
+  test_gmm_registration.cpp test_gaussian_sum_filter.cpp test_rng.cpp test_ambiguity.cpp
+  test_footprint.cpp test_parameter_table.cpp test_rectification.cpp test_voxel_grid.cpp test_convex_segmentation.cpp)
+target_link_libraries(finst_core_tests PRIVATE finst::finst GTest::gtest_main)
+finst_target_warnings(finst_core_tests)
+gtest_discover_tests(finst_core_tests DISCOVERY_TIMEOUT 60)
 
 if(FINST_SANITIZE)
   # Two kinds of test are left to Release there (each says why): the LCCP baseline (PCL's
@@ -54,7 +58,7 @@ add_test(NAME finst_consumer
     --build-options "-DCMAKE_PREFIX_PATH=${FINST_STAGING}" "-DCMAKE_BUILD_TYPE=$<CONFIG>"
       "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}" ${FINST_CONSUMER_TOOLS}
     --test-command finst_consumer)
-set_tests_properties(finst_consumer PROPERTIES FIXTURES_REQUIRED finst_staged TIMEOUT 900)
+set_tests_properties(finst_consumer PROPERTIES FIXTURES_REQUIRED finst_staged TIMEOUT 900 COST 500)
 
 # A consumer declared CXX-only gets finstConfig.cmake's message, not a VTK error.
 add_test(NAME finst_consumer_without_c
@@ -66,7 +70,7 @@ set_tests_properties(finst_consumer_without_c PROPERTIES FIXTURES_REQUIRED finst
 # The command line as a user meets it (exit codes, messages, sim → run → eval).
 add_test(NAME finst_cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh" $<TARGET_FILE:finst_cli>
   "${CMAKE_CURRENT_BINARY_DIR}/cli_scratch")
-set_tests_properties(finst_cli PROPERTIES TIMEOUT 600)
+set_tests_properties(finst_cli PROPERTIES TIMEOUT 600 COST 1000)  # long: started first
 
 # The examples as a user builds and runs them (#8): examples/minimal is a
 # downstream project of its own, built against the staged install and run on

@@ -275,7 +275,7 @@ constexpr bool kSanitized = false;
 
 // 10,000 small frames of objects that come and go and touch
 // (LongRunStream): what the instance holds must stay bounded by the scene.
-// FINST_LONG_RUN_FRAMES shortens it (the sanitizer build runs 2,000: ten
+// FINST_LONG_RUN_FRAMES shortens it (the sanitizer build runs 1,000: twenty
 // times slower there, and its memory figures mean nothing).
 TEST(Reliability, TenThousandFramesHoldBoundedState) {
   const char* frames_env = std::getenv("FINST_LONG_RUN_FRAMES");
