@@ -4,6 +4,7 @@
 
 #include "finst/io/error.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
@@ -208,6 +209,7 @@ double read_value(const std::uint8_t* value, const PcdField& f, std::uint32_t k)
 bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::vector<std::uint8_t>& out) {
   const std::uint8_t* ip = in;
   const std::uint8_t* const in_end = in + in_size;
+  std::uint8_t* const base = out.data();
   std::size_t op = 0;
   const std::size_t out_size = out.size();
   while (ip < in_end) {
@@ -215,7 +217,11 @@ bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::vector<std
     if (ctrl < 32) {  // a literal run of ctrl + 1 bytes
       const std::size_t len = ctrl + 1;
       if (static_cast<std::size_t>(in_end - ip) < len || out_size - op < len) return false;
-      std::memcpy(out.data() + op, ip, len);
+      // A fixed 32-byte copy where both ends have room (the bytes past len are written again next).
+      if (static_cast<std::size_t>(in_end - ip) >= 32 && out_size - op >= 32)
+        std::memcpy(base + op, ip, 32);
+      else
+        std::memcpy(base + op, ip, len);
       ip += len;
       op += len;
     } else {  // a back reference
@@ -228,12 +234,21 @@ bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::vector<std
       const std::size_t back = ((ctrl & 0x1f) << 8) + *ip++ + 1;
       len += 2;
       if (back > op || out_size - op < len) return false;
-      std::uint8_t* o = out.data() + op;
-      const std::uint8_t* from = o - back;
-      if (back >= len) {
-        std::memcpy(o, from, len);
-      } else {
-        for (std::size_t k = 0; k < len; ++k) o[k] = from[k];  // overlapping: a repeated run
+      // out[op + k] = out[op + k - back]: copied from the start of the period in
+      // doubling steps, each a copy that does not overlap itself (one step when
+      // back >= len); k stays a multiple of back between steps.
+      std::uint8_t* const o = base + op;
+      const std::uint8_t* const from = o - back;
+      if (back >= 16 && out_size - op >= len + 16) {
+        // 16 bytes at a time, inlined: each chunk's source is written already.
+        for (std::size_t k = 0; k < len; k += 16) std::memcpy(o + k, from + k, 16);
+        op += len;
+        continue;
+      }
+      for (std::size_t k = 0; k < len;) {
+        const std::size_t n = std::min(k + back, len - k);
+        std::memcpy(o + k, from, n);
+        k += n;
       }
       op += len;
     }
