@@ -290,9 +290,11 @@ void parse_pcd(const fs::path& path, PcdBlob& out, std::vector<std::uint8_t>& pa
     in.read(reinterpret_cast<char*>(blob.data.data()), static_cast<std::streamsize>(bytes));
     if (!in && bytes > 0) fail(path, "could not read the point data");
   } else {
-    blob.data.clear();
     std::uint32_t sizes[2] = {0, 0};
-    if (n == 0 && available < 8) return;
+    if (n == 0 && available < 8) {
+      blob.data.clear();
+      return;
+    }
     if (available < 8) fail(path, "truncated: no compressed-size words after the header");
     in.read(reinterpret_cast<char*>(sizes), 8);
     const std::uint64_t compressed = sizes[0], uncompressed = sizes[1];
@@ -308,7 +310,7 @@ void parse_pcd(const fs::path& path, PcdBlob& out, std::vector<std::uint8_t>& pa
     if (!in && compressed > 0) fail(path, "could not read the compressed point data");
     // binary_compressed stores each field for all points in turn: kept so,
     // the reader takes each value from its field's block.
-    blob.data.resize(uncompressed);
+    blob.data.resize(uncompressed);  // no fill when the frame before had the size: LZF writes every byte
     if (!lzf_decompress(packed.data(), packed.size(), blob.data)) fail(path, "corrupt compressed point data");
     blob.field_major = true;
     std::uint64_t at = 0;

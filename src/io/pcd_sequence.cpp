@@ -66,7 +66,11 @@ PcdReader& PcdReader::operator=(PcdReader&&) noexcept = default;
 
 namespace {
 
-const detail::PcdField* label_field(const fs::path& path, const detail::PcdBlob& blob) {
+// Parses `path` into `blob` with read_frame's checks; its label field, or null.
+const detail::PcdField* parse_checked(const fs::path& path, detail::PcdBlob& blob, std::vector<std::uint8_t>& packed) {
+  check_readable_file(path);
+  detail::parse_pcd(path, blob, packed);
+  check_xyz(path, blob);
   const detail::PcdField* label = blob.field("label");
   if (label && label->type == 'F') fail(path, "field 'label' is a float; labels must be integers");
   return label;
@@ -109,11 +113,8 @@ void copy_axis(const detail::PcdBlob& blob, const detail::PcdField& f, pcl::Poin
 
 template <typename PointT>
 void PcdReader::read(const fs::path& path, Frame<PointT>& frame) {
-  check_readable_file(path);
   detail::PcdBlob& blob = buffers_->blob;
-  detail::parse_pcd(path, blob, buffers_->packed);
-  check_xyz(path, blob);
-  const detail::PcdField* label = label_field(path, blob);
+  const detail::PcdField* label = parse_checked(path, blob, buffers_->packed);
 
   if (!frame.cloud || frame.cloud.use_count() != 1) frame.cloud.reset(new pcl::PointCloud<PointT>);
   auto& cloud = *frame.cloud;
@@ -163,11 +164,8 @@ void PcdReader::read(const fs::path& path, Frame<PointT>& frame) {
 }
 
 bool PcdReader::read_labels(const fs::path& path, std::vector<std::uint32_t>& labels) {
-  check_readable_file(path);
   detail::PcdBlob& blob = buffers_->blob;
-  detail::parse_pcd(path, blob, buffers_->packed);
-  check_xyz(path, blob);
-  const detail::PcdField* label = label_field(path, blob);
+  const detail::PcdField* label = parse_checked(path, blob, buffers_->packed);
   if (!label) return false;
   labels.resize(static_cast<std::size_t>(blob.points()));
   copy_labels(path, blob, *label, labels.data());
