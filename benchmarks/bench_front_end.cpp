@@ -21,6 +21,8 @@
 #include <pcl/segmentation/extract_clusters.h>
 #include <pcl/segmentation/sac_segmentation.h>
 
+#include <sys/resource.h>
+
 #include <filesystem>
 #include <set>
 
@@ -131,6 +133,13 @@ std::vector<pcl::PointIndices> pcl_clusters(const pcl::PointCloud<pcl::PointXYZ>
   return out;
 }
 
+// Page faults of this process so far (minor and major).
+double page_faults() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_minflt + u.ru_majflt);
+}
+
 bool skip_if_empty(benchmark::State& state, const Dataset& d) {
   if (!d.frames.empty()) return false;
   state.SkipWithError("no frames (the mOSD data is not in ../shared/data; set FINST_DATA_DIR)");
@@ -212,16 +221,19 @@ void BM_Finst_FrontEnd_Stream(benchmark::State& state) {
   finst::FrontEndParams params;
   params.segmentation = state.range(0) == 0 ? finst::Segmentation::euclidean : finst::Segmentation::convex;
   finst::LocationFrontEnd fe(params);
-  fe.process(frames[0]);
+  finst::FrontEndFrame f;  // reused, as the Individuator reuses it
+  fe.process(frames[0], f);
   std::size_t k = 0;
   double ws = 0, vox = 0, plane = 0, cl = 0, seg = 0;
+  const double faults0 = page_faults();
   for (auto _ : state) {
-    const auto f = fe.process(frames[k]);
+    fe.process(frames[k], f);
     ws += f.timings.workspace_ms, vox += f.timings.voxel_ms, plane += f.timings.plane_ms;
     cl += f.timings.cluster_ms, seg += f.timings.segment_ms;
     k = (k + 1) % frames.size();
   }
   const double n = static_cast<double>(state.iterations());
+  state.counters["faults"] = (page_faults() - faults0) / n;
   state.counters["centre_ms"] = ws / n;
   state.counters["crop_voxel_ms"] = vox / n;
   state.counters["plane_ms"] = plane / n;
@@ -305,6 +317,69 @@ void BM_Stage_Voxel(benchmark::State& state) {
   state.SetLabel(std::string(state.range(0) == 0 ? "pcl " : "finst ") + dataset_name(static_cast<int>(state.range(1))));
 }
 
+// Crop + voxel grid as the front end runs them, on the frames as they come:
+// range(0) = 0 PCL (crop into a new cloud, pcl::VoxelGrid), 1 finst with a
+// fresh stream per frame (new buffers every frame), 2 finst in a stream (the
+// scratch and the output grid kept from frame to frame, as the Individuator
+// keeps them), 3 one read pass over every point's x, y, z (the least any crop
+// does: this machine's memory speed, for scale); range(1) = dataset.
+// Counters per frame: s_per_point (time over every point of the frame),
+// faults (page faults), kept (points in the workspace), voxels, bytes (what
+// the pass reads and writes: the frame's points, and per kept point and
+// voxel the bytes of the arrays that finst's pass writes and reads again).
+void BM_Stage_CropVoxel(benchmark::State& state) {
+  const Dataset& d = dataset(static_cast<int>(state.range(1)));
+  if (skip_if_empty(state, d)) return;
+  const int mode = static_cast<int>(state.range(0));
+  finst::detail::VoxelScratch kept_scratch;
+  finst::VoxelGrid kept_grid;
+  std::size_t k = 0;
+  double points = 0, bytes = 0, kept = 0, voxels = 0;
+  const auto count = [&](const finst::VoxelGrid& g) {
+    kept += static_cast<double>(g.points.size());
+    voxels += static_cast<double>(g.size());
+    // per kept point: its voxel and index written, read, and written to the grid (6 ints);
+    // per voxel: its table entry's cache line, sums, order and grid entries (~128 bytes)
+    bytes += static_cast<double>(g.points.size() * 24 + g.size() * 128);
+  };
+  const double faults0 = page_faults();
+  for (auto _ : state) {
+    const Cloud& cloud = *d.frames[k];
+    finst::Workspace ws;
+    ws.centre = d.centres[k];
+    if (mode == 0) {
+      const auto v = pcl_voxels(pcl_crop(cloud, d.centres[k], 0.5f));
+      benchmark::DoNotOptimize(v->size());
+    } else if (mode == 1) {
+      finst::detail::VoxelScratch scratch;
+      const auto g = finst::voxelize_workspace(cloud, ws, 0.01f, scratch);
+      benchmark::DoNotOptimize(g.size());
+      count(g);
+    } else if (mode == 2) {
+      finst::voxelize_workspace(cloud, ws, 0.01f, kept_scratch, kept_grid);
+      benchmark::DoNotOptimize(kept_grid.size());
+      count(kept_grid);
+    } else {
+      float sum = 0;
+      for (const auto& p : cloud) sum += p.x + p.y + p.z;  // NaN and all
+      benchmark::DoNotOptimize(sum);
+    }
+    points += static_cast<double>(cloud.size());
+    bytes += static_cast<double>(cloud.size() * sizeof(Cloud::PointType));
+    k = (k + 1) % d.frames.size();
+  }
+  const double n = static_cast<double>(state.iterations());
+  state.counters["faults"] = (page_faults() - faults0) / n;
+  state.counters["s_per_point"] = benchmark::Counter(points, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.counters["bytes"] = bytes / n;
+  if (mode == 1 || mode == 2) {
+    state.counters["kept"] = kept / n;
+    state.counters["voxels"] = voxels / n;
+  }
+  static const char* names[] = {"pcl", "finst fresh", "finst in-stream", "read pass"};
+  state.SetLabel(std::string(names[mode]) + " " + dataset_name(static_cast<int>(state.range(1))));
+}
+
 void BM_Stage_Plane(benchmark::State& state) {
   const Dataset& d = dataset(static_cast<int>(state.range(1)));
   if (skip_if_empty(state, d)) return;
@@ -356,6 +431,7 @@ BENCHMARK(BM_Finst_FrontEnd_Stream)->DenseRange(0, 1)->Unit(benchmark::kMillisec
 BENCHMARK(BM_Shape)->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Crop)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Voxel)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Stage_CropVoxel)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Plane)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Cluster)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 

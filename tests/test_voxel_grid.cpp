@@ -1,19 +1,101 @@
 // Tests of voxel_grid.hpp against brute force and closed forms: the cell key
-// and its order, the hash table every grid and clustering uses, the neighbour
-// index, the voxel variance. (The grid itself is checked against
-// pcl::VoxelGrid in test_front_end.cpp.)
+// and its order, the hash table every grid and clustering uses, the grid of a
+// workspace on both of its paths (the dense table and the hash table), one
+// scratch and grid reused through frames, the neighbour index, the voxel
+// variance. (The grid is also checked against pcl::VoxelGrid in
+// test_front_end.cpp.)
+#include "finst/preprocess.hpp"
 #include "finst/rng.hpp"
 #include "finst/voxel_grid.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <map>
 #include <numeric>
 #include <set>
 #include <tuple>
 #include <vector>
 
 namespace {
+
+struct Point {
+  float x, y, z;
+  float pad;  // the layout of PCL's points: x, y, z and a fourth float
+};
+using Cloud = std::vector<Point>;
+
+// An image-like frame: `rows` × `cols` pixels seen from the origin, hitting a
+// tilted table 1 m away and a box on it, with depth noise, holes (NaN) and
+// pixels far behind (outside every workspace).
+Cloud frame(int rows, int cols, std::uint64_t seed) {
+  finst::Rng rng(seed);
+  Cloud c;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int r = 0; r < rows; ++r)
+    for (int k = 0; k < cols; ++k) {
+      if (rng.chance(0.05)) {
+        c.push_back({nan, nan, nan, 1});
+        continue;
+      }
+      const float u = (static_cast<float>(k) / static_cast<float>(cols) - 0.5f) * 0.9f;
+      const float v = (static_cast<float>(r) / static_cast<float>(rows) - 0.5f) * 0.7f;
+      float depth = 1.0f + 0.4f * v;  // the table, tilted
+      if (std::abs(u) < 0.08f && std::abs(v) < 0.06f) depth -= 0.1f;  // the box
+      if (rng.chance(0.03)) depth = 3.0f;                            // far behind
+      depth += static_cast<float>(0.003 * rng.normal());
+      c.push_back({u * depth, v * depth, depth, 1});
+    }
+  return c;
+}
+
+// The grid by brute force: each selected point's cell floor(p · (1 / leaf))
+// per axis, the voxels in (z, y, x) order, each centroid the float sum of its
+// points in input order over their count.
+template <typename Select>
+finst::VoxelGrid brute_force_grid(const Cloud& cloud, Select select, float leaf) {
+  struct Voxel {
+    float x = 0, y = 0, z = 0;
+    int n = 0;
+  };
+  const float inv = 1.0f / leaf;
+  std::map<std::tuple<int, int, int>, Voxel> voxels;
+  std::vector<std::tuple<int, int, int>> cell_of;
+  finst::VoxelGrid g;
+  g.leaf = leaf;
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    if (!select(cloud[i])) continue;
+    const auto& p = cloud[i];
+    const std::tuple<int, int, int> c(static_cast<int>(std::floor(p.z * inv)), static_cast<int>(std::floor(p.y * inv)),
+                                      static_cast<int>(std::floor(p.x * inv)));
+    Voxel& v = voxels[c];
+    v.x += p.x, v.y += p.y, v.z += p.z, ++v.n;
+    cell_of.push_back(c);
+    g.points.push_back(static_cast<int>(i));
+  }
+  std::map<std::tuple<int, int, int>, int> rank;
+  for (const auto& [c, v] : voxels) {
+    rank[c] = static_cast<int>(g.centroids.size());
+    g.centroids.push_back(Eigen::Vector3f(v.x, v.y, v.z) / static_cast<float>(v.n));
+    g.cells.emplace_back(std::get<2>(c), std::get<1>(c), std::get<0>(c));
+    g.counts.push_back(v.n);
+  }
+  for (const auto& c : cell_of) g.voxel_of.push_back(rank[c]);
+  return g;
+}
+
+void expect_same_grid(const finst::VoxelGrid& got, const finst::VoxelGrid& want) {
+  ASSERT_EQ(got.size(), want.size());
+  EXPECT_EQ(got.cells, want.cells);
+  EXPECT_EQ(got.counts, want.counts);
+  EXPECT_EQ(got.points, want.points);
+  EXPECT_EQ(got.voxel_of, want.voxel_of);
+  EXPECT_EQ(std::memcmp(got.centroids.data(), want.centroids.data(), want.size() * sizeof(Eigen::Vector3f)), 0)
+      << "centroids differ in some bit";
+}
 
 TEST(VoxelGrid, CellKeysRoundTripAndSortAsZYX) {
   finst::Rng rng(3);
@@ -82,6 +164,76 @@ TEST(VoxelGrid, NeighboursAreThoseOfBruteForceInZYXOrder) {
   const finst::VoxelNeighbours from_list(g, voxels, [&](std::size_t v) { return in[v] != 0; });
   EXPECT_EQ(from_list.size(), index.size());
   for (std::size_t v = 0; v < g.size(); ++v) EXPECT_EQ(from_list.at(g.cells[v]), in[v] ? static_cast<int>(v) : -1);
+}
+
+TEST(VoxelGrid, WorkspaceGridIsThatOfBruteForceInBothShapes) {
+  const Cloud cloud = frame(120, 160, 11);
+  finst::Workspace sphere;
+  sphere.centre = Eigen::Vector3f(0, 0, 1.0f);
+  sphere.radius = 0.3f;
+  finst::Workspace box;
+  box.box_min = Eigen::Vector3f(-0.2f, -0.15f, 0.8f);
+  box.box_max = Eigen::Vector3f(0.25f, 0.1f, 1.2f);
+  const auto in_sphere = [&](const Point& p) {
+    const float dx = p.x - 0.0f, dy = p.y - 0.0f, dz = p.z - 1.0f;
+    return dx * dx + dy * dy + dz * dz <= 0.3f * 0.3f;
+  };
+  const auto in_box = [&](const Point& p) {
+    return p.x >= -0.2f && p.x <= 0.25f && p.y >= -0.15f && p.y <= 0.1f && p.z >= 0.8f && p.z <= 1.2f;
+  };
+  for (const float leaf : {0.01f, 0.007f, 0.03f}) {
+    SCOPED_TRACE(leaf);
+    finst::detail::VoxelScratch scratch;
+    const finst::VoxelGrid s = finst::voxelize_workspace(cloud, sphere, leaf, scratch);
+    EXPECT_GT(s.size(), 100u);
+    expect_same_grid(s, brute_force_grid(cloud, in_sphere, leaf));
+    expect_same_grid(finst::voxelize_workspace(cloud, box, leaf, scratch), brute_force_grid(cloud, in_box, leaf));
+    // voxelize() of the crop's indices (the hash path) gives the same grid.
+    expect_same_grid(finst::voxelize(cloud, finst::crop_to_workspace(cloud, sphere), leaf), s);
+  }
+}
+
+TEST(VoxelGrid, APointOutsideTheDenseBoxTakesTheHashPath) {
+  const Cloud cloud = frame(60, 80, 12);
+  const auto finite = [](const Point& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); };
+  const finst::VoxelGrid want = brute_force_grid(cloud, finite, 0.01f);
+  ASSERT_GT(want.size(), 100u);
+  Eigen::Vector3i lo = want.cells.front(), hi = lo;
+  for (const auto& c : want.cells) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
+  finst::detail::VoxelScratch scratch;
+  // A box holding every cell, one missing the last row of cells in x, and one
+  // missing the first in z: the first is the dense path, the others give up
+  // on it at the first point outside and start again on the hash table.
+  const Eigen::Vector3i x1(1, 0, 0), z1(0, 0, 1);
+  for (const finst::detail::CellBox& box : {finst::detail::CellBox{lo, hi}, finst::detail::CellBox{lo, hi - x1},
+                                            finst::detail::CellBox{lo + z1, hi}}) {
+    finst::VoxelGrid got;
+    finst::detail::voxelize_selected(cloud, cloud.size(), [&](std::size_t i) { return finite(cloud[i]); }, 0.01f, scratch, got, box);
+    expect_same_grid(got, want);
+    EXPECT_TRUE(std::all_of(scratch.dense.begin(), scratch.dense.end(), [](int d) { return d == -1; })) << "the dense table is left empty";
+  }
+}
+
+TEST(VoxelGrid, OneScratchAndGridThroughFramesOfEverySize) {
+  // As a stream passes them: a large frame, a small one, an empty one, all
+  // NaN, a single point, a large one again; each grid that of its frame alone.
+  finst::Workspace ws;
+  ws.centre = Eigen::Vector3f(0, 0, 1.0f);
+  const auto in_ws = [](const Point& p) {
+    const float dz = p.z - 1.0f;
+    return p.x * p.x + p.y * p.y + dz * dz <= 0.5f * 0.5f;
+  };
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<Cloud> frames = {frame(120, 160, 21), frame(12, 16, 22), Cloud{}, Cloud(500, Point{nan, nan, nan, 1}),
+                                     Cloud{Point{0.01f, 0.02f, 1.0f, 1}}, frame(100, 140, 23)};
+  finst::detail::VoxelScratch scratch;
+  finst::VoxelGrid grid;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    SCOPED_TRACE(k);
+    finst::voxelize_workspace(frames[k], ws, 0.01f, scratch, grid);
+    expect_same_grid(grid, brute_force_grid(frames[k], in_ws, 0.01f));
+    EXPECT_EQ(grid.leaf, 0.01f);
+  }
 }
 
 TEST(VoxelGrid, VoxelVarianceIsTheWrittenLeafSquaredOverTwelve) {

@@ -154,6 +154,7 @@ class Individuator {
 
   IndividuatorConfig config_;
   LocationFrontEnd front_end_;
+  FrontEndFrame frame_;  // the front end's output, kept for its buffers only
   Rectifier rectifier_;
   FeatureOnly feature_only_;
   Imft<double> tracker_;
@@ -170,7 +171,8 @@ FrameResult Individuator<PointT>::process(const Cloud& cloud) {
   } else {
     static_assert(std::is_same_v<std::decay_t<decltype(cloud[0])>, PointT>, "a cloud of the Individuator's point type");
     const auto t0 = detail::Clock::now();
-    FrontEndFrame f = front_end_.process(cloud);
+    FrontEndFrame& f = frame_;  // its buffers reused frame after frame
+    front_end_.process(cloud, f);
     const auto t1 = detail::Clock::now();
     FrameResult r;
     std::vector<Individual> individuals = individuate(cloud, f, r.graph);

@@ -168,21 +168,37 @@ class LocationFrontEnd {
   /// not; NaN points are background).
   template <typename Cloud>
   FrontEndFrame process(const Cloud& cloud) {
+    FrontEndFrame f;
+    process(cloud, f);
+    return f;
+  }
+
+  /// The same into `f`, every field of it overwritten and its buffers reused:
+  /// a stream that passes the same frame each time allocates no voxel grid
+  /// or label array once they have grown to the frames' size.
+  template <typename Cloud>
+  void process(const Cloud& cloud, FrontEndFrame& f) {
     using clock = std::chrono::steady_clock;
     const auto ms = detail::ms_between;
     const auto t0 = clock::now();
-    FrontEndFrame f;
     f.clustering = params_.clustering;
+    f.table.reset();
+    f.table_reused = false;
+    f.object_voxels.clear();
+    f.segments.clear();
+    f.timings = {};
     f.labels.assign(cloud.size(), 0);
     Workspace ws = params_.workspace;
     if (!ws.is_box() && !centre_) find_centre(cloud);
     if (!ws.is_box() && !centre_) {  // nothing finite in view yet
+      f.voxels.clear();
+      f.voxels.leaf = params_.leaf;
       f.timings.total_ms = ms(t0, clock::now());
-      return f;
+      return;
     }
     ws.centre = centre_;
     const auto t1 = clock::now();
-    f.voxels = voxelize_workspace(cloud, ws, params_.leaf, scratch_);  // crop and voxels in one pass
+    voxelize_workspace(cloud, ws, params_.leaf, scratch_, f.voxels);  // crop and voxels in one pass
     const auto t2 = clock::now();
     const auto fit = find_plane(f.voxels.centroids, params_.plane, table_, table_inliers_);
     if (fit) {
@@ -222,7 +238,6 @@ class LocationFrontEnd {
     if (params_.band.enabled && f.table && !f.segments.empty()) recover_band(cloud, f, voxel_segment);
     const auto t5 = clock::now();
     f.timings = {ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4), ms(t4, t5), ms(t0, t5)};
-    return f;
   }
 
  private:

@@ -83,33 +83,44 @@ std::vector<int> finite_indices(const Cloud& cloud) {
 }
 
 
-/// Crop and voxel grid in one pass: voxelize(cloud, crop_to_workspace(cloud, ws), leaf).
+/// Crop and voxel grid in one go: voxelize(cloud, crop_to_workspace(cloud, ws), leaf),
+/// into `grid`, whose buffers are reused (a stream that passes the same grid
+/// and scratch frame after frame allocates nothing once they have grown).
 template <typename Cloud>
-VoxelGrid voxelize_workspace(const Cloud& cloud, const Workspace& ws, float leaf, detail::VoxelScratch& scratch) {
+void voxelize_workspace(const Cloud& cloud, const Workspace& ws, float leaf, detail::VoxelScratch& scratch, VoxelGrid& grid) {
   if (cloud.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
     throw std::invalid_argument("finst::voxelize_workspace: more than 2^31 points");
   if (ws.is_box()) {
     const Eigen::Vector3f lo = *ws.box_min, hi = *ws.box_max;
-    return detail::voxelize_selected(
+    detail::voxelize_selected(
         cloud, cloud.size(),
-        [&](std::size_t i) {
+        [&cloud, lo, hi](std::size_t i) {  // by value: kept in registers across the loop's stores
           const auto& p = cloud[i];
           return detail::finite_xyz(p) && p.x >= lo.x() && p.x <= hi.x() && p.y >= lo.y() && p.y <= hi.y() &&
                  p.z >= lo.z() && p.z <= hi.z();
         },
-        leaf, scratch, detail::dense_cells(lo, hi, leaf));
+        leaf, scratch, grid, detail::dense_cells(lo, hi, leaf));
+    return;
   }
   if (!ws.centre) throw std::invalid_argument("finst::voxelize_workspace: the workspace has no centre yet");
   const Eigen::Vector3f c = *ws.centre;
   const float r2 = ws.radius * ws.radius;
-  return detail::voxelize_selected(
+  detail::voxelize_selected(
       cloud, cloud.size(),
-      [&](std::size_t i) {
+      [&cloud, c, r2](std::size_t i) {  // by value: kept in registers across the loop's stores
         const auto& p = cloud[i];
         const float dx = p.x - c.x(), dy = p.y - c.y(), dz = p.z - c.z();
         return dx * dx + dy * dy + dz * dz <= r2;  // false for NaN
       },
-      leaf, scratch, detail::dense_cells(c - Eigen::Vector3f::Constant(ws.radius), c + Eigen::Vector3f::Constant(ws.radius), leaf));
+      leaf, scratch, grid, detail::dense_cells(c - Eigen::Vector3f::Constant(ws.radius), c + Eigen::Vector3f::Constant(ws.radius), leaf));
+}
+
+/// The same into a new grid.
+template <typename Cloud>
+VoxelGrid voxelize_workspace(const Cloud& cloud, const Workspace& ws, float leaf, detail::VoxelScratch& scratch) {
+  VoxelGrid grid;
+  voxelize_workspace(cloud, ws, leaf, scratch, grid);
+  return grid;
 }
 
 /// A plane n·p + d = 0 with unit normal n oriented towards the camera (the

@@ -11,6 +11,10 @@
 
 #include <Eigen/Core>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -128,7 +132,7 @@ class CellTable {
 };
 
 /// Reusable buffers of voxelize(): keep one per stream so that a frame's voxel
-/// grid allocates no hash table.
+/// grid allocates nothing once the buffers have grown to the frames' size.
 struct VoxelScratch {
   CellTable table;  ///< empty between calls
   /// A dense voxel id per cell of the workspace's bounding box of cells (all
@@ -136,9 +140,13 @@ struct VoxelScratch {
   /// lie in a small box, a cell's voxel is one load from it, with the
   /// locality of the image, instead of a hash probe.
   std::vector<int> dense;
-  std::vector<std::size_t> dense_used;
+  std::vector<int> dense_used;  ///< the dense cells in use, one per voxel
   std::vector<std::uint64_t> voxel_keys;
   std::vector<int> point_voxel;
+  /// The dense path's per-point buffers (grown, never shrunk): each selected
+  /// point's dense cell and input index, in input order.
+  std::vector<int> point_cell, point_index;
+  std::vector<int> order_tmp;
   struct Sum {
     float x, y, z;
     int n;
@@ -146,7 +154,7 @@ struct VoxelScratch {
   std::vector<Sum> sums;  ///< per voxel: its points' coordinate sums and count (one cache line access)
   void clear_tables() {
     table.clear();
-    for (const std::size_t cell : dense_used) dense[cell] = -1;
+    for (const int cell : dense_used) dense[static_cast<std::size_t>(cell)] = -1;
     dense_used.clear();
   }
 };
@@ -163,6 +171,14 @@ struct VoxelGrid {
   std::vector<int> points;             ///< the input indices voxelized, as given
   std::vector<int> voxel_of;           ///< per entry of `points`: its voxel
   std::size_t size() const { return centroids.size(); }
+  /// No voxels (the buffers kept).
+  void clear() {
+    centroids.clear();
+    cells.clear();
+    counts.clear();
+    points.clear();
+    voxel_of.clear();
+  }
   std::size_t count(std::size_t v) const { return static_cast<std::size_t>(counts[v]); }
   /// The centroids of the voxels `voxels`, in that order.
   std::vector<Eigen::Vector3f> centroids_of(const std::vector<int>& voxels) const {
@@ -308,62 +324,17 @@ inline std::optional<CellBox> dense_cells(const Eigen::Vector3f& lo, const Eigen
   return box;
 }
 
-/// The dense cell → voxel id table over a CellBox (x fastest, as the image's
-/// rows run), held in a VoxelScratch.
-class DenseCells {
- public:
-  DenseCells(const std::optional<CellBox>& box, VoxelScratch& s) : s_(s), on_(box.has_value()) {
-    if (!on_) return;
-    lo_ = box->lo;
-    extent_ = box->hi - box->lo + Eigen::Vector3i::Ones();
-    const std::size_t cells = static_cast<std::size_t>(extent_.x()) * static_cast<std::size_t>(extent_.y()) * static_cast<std::size_t>(extent_.z());
-    if (s.dense.size() < cells) s.dense.assign(cells, -1);
-  }
-  bool on() const { return on_; }
-  /// The table's slot of cell (x, y, z), or nullptr outside the box.
-  int* slot(int x, int y, int z) {
-    if (!on_) return nullptr;
-    const unsigned ux = static_cast<unsigned>(x - lo_.x()), uy = static_cast<unsigned>(y - lo_.y()), uz = static_cast<unsigned>(z - lo_.z());
-    if (!(ux < static_cast<unsigned>(extent_.x()) && uy < static_cast<unsigned>(extent_.y()) && uz < static_cast<unsigned>(extent_.z())))
-      return nullptr;
-    const std::size_t cell = ux + static_cast<std::size_t>(extent_.x()) * (uy + static_cast<std::size_t>(extent_.y()) * uz);
-    if (s_.dense[cell] < 0) s_.dense_used.push_back(cell);
-    return &s_.dense[cell];
-  }
-
- private:
-  VoxelScratch& s_;
-  bool on_;
-  Eigen::Vector3i lo_ = Eigen::Vector3i::Zero(), extent_ = Eigen::Vector3i::Zero();
-};
-
-/// The voxels' order of a grid as (key, voxel id) in (z, y, x) cell order, as
-/// pcl::VoxelGrid orders them. When every voxel is in the dense box its cell
-/// index (x fastest) orders the voxels as their keys do: two counting-sort
-/// passes of 11 bits instead of a sort.
-inline std::vector<std::pair<std::uint64_t, int>> voxel_order(const VoxelScratch& s, bool all_dense) {
+/// The voxels' order of the hash path as (key, voxel id) in (z, y, x) cell
+/// order, as pcl::VoxelGrid orders them.
+inline std::vector<std::pair<std::uint64_t, int>> voxel_order(const VoxelScratch& s) {
   const std::size_t m = s.voxel_keys.size();
   std::vector<std::pair<std::uint64_t, int>> order(m);
-  if (!all_dense) {
-    for (std::size_t v = 0; v < m; ++v) order[v] = {s.voxel_keys[v], static_cast<int>(v)};
-    std::sort(order.begin(), order.end());
-    return order;
-  }
-  static_assert(kMaxDenseCells <= (std::int64_t{1} << 22), "two passes of 11 bits");
-  std::vector<int> ids(m), next(m);
-  for (std::size_t v = 0; v < m; ++v) ids[v] = static_cast<int>(v);
-  for (const int shift : {0, 11}) {
-    std::array<std::size_t, 2049> start{};
-    for (const int v : ids) ++start[((s.dense_used[static_cast<std::size_t>(v)] >> shift) & 2047) + 1];
-    for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
-    for (const int v : ids) next[start[(s.dense_used[static_cast<std::size_t>(v)] >> shift) & 2047]++] = v;
-    ids.swap(next);
-  }
-  for (std::size_t r = 0; r < m; ++r) order[r] = {s.voxel_keys[static_cast<std::size_t>(ids[r])], ids[r]};
+  for (std::size_t v = 0; v < m; ++v) order[v] = {s.voxel_keys[v], static_cast<int>(v)};
+  std::sort(order.begin(), order.end());
   return order;
 }
 
-/// The grid's voxels from the scratch's sums, in `order`, and each point's voxel by rank.
+/// The hash path's voxels from the scratch's sums, in `order`, and each point's voxel by rank.
 inline void fill_grid(const VoxelScratch& s, const std::vector<std::pair<std::uint64_t, int>>& order, VoxelGrid& grid) {
   const std::size_t m = order.size();
   std::vector<int> rank(m);
@@ -382,33 +353,148 @@ inline void fill_grid(const VoxelScratch& s, const std::vector<std::pair<std::ui
   for (std::size_t k = 0; k < s.point_voxel.size(); ++k) grid.voxel_of[k] = rank[static_cast<std::size_t>(s.point_voxel[k])];
 }
 
+/// The dense path of voxelize_selected, for points known to lie in `box`: a
+/// cell's voxel is one load from the scratch's dense table (x fastest, as the
+/// image's rows run), and the voxels' (z, y, x) order is the table's own (two
+/// counting-sort passes over the used cells' indices instead of a sort of
+/// keys). Consecutive points of an image row mostly fall into the voxel of the
+/// point before: while they do, neither the table nor the voxel's sums in
+/// memory are touched (the running sums stay in registers: the same additions
+/// in the same order as one per point through memory).
+/// Returns false, leaving `grid` to the caller, when a selected point's cell
+/// lies outside the box (rounding at its edge): the hash path takes it.
+template <typename Cloud, typename Select>
+bool voxelize_dense(const Cloud& cloud, std::size_t n, Select&& select, const CellBox& box, float leaf, VoxelScratch& s,
+                    VoxelGrid& grid) {
+  const Eigen::Vector3i extent = box.hi - box.lo + Eigen::Vector3i::Ones();
+  const std::size_t cells = static_cast<std::size_t>(extent.x()) * static_cast<std::size_t>(extent.y()) * static_cast<std::size_t>(extent.z());
+  if (s.dense.size() < cells) s.dense.assign(cells, -1);
+  if (s.point_cell.size() < n) {
+    s.point_cell.resize(n);
+    s.point_index.resize(n);
+  }
+  int* const first_id = s.point_cell.data();  // per selected point: its voxel, by first appearance
+  int* const index = s.point_index.data();
+  int* const dense = s.dense.data();
+  const float inv = 1.0f / leaf;
+  const unsigned ex = static_cast<unsigned>(extent.x()), ey = static_cast<unsigned>(extent.y()), ez = static_cast<unsigned>(extent.z());
+  const int lx = box.lo.x(), ly = box.lo.y(), lz = box.lo.z();
+  s.dense_used.clear();
+  s.sums.clear();
+  std::size_t m = 0;
+  int run = -1;
+  VoxelScratch::Sum acc{0.0f, 0.0f, 0.0f, 0};
+#if defined(__SSE2__)
+  // The three cells of a point at once: floor as truncation, one less where
+  // that rounded up (exactly fast_floor per axis).
+  const __m128 vinv = _mm_setr_ps(inv, inv, inv, 0.0f);
+  const __m128i vlo = _mm_setr_epi32(lx, ly, lz, 0);
+  __m128i prev = _mm_set1_epi32(-1);  // the run's cell
+#else
+  unsigned rx = ~0u, ry = ~0u, rz = ~0u;  // the run's cell
+#endif
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!select(i)) continue;
+    const auto& p = cloud[i];
+#if defined(__SSE2__)
+    const __m128 f = _mm_mul_ps(_mm_setr_ps(p.x, p.y, p.z, 0.0f), vinv);
+    const __m128i t = _mm_cvttps_epi32(f);
+    const __m128i u = _mm_sub_epi32(_mm_add_epi32(t, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(t), f))), vlo);
+    if (_mm_movemask_epi8(_mm_cmpeq_epi32(u, prev)) != 0xffff) {
+      prev = u;
+      const unsigned ux = static_cast<unsigned>(_mm_cvtsi128_si32(u));
+      const unsigned uy = static_cast<unsigned>(_mm_cvtsi128_si32(_mm_shuffle_epi32(u, 1)));
+      const unsigned uz = static_cast<unsigned>(_mm_cvtsi128_si32(_mm_shuffle_epi32(u, 2)));
+#else
+    const unsigned ux = static_cast<unsigned>(static_cast<int>(fast_floor(p.x * inv)) - lx);
+    const unsigned uy = static_cast<unsigned>(static_cast<int>(fast_floor(p.y * inv)) - ly);
+    const unsigned uz = static_cast<unsigned>(static_cast<int>(fast_floor(p.z * inv)) - lz);
+    if (!((ux == rx) & (uy == ry) & (uz == rz))) {
+      rx = ux, ry = uy, rz = uz;
+#endif
+      if (!((ux < ex) & (uy < ey) & (uz < ez))) {
+        s.clear_tables();
+        return false;
+      }
+      const unsigned c = ux + ex * (uy + ey * uz);
+      int& d = dense[c];
+      if (d < 0) {
+        d = static_cast<int>(s.sums.size());
+        s.dense_used.push_back(static_cast<int>(c));
+        s.sums.push_back({0.0f, 0.0f, 0.0f, 0});
+      }
+      if (run >= 0) s.sums[static_cast<std::size_t>(run)] = acc;
+      run = d;
+      acc = s.sums[static_cast<std::size_t>(d)];
+    }
+    acc.x += p.x;
+    acc.y += p.y;
+    acc.z += p.z;
+    ++acc.n;
+    first_id[m] = run;
+    index[m] = static_cast<int>(i);
+    ++m;
+  }
+  if (run >= 0) s.sums[static_cast<std::size_t>(run)] = acc;
+  // The voxels in cell order: ids sorted by their cells (two counting-sort
+  // passes of 11 bits over the dense index), each id's rank its voxel.
+  static_assert(kMaxDenseCells <= (std::int64_t{1} << 22), "two passes of 11 bits");
+  const std::size_t voxels = s.dense_used.size();
+  std::vector<int>& ids = s.order_tmp;
+  std::vector<int>& next = s.point_voxel;
+  ids.resize(voxels);
+  next.resize(voxels);
+  for (std::size_t v = 0; v < voxels; ++v) ids[v] = static_cast<int>(v);
+  for (const int shift : {0, 11}) {
+    std::array<std::size_t, 2049> start{};
+    for (const int v : ids) ++start[static_cast<std::size_t>((s.dense_used[static_cast<std::size_t>(v)] >> shift) & 2047) + 1];
+    for (std::size_t b = 1; b < start.size(); ++b) start[b] += start[b - 1];
+    for (const int v : ids) next[start[static_cast<std::size_t>((s.dense_used[static_cast<std::size_t>(v)] >> shift) & 2047)]++] = v;
+    ids.swap(next);
+  }
+  std::vector<int>& rank = next;
+  grid.centroids.resize(voxels);
+  grid.cells.resize(voxels);
+  grid.counts.resize(voxels);
+  for (std::size_t r = 0; r < voxels; ++r) {
+    const std::size_t v = static_cast<std::size_t>(ids[r]);
+    rank[v] = static_cast<int>(r);
+    const auto& a = s.sums[v];
+    grid.centroids[r] = Eigen::Vector3f(a.x, a.y, a.z) / static_cast<float>(a.n);
+    grid.counts[r] = a.n;
+    const unsigned c = static_cast<unsigned>(s.dense_used[v]);
+    grid.cells[r] = box.lo + Eigen::Vector3i(static_cast<int>(c % ex), static_cast<int>((c / ex) % ey), static_cast<int>(c / (ex * ey)));
+  }
+  grid.points.assign(index, index + m);
+  grid.voxel_of.resize(m);
+  for (std::size_t k = 0; k < m; ++k) grid.voxel_of[k] = rank[static_cast<std::size_t>(first_id[k])];
+  s.clear_tables();
+  return true;
+}
+
 /// The voxel grid of the points `cloud[i]` for which `select(i)` holds, i in
-/// [0, n) visited in order; the core of voxelize() and voxelize_workspace().
-/// One pass over the points: each point's cell; its voxel id from the dense
-/// table when `box` is given and holds the cell, otherwise through the last
+/// [0, n) visited in order, into `grid` (its buffers reused); the core of
+/// voxelize() and voxelize_workspace(). With a `box` that the selected points
+/// lie in, the dense path; otherwise (or when a point falls outside it) one
+/// pass over the points: each point's cell, and its voxel id through the last
 /// two keys seen (noise makes neighbouring points alternate between two
 /// voxels) or the scratch's hash table.
 template <typename Cloud, typename Select>
-VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, float leaf, VoxelScratch& s,
-                            const std::optional<CellBox>& box = std::nullopt) {
+void voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, float leaf, VoxelScratch& s, VoxelGrid& grid,
+                       const std::optional<CellBox>& box = std::nullopt) {
   if (!(leaf > 0) || !std::isfinite(leaf)) throw std::invalid_argument("finst::voxelize: leaf must be > 0");
-  VoxelGrid grid;
   grid.leaf = leaf;
+  s.clear_tables();
+  if (box && voxelize_dense(cloud, n, select, *box, leaf, s, grid)) return;
   const float inv = 1.0f / leaf;
   constexpr float kLimit = 1 << 20;
   constexpr std::uint64_t kNone = ~std::uint64_t{0};
-  s.clear_tables();
   s.voxel_keys.clear();
   s.sums.clear();
   s.point_voxel.clear();
   s.point_voxel.reserve(n);
+  grid.points.clear();
   grid.points.reserve(n);
-  DenseCells dense(box, s);
-  const auto new_voxel = [&](std::uint64_t key) {
-    s.voxel_keys.push_back(key);
-    s.sums.push_back({0.0f, 0.0f, 0.0f, 0});
-    return static_cast<int>(s.voxel_keys.size() - 1);
-  };
   std::uint64_t key0 = kNone, key1 = kNone;
   int id0 = -1, id1 = -1;
   for (std::size_t i = 0; i < n; ++i) {
@@ -419,25 +505,22 @@ VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, 
       s.clear_tables();
       throw std::invalid_argument("finst::voxelize: a point lies beyond 2^20 voxels from the origin");
     }
-    const int cx = static_cast<int>(fast_floor(fx)), cy = static_cast<int>(fast_floor(fy)), cz = static_cast<int>(fast_floor(fz));
+    const std::uint64_t key = cell_key(static_cast<int>(fast_floor(fx)), static_cast<int>(fast_floor(fy)), static_cast<int>(fast_floor(fz)));
     int id;
-    if (int* slot = dense.slot(cx, cy, cz)) {
-      if (*slot < 0) *slot = new_voxel(cell_key(cx, cy, cz));
-      id = *slot;
+    if (key == key0) {
+      id = id0;
+    } else if (key == key1) {
+      id = id1;
+      std::swap(key0, key1), std::swap(id0, id1);
     } else {
-      const std::uint64_t key = cell_key(cx, cy, cz);
-      if (key == key0) {
-        id = id0;
-      } else if (key == key1) {
-        id = id1;
-        std::swap(key0, key1), std::swap(id0, id1);
-      } else {
-        const int fresh = static_cast<int>(s.voxel_keys.size());
-        id = s.table.insert(key, fresh);
-        if (id == fresh) new_voxel(key);
-        key1 = key0, id1 = id0;
-        key0 = key, id0 = id;
+      const int fresh = static_cast<int>(s.voxel_keys.size());
+      id = s.table.insert(key, fresh);
+      if (id == fresh) {
+        s.voxel_keys.push_back(key);
+        s.sums.push_back({0.0f, 0.0f, 0.0f, 0});
       }
+      key1 = key0, id1 = id0;
+      key0 = key, id0 = id;
     }
     auto& a = s.sums[static_cast<std::size_t>(id)];
     a.x += p.x;
@@ -447,10 +530,9 @@ VoxelGrid voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, 
     s.point_voxel.push_back(id);
     grid.points.push_back(static_cast<int>(i));
   }
-  const auto order = voxel_order(s, dense.on() && s.table.size() == 0);
+  const auto order = voxel_order(s);
   s.clear_tables();
   fill_grid(s, order, grid);
-  return grid;
 }
 
 }  // namespace detail
@@ -471,13 +553,15 @@ VoxelGrid voxelize(const Cloud& cloud, const std::vector<int>& indices, float le
       throw std::invalid_argument("finst::voxelize: indices must be ascending, unique and inside the cloud");
   std::size_t next = 0;
   const std::size_t end = indices.empty() ? 0 : static_cast<std::size_t>(indices.back()) + 1;
-  return detail::voxelize_selected(
+  VoxelGrid grid;
+  detail::voxelize_selected(
       cloud, end,
       [&](std::size_t i) {
         if (next < indices.size() && static_cast<std::size_t>(indices[next]) == i) return ++next, true;
         return false;
       },
-      leaf, scratch);
+      leaf, scratch, grid);
+  return grid;
 }
 
 /// The same with temporary buffers.
