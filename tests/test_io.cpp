@@ -9,6 +9,7 @@
 
 #include <pcl/io/pcd_io.h>
 
+#include <cstring>
 #include <fstream>
 #include <random>
 
@@ -245,6 +246,58 @@ TEST(PcdIo, BadFilesGiveErrorsNamingTheFile) {
   }
   expect_error([&] { finst::io::read_frame<pcl::PointXYZ>(dir / "noz.pcd"); }, "noz.pcd", "'z'");
   expect_error([&] { finst::io::read_pcd_info(dir / "noz.pcd"); }, "noz.pcd", "'z'");
+}
+
+TEST(PcdIo, LabelsAloneRoundTripAndJoinTheirFrameAgain) {
+  const fs::path dir = scratch("labels_alone");
+  const auto cloud = organized_cloud<pcl::PointXYZRGBA>(6, 5, 7);
+  pcl::io::savePCDFileBinaryCompressed((dir / "frame.pcd").string(), cloud);
+  std::vector<std::uint32_t> labels(cloud.size());
+  for (std::size_t i = 0; i < labels.size(); ++i) labels[i] = static_cast<std::uint32_t>(i * 2654435761u % 9);
+  finst::io::PcdReader reader;
+  for (const bool compressed : {false, true}) {
+    SCOPED_TRACE(compressed);
+    finst::io::write_labels(dir / "labels.pcd", 6, 5, labels, compressed);
+    const auto header = finst::io::read_pcd_header(dir / "labels.pcd");
+    EXPECT_EQ(header.fields, std::vector<std::string>{"label"});
+    EXPECT_EQ(header.width, 6u);
+    EXPECT_EQ(header.height, 5u);
+    std::vector<std::uint32_t> back;
+    ASSERT_TRUE(reader.read_labels(dir / "labels.pcd", back));
+    EXPECT_EQ(back, labels);
+    // PCL reads it as the same one-field cloud.
+    pcl::PCLPointCloud2 theirs;
+    ASSERT_EQ(pcl::io::loadPCDFile((dir / "labels.pcd").string(), theirs), 0);
+    ASSERT_EQ(theirs.data.size(), 4 * labels.size());
+    EXPECT_EQ(std::memcmp(theirs.data.data(), labels.data(), theirs.data.size()), 0);
+    // Joined with its frame: the frame's points and colours, these labels.
+    const auto joined = finst::io::read_result(dir / "labels.pcd", dir / "frame.pcd");
+    ASSERT_EQ(joined.cloud->width, 6u);
+    ASSERT_EQ(joined.cloud->height, 5u);
+    EXPECT_EQ(joined.truth, labels);
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      ASSERT_TRUE(same_float((*joined.cloud)[i].x, cloud[i].x) && same_float((*joined.cloud)[i].z, cloud[i].z)) << i;
+      ASSERT_EQ((*joined.cloud)[i].rgba, cloud[i].rgba) << i;
+      ASSERT_EQ((*joined.cloud)[i].label, labels[i]) << i;
+    }
+  }
+  // A whole labelled cloud reads the same through read_result, its frame not needed.
+  finst::io::write_labelled(dir / "whole.pcd", finst::io::make_labelled(cloud, labels), true);
+  EXPECT_EQ(finst::io::read_result(dir / "whole.pcd").truth, labels);
+  // Errors name the file and say what is missing.
+  expect_error([&] { finst::io::read_result(dir / "labels.pcd"); }, "labels.pcd", "labels only");
+  expect_error([&] { finst::io::read_result(dir / "labels.pcd", dir / "absent.pcd"); }, "absent.pcd", "no such file");
+  pcl::io::savePCDFileBinary((dir / "other.pcd").string(), organized_cloud<pcl::PointXYZ>(5, 6, 1));
+  expect_error([&] { finst::io::read_result(dir / "labels.pcd", dir / "other.pcd"); }, "labels.pcd", "6 x 5");
+  expect_error([&] { finst::io::read_result(dir / "frame.pcd"); }, "frame.pcd", "no 'label'");
+  expect_error([&] { finst::io::read_pcd_info(dir / "labels.pcd"); }, "labels.pcd", "'x'");
+  expect_error([&] { finst::io::write_labels(dir / "wrong.pcd", 6, 4, labels); }, "wrong.pcd", "30 labels");
+  expect_error([&] { finst::io::write_labels(dir / "missing" / "l.pcd", 6, 5, labels); }, "l.pcd", "could not write");
+  // An empty frame's labels.
+  finst::io::write_labels(dir / "empty.pcd", 0, 1, {});
+  std::vector<std::uint32_t> none(3);
+  ASSERT_TRUE(reader.read_labels(dir / "empty.pcd", none));
+  EXPECT_TRUE(none.empty());
 }
 
 TEST(SequenceInfo, RoundTripAndValidation) {

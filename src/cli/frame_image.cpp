@@ -5,6 +5,8 @@
 
 #include "finst/io/error.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <fstream>
@@ -12,6 +14,7 @@
 #include <vector>
 
 namespace finst::cli {
+namespace fs = std::filesystem;
 
 
 std::map<std::size_t, FrameEvents> read_rectification_events(const std::filesystem::path& tracks_csv) {
@@ -107,13 +110,38 @@ Image frame_figure(const pcl::PointCloud<pcl::PointXYZRGBL>& result, const std::
 }
 
 Image sequence_figure(const io::PcdSequence& result, const io::PcdSequence* truth,
-                      const std::map<std::size_t, FrameEvents>& events, std::size_t k) {
-  const auto frame = io::read_frame<pcl::PointXYZRGBL>(result.path(k));
+                      const std::map<std::size_t, FrameEvents>& events, std::size_t k, const fs::path& frames) {
+  const auto points_of = [&](const fs::path& file) { return frames.empty() ? fs::path() : frames / file.filename(); };
+  const auto frame = io::read_result(result.path(k), points_of(result.path(k)));
   std::optional<io::Frame<pcl::PointXYZRGBL>> truth_frame;
-  if (truth) truth_frame = io::read_frame<pcl::PointXYZRGBL>(truth->path(k));
+  if (truth) truth_frame = io::read_result(truth->path(k), points_of(truth->path(k)));
   const auto ev = events.find(k);
   return frame_figure(*frame.cloud, result.path(k).string(), truth_frame ? truth_frame->cloud.get() : nullptr,
                       truth ? truth->path(k).string() : std::string(), ev == events.end() ? FrameEvents{} : ev->second);
+}
+
+fs::path frames_of(const fs::path& result_dir, const std::string& given) {
+  const fs::path file = result_dir / "run.json";
+  std::ifstream in(file);
+  std::string fields = "all";
+  fs::path recorded;
+  if (in) {
+    try {
+      const auto run = nlohmann::json::parse(in);
+      fields = run.value("fields", std::string("all"));
+      recorded = run.value("input_frames", std::string());
+    } catch (const nlohmann::json::exception& e) {
+      throw io::Error(file.string() + ": not a finst run.json: " + e.what());
+    }
+  }
+  const fs::path frames = given.empty() ? recorded : fs::path(given);
+  if (fields != "label") return frames;
+  std::error_code ec;
+  if (frames.empty() || !fs::is_directory(frames, ec))
+    throw io::Error(result_dir.string() + ": holds labels only (finst run --fields label), and the frames they label" +
+                    (frames.empty() ? std::string() : " (" + frames.string() + ")") +
+                    " are not there: give their folder with --frames");
+  return frames;
 }
 
 }  // namespace finst::cli

@@ -49,9 +49,18 @@ Image frame_figure(const pcl::PointCloud<pcl::PointXYZRGBL>& result, const std::
                    const FrameEvents& events);
 
 /// frame_figure of frame k of a result sequence, beside frame k of `truth`
-/// when given, with the events `tracks.csv` recorded for frame k.
+/// when given, with the events `tracks.csv` recorded for frame k. A result
+/// (or truth) frame of labels only takes its points from the frame of the
+/// same name in `frames` (see frames_of).
 Image sequence_figure(const io::PcdSequence& result, const io::PcdSequence* truth,
-                      const std::map<std::size_t, FrameEvents>& events, std::size_t k);
+                      const std::map<std::size_t, FrameEvents>& events, std::size_t k,
+                      const std::filesystem::path& frames = {});
+
+/// The folder of the frames a `finst run` output labels when it holds labels
+/// only (run.json "fields": "label"): `given` when not empty, else run.json's
+/// "input_frames". Empty for an output of whole labelled clouds (and no `given`).
+/// Throws io::Error when a labels-only output's frames folder is not there.
+std::filesystem::path frames_of(const std::filesystem::path& result_dir, const std::string& given);
 
 /// Text scale for an image `width` pixels wide: 1 up to 400, then 2, ...
 int text_scale(int width);

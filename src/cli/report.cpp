@@ -39,6 +39,7 @@ struct RunData {
   std::vector<std::vector<double>> stage_ms;  // [stage][frame]
   std::map<std::size_t, FrameEvents> events;
   std::size_t frames = 0;
+  fs::path input_frames;  // the frames a labels-only output labels; empty for whole labelled clouds
 };
 
 std::string method_of(const fs::path& folder) {
@@ -153,6 +154,8 @@ std::vector<RunData> load_runs(const ReportOptions& o, const eval::PmotaOptions&
     run.name = method_of(folder);
     run.frames = io::PcdSequence(folder).size();
     inputs.push_back(folder);
+    run.input_frames = frames_of(folder, {});
+    if (!run.input_frames.empty()) inputs.push_back(run.input_frames);
     read_timing(run.folder / "timing.csv", run);
     run.events = read_rectification_events(run.folder / "tracks.csv");
     runs.push_back(std::move(run));
@@ -244,11 +247,11 @@ std::string frames_html(const std::vector<RunData>& runs, const ReportOptions& o
     const io::PcdSequence seq(run.folder);
     html += "<h3>" + html_escape(run.name) + "</h3>\n";
     for (const std::size_t k : frames_to_show(run, o.worst)) {
-      if (io::read_pcd_info(seq.path(k)).height <= 1) {
+      if (io::read_pcd_header(seq.path(k)).height <= 1) {
         html += "<p>frame " + std::to_string(k) + ": not organized, no image.</p>\n";
         continue;
       }
-      const Image figure = sequence_figure(seq, truth ? &*truth : nullptr, run.events, k);
+      const Image figure = sequence_figure(seq, truth ? &*truth : nullptr, run.events, k, run.input_frames);
       const Image thumb = downscale(figure, (figure.width + 719) / 720);
       html += "<figure><img alt=\"frame " + std::to_string(k) + "\" width=\"" + std::to_string(thumb.width) +
               "\" height=\"" + std::to_string(thumb.height) + "\" src=\"data:image/png;base64," +

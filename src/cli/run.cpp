@@ -69,7 +69,7 @@ nlohmann::json summary(const Series& s) {
 
 Runner add_run(CLI::App& app) {
   struct Options {
-    std::string input, output, method, segmentation, config, encoding = "binary_compressed";
+    std::string input, output, method, segmentation, config, encoding = "binary_compressed", fields = "all";
   };
   auto o = std::make_shared<Options>();
   app.add_option("--input", o->input, "Folder of PCD frames (any point type with x y z)")->required();
@@ -79,11 +79,16 @@ Runner add_run(CLI::App& app) {
                  "Individuation method: proposed, location or feature (default: the config file's, else proposed)")
       ->check(CLI::IsMember({"proposed", "location", "feature"}));
   app.add_option("--segmentation", o->segmentation,
-                 "Front end: euclidean or convex (default: the config file's front_end.segmentation, else euclidean)")
+                 "Front end: convex or euclidean (default: the config file's front_end.segmentation, else convex)")
       ->check(CLI::IsMember({"euclidean", "convex"}));
   app.add_option("--config", o->config, "JSON file with parameters (see docs/parameters.md); defaults otherwise");
   app.add_option("--encoding", o->encoding, "PCD encoding of the labelled frames")
       ->check(CLI::IsMember({"binary", "binary_compressed"}))
+      ->capture_default_str();
+  app.add_option("--fields", o->fields,
+                 "What each labelled frame holds: all (x y z rgb label, a whole PointXYZRGBL cloud) or label (the "
+                 "labels alone; the input frames stay the reference for x y z, run.json names them)")
+      ->check(CLI::IsMember({"all", "label"}))
       ->capture_default_str();
   return [o] {
     const IndividuatorConfig config = config_of(o->config, o->method, o->segmentation, o->input);
@@ -114,8 +119,11 @@ Runner add_run(CLI::App& app) {
     for (std::size_t k = 0; k < seq.size(); ++k) {
       reader.read(seq.path(k), frame);
       const FrameResult r = individuator.process(frame.cloud);
-      io::write_labelled(out / seq.path(k).filename(), io::make_labelled(*frame.cloud, r.labels),
-                         o->encoding == "binary_compressed");
+      const bool compressed = o->encoding == "binary_compressed";
+      if (o->fields == "label")
+        io::write_labels(out / seq.path(k).filename(), frame.cloud->width, frame.cloud->height, r.labels, compressed);
+      else
+        io::write_labelled(out / seq.path(k).filename(), io::make_labelled(*frame.cloud, r.labels), compressed);
       write_track_rows(tracks, k, r);
       objects += r.objects.size();
       timing << k;
@@ -134,19 +142,21 @@ Runner add_run(CLI::App& app) {
     if (!timing) throw io::Error((out / "timing.csv").string() + ": cannot write");
     nlohmann::json timing_ms;
     for (std::size_t j = 0; j < stages.size(); ++j) timing_ms[stages[j].first] = summary(times[j]);
-    const nlohmann::json run = {{"finst_version", finst::version()},
-                                {"input", o->input},
-                                {"frames", seq.size()},
-                                {"method", to_string(config.method)},
-                                {"segmentation", to_string(config.front_end.segmentation)},
-                                {"parameters", config_to_json(config)},
-                                {"timing_ms",
-                                 timing_ms}};
+    nlohmann::json run = {{"finst_version", finst::version()},
+                          {"input", o->input},
+                          {"frames", seq.size()},
+                          {"fields", o->fields},
+                          {"method", to_string(config.method)},
+                          {"segmentation", to_string(config.front_end.segmentation)},
+                          {"parameters", config_to_json(config)},
+                          {"timing_ms", timing_ms}};
+    // Labels alone: where the frames they label are, wherever the output is read from.
+    if (o->fields == "label") run["input_frames"] = fs::absolute(o->input).lexically_normal().string();
     std::ofstream(out / "run.json") << run.dump(2) << '\n';
-    std::printf("finst run: %zu frames of %s, %zu objects in all, %.2f ms per frame (mean); labelled frames, "
+    std::printf("finst run: %zu frames of %s, %zu objects in all, %.2f ms per frame (mean); %s, "
                 "tracks.csv, timing.csv and run.json in %s\n",
                 seq.size(), o->input.c_str(), objects, run["timing_ms"]["total"]["mean"].get<double>(),
-                o->output.c_str());
+                o->fields == "label" ? "labels of each frame" : "labelled frames", o->output.c_str());
     return 0;
   };
 }

@@ -43,15 +43,20 @@ bool PcdInfo::has_field(const std::string& name) const {
   return std::find(fields.begin(), fields.end(), name) != fields.end();
 }
 
-PcdInfo read_pcd_info(const fs::path& path) {
+PcdInfo read_pcd_header(const fs::path& path) {
   check_readable_file(path);
   const detail::PcdBlob blob = detail::parse_pcd_header(path);
-  check_xyz(path, blob);
   PcdInfo info;
   info.width = blob.width;
   info.height = blob.height;
   for (const auto& f : blob.fields) info.fields.push_back(f.name);
   return info;
+}
+
+PcdInfo read_pcd_info(const fs::path& path) {
+  check_readable_file(path);
+  check_xyz(path, detail::parse_pcd_header(path));
+  return read_pcd_header(path);
 }
 
 struct PcdReader::Buffers {
@@ -66,11 +71,13 @@ PcdReader& PcdReader::operator=(PcdReader&&) noexcept = default;
 
 namespace {
 
-// Parses `path` into `blob` with read_frame's checks; its label field, or null.
-const detail::PcdField* parse_checked(const fs::path& path, detail::PcdBlob& blob, std::vector<std::uint8_t>& packed) {
+// Parses `path` into `blob` with read_frame's checks (x y z only when
+// `need_xyz`); its label field, or null.
+const detail::PcdField* parse_checked(const fs::path& path, detail::PcdBlob& blob, std::vector<std::uint8_t>& packed,
+                                      bool need_xyz = true) {
   check_readable_file(path);
   detail::parse_pcd(path, blob, packed);
-  check_xyz(path, blob);
+  if (need_xyz) check_xyz(path, blob);
   const detail::PcdField* label = blob.field("label");
   if (label && label->type == 'F') fail(path, "field 'label' is a float; labels must be integers");
   return label;
@@ -165,7 +172,7 @@ void PcdReader::read(const fs::path& path, Frame<PointT>& frame) {
 
 bool PcdReader::read_labels(const fs::path& path, std::vector<std::uint32_t>& labels) {
   detail::PcdBlob& blob = buffers_->blob;
-  const detail::PcdField* label = parse_checked(path, blob, buffers_->packed);
+  const detail::PcdField* label = parse_checked(path, blob, buffers_->packed, false);
   if (!label) return false;
   labels.resize(static_cast<std::size_t>(blob.points()));
   copy_labels(path, blob, *label, labels.data());
@@ -236,6 +243,68 @@ void write_labelled(const fs::path& path, const pcl::PointCloud<pcl::PointXYZRGB
     rc = -1;
   }
   if (rc < 0) fail(path, "could not write the labelled cloud (does the folder exist and is it writable?)");
+}
+
+void write_labels(const fs::path& path, std::uint32_t width, std::uint32_t height, const std::vector<std::uint32_t>& labels,
+                  bool compressed) {
+  if (std::uint64_t{width} * height != labels.size()) {
+    std::ostringstream msg;
+    msg << labels.size() << " labels for a frame of " << width << " x " << height << " points";
+    fail(path, msg.str());
+  }
+  if (labels.empty()) {  // as write_labelled: PCL refuses to write an empty cloud
+    std::ofstream out(path, std::ios::binary);
+    out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS label\nSIZE 4\nTYPE U\nCOUNT 1\nWIDTH 0\n"
+           "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n";
+    if (!out) fail(path, "could not write the labels (does the folder exist and is it writable?)");
+    return;
+  }
+  pcl::PCLPointCloud2 blob;
+  blob.width = width;
+  blob.height = height;
+  blob.fields.resize(1);
+  blob.fields[0].name = "label";
+  blob.fields[0].offset = 0;
+  blob.fields[0].datatype = pcl::PCLPointField::UINT32;
+  blob.fields[0].count = 1;
+  blob.point_step = 4;
+  blob.row_step = 4 * width;
+  blob.is_dense = true;
+  blob.data.resize(4 * labels.size());
+  std::memcpy(blob.data.data(), labels.data(), blob.data.size());
+  pcl::PCDWriter writer;
+  int rc = -1;
+  try {
+    rc = compressed ? writer.writeBinaryCompressed(path.string(), blob) : writer.writeBinary(path.string(), blob);
+  } catch (const pcl::PCLException&) {
+    rc = -1;
+  }
+  if (rc < 0) fail(path, "could not write the labels (does the folder exist and is it writable?)");
+}
+
+Frame<pcl::PointXYZRGBL> read_result(const fs::path& path, const fs::path& points) {
+  if (read_pcd_header(path).has_field("x")) {
+    Frame<pcl::PointXYZRGBL> frame = read_frame<pcl::PointXYZRGBL>(path);
+    if (!frame.has_truth) fail(path, "has no 'label' field, so it is not a labelled result");
+    return frame;
+  }
+  PcdReader reader;
+  std::vector<std::uint32_t> labels;
+  if (!reader.read_labels(path, labels)) fail(path, "has neither x y z nor a 'label' field, so it is not a labelled result");
+  if (points.empty()) fail(path, "holds labels only; the frame they label is needed for x y z (finst render --frames)");
+  const PcdInfo info = read_pcd_header(path);
+  Frame<pcl::PointXYZRGBL> frame;
+  reader.read(points, frame);
+  if (frame.cloud->width != info.width || frame.cloud->height != info.height) {
+    std::ostringstream msg;
+    msg << "holds the labels of " << info.width << " x " << info.height << " points, but the frame " << points.string()
+        << " has " << frame.cloud->width << " x " << frame.cloud->height;
+    fail(path, msg.str());
+  }
+  for (std::size_t i = 0; i < labels.size(); ++i) (*frame.cloud)[i].label = labels[i];
+  frame.truth = std::move(labels);
+  frame.has_truth = true;
+  return frame;
 }
 
 template <typename PointT>

@@ -143,6 +143,29 @@ check "report without --result is a usage error" 2 "result" -- "$finst" report -
 check "report into a result folder is refused" 1 "input folder" -- "$finst" report --result "$dir/result" --output "$dir/result"
 check "report into a folder finst did not make is refused" 1 "not empty" -- "$finst" report --result "$dir/result" --output "$dir/mixed"
 
+# Labels alone (--fields label): the same labels, a fraction of the bytes; eval,
+# render and report read either form; the frames they label come from run.json.
+check "run --fields label" 0 "labels of each frame" -- "$finst" run --input "$dir/seq" --output "$dir/lab" --fields label
+grep -q '"fields": "label"' "$dir/lab/run.json" && ok "run.json says the frames hold labels only" \
+  || { echo "FAIL: run.json fields"; failures=$((failures + 1)); }
+whole_kb=$(du -sk "$dir/result" | cut -f1); lab_kb=$(du -sk "$dir/lab" | cut -f1)
+[ "$lab_kb" -lt $((whole_kb / 10)) ] && ok "labels alone: ${lab_kb} kB against ${whole_kb} kB whole" \
+  || { echo "FAIL: labels alone take ${lab_kb} kB, whole frames ${whole_kb} kB"; failures=$((failures + 1)); }
+check "labels alone equal the whole frames' labels" 0 "PMOTA mean 1.0000" -- \
+  "$finst" eval --truth "$dir/result" --result "$dir/lab"
+[ "$("$finst" eval --truth "$dir/seq" --result "$dir/lab" --ignore-hand)" = "$("$finst" eval --truth "$dir/seq" --result "$dir/result" --ignore-hand)" ] \
+  && ok "eval scores labels alone as the whole frames" || { echo "FAIL: eval of labels alone differs"; failures=$((failures + 1)); }
+check "render of labels alone" 0 "3 images" -- "$finst" render --input "$dir/lab" --truth "$dir/seq" --output "$dir/png_lab" --every 10
+cmp -s "$dir/png/frame_00010.png" "$dir/png_lab/frame_00010.png" && ok "the same image as of the whole frames" \
+  || { echo "FAIL: render of labels alone differs"; failures=$((failures + 1)); }
+check "render of labels alone into their frames' folder is refused" 1 "input folder" -- \
+  "$finst" render --input "$dir/lab" --output "$dir/seq/png"
+check "render of labels alone whose frames are gone names --frames" 1 "--frames" -- bash -c \
+  "cp -r '$dir/lab' '$dir/lab_moved' && sed -i 's#\"input_frames\": \"[^\"]*\"#\"input_frames\": \"$dir/gone\"#' '$dir/lab_moved/run.json' && '$finst' render --input '$dir/lab_moved' --output '$dir/png_gone'"
+check "render --frames names them" 0 "3 images" -- "$finst" render --input "$dir/lab_moved" --frames "$dir/seq" --output "$dir/png_frames" --every 10
+check "report of labels alone beside whole frames" 0 "report.html" -- "$finst" report --truth "$dir/seq" --ignore-hand \
+  --result "$dir/lab" --result "$dir/result" --output "$dir/report_lab"
+
 check "bench prints Table I" 0 "proposed" -- "$finst" bench --scenarios apart --seeds 7 --frames 30
 check "bench --ceiling: objects never in contact are all known at once" 0 "ceiling  *1\.0000" -- "$finst" bench --scenarios apart --seeds 7 --frames 30 --methods location --ceiling
 check "bench refuses a bad seed list" 1 "--seeds" -- "$finst" bench --seeds 1,x --frames 30

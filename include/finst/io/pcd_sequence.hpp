@@ -41,6 +41,9 @@ struct PcdInfo {
 /// missing, empty or not a PCD header, or has no float x, y, z fields.
 PcdInfo read_pcd_info(const std::filesystem::path& path);
 
+/// The same for any PCD file, whatever its fields (a label-only result too).
+PcdInfo read_pcd_header(const std::filesystem::path& path);
+
 /// Reads one PCD file (ASCII, binary or binary_compressed) into a cloud of
 /// `PointT` — PointXYZ, PointXYZRGB, PointXYZRGBA or PointXYZRGBL — keeping
 /// width × height. Fields the file lacks stay default (colour 0); a `label`
@@ -68,8 +71,10 @@ class PcdReader {
   template <typename PointT>
   void read(const std::filesystem::path& path, Frame<PointT>& frame);
 
-  /// Only the `label` field of `path`, one per point, into `labels`. Returns
-  /// false when the file has none; throws Error as read_frame does.
+  /// Only the `label` field of `path`, one per point, into `labels`: of a
+  /// labelled cloud or of a label-only file (write_labels; no x y z needed).
+  /// Returns false when the file has no label; throws Error as read_frame
+  /// does for a missing, empty, truncated or malformed file.
   bool read_labels(const std::filesystem::path& path, std::vector<std::uint32_t>& labels);
 
  private:
@@ -106,6 +111,23 @@ class PcdSequence {
 /// `compressed`), keeping width × height. Throws Error naming the file.
 void write_labelled(const std::filesystem::path& path, const pcl::PointCloud<pcl::PointXYZRGBL>& cloud,
                     bool compressed = false);
+
+/// Writes the labels of a frame alone: a PCD whose one field is `label`
+/// (unsigned, 4 bytes), width × height as the frame's, binary
+/// (`binary_compressed` when `compressed`). The frame it labels stays the
+/// reference for x y z and colour (read_result joins them again). Throws
+/// Error naming the file, or when width × height is not the label count.
+void write_labels(const std::filesystem::path& path, std::uint32_t width, std::uint32_t height,
+                  const std::vector<std::uint32_t>& labels, bool compressed = false);
+
+/// A labelled result frame as `finst run` writes it: a whole labelled cloud
+/// (x y z, colour, label), or its labels alone (write_labels), whose points
+/// then come from `points`, the frame the labels were computed from (x y z
+/// and colour from it; width × height and labels from `path`). The labels
+/// are also returned as the frame's truth. Throws Error naming the file when
+/// `path` has no label field, or is label-only and `points` is empty, cannot
+/// be read or has another width × height.
+Frame<pcl::PointXYZRGBL> read_result(const std::filesystem::path& path, const std::filesystem::path& points = {});
 
 /// A PointXYZRGBL copy of `cloud` (same width × height and point order) with
 /// `labels[i]` as the label of point i. Colour is copied where PointT has one.
