@@ -9,7 +9,7 @@
 #include "lccp_baseline.hpp"
 
 #include "finst/io/pcd_sequence.hpp"
-#include "finst/location_front_end.hpp"
+#include "finst/pcl/front_end.hpp"
 #include "finst/sim/scenario.hpp"
 
 #include <benchmark/benchmark.h>

@@ -11,7 +11,7 @@
 // segmentation tool, the tests and the benchmark.
 #pragma once
 
-#include "finst/location_front_end.hpp"
+#include "finst/pcl/front_end.hpp"
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>

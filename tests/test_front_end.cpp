@@ -7,7 +7,7 @@
 
 #include "finst/eval/segmentation_score.hpp"
 #include "finst/io/pcd_sequence.hpp"
-#include "finst/location_front_end.hpp"
+#include "finst/pcl/front_end.hpp"
 #include "finst/sim/scenario.hpp"
 
 #include <gtest/gtest.h>

@@ -93,8 +93,10 @@ void expect_same_grid(const finst::VoxelGrid& got, const finst::VoxelGrid& want)
   EXPECT_EQ(got.counts, want.counts);
   EXPECT_EQ(got.points, want.points);
   EXPECT_EQ(got.voxel_of, want.voxel_of);
-  EXPECT_EQ(std::memcmp(got.centroids.data(), want.centroids.data(), want.size() * sizeof(Eigen::Vector3f)), 0)
-      << "centroids differ in some bit";
+  if (want.size() > 0) {  // memcmp of no bytes still wants two valid pointers
+    EXPECT_EQ(std::memcmp(got.centroids.data(), want.centroids.data(), want.size() * sizeof(Eigen::Vector3f)), 0)
+        << "centroids differ in some bit";
+  }
 }
 
 TEST(VoxelGrid, CellKeysRoundTripAndSortAsZYX) {

@@ -177,68 +177,7 @@ class LocationFrontEnd {
   /// a stream that passes the same frame each time allocates no voxel grid
   /// or label array once they have grown to the frames' size.
   template <typename Cloud>
-  void process(const Cloud& cloud, FrontEndFrame& f) {
-    using clock = std::chrono::steady_clock;
-    const auto ms = detail::ms_between;
-    const auto t0 = clock::now();
-    f.clustering = params_.clustering;
-    f.table.reset();
-    f.table_reused = false;
-    f.object_voxels.clear();
-    f.segments.clear();
-    f.timings = {};
-    f.labels.assign(cloud.size(), 0);
-    Workspace ws = params_.workspace;
-    if (!ws.is_box() && !centre_) find_centre(cloud);
-    if (!ws.is_box() && !centre_) {  // nothing finite in view yet
-      f.voxels.clear();
-      f.voxels.leaf = params_.leaf;
-      f.timings.total_ms = ms(t0, clock::now());
-      return;
-    }
-    ws.centre = centre_;
-    const auto t1 = clock::now();
-    voxelize_workspace(cloud, ws, params_.leaf, scratch_, f.voxels);  // crop and voxels in one pass
-    const auto t2 = clock::now();
-    const auto fit = find_plane(f.voxels.centroids, params_.plane, table_, table_inliers_);
-    if (fit) {
-      f.table = fit->plane;
-      f.table_reused = fit->refit_previous;
-      table_ = fit->plane;
-      table_inliers_ = fit->inliers.size();
-      for (std::size_t v = 0; v < f.voxels.size(); ++v)
-        if (fit->plane.distance(f.voxels.centroids[v]) > params_.plane.threshold) f.object_voxels.push_back(static_cast<int>(v));
-    } else {
-      for (std::size_t v = 0; v < f.voxels.size(); ++v) f.object_voxels.push_back(static_cast<int>(v));
-    }
-    const auto t3 = clock::now();
-    Clusters clusters = euclidean_clusters(f.voxels.centroids_of(f.object_voxels), params_.clustering);
-    if (params_.segmentation == Segmentation::convex) clusters.clusters = shape_regions(cloud, f, clusters.clusters);
-    const auto t4 = clock::now();
-    // Segment of every voxel (0 = none), then the input points of every segment.
-    std::vector<std::uint32_t> voxel_segment(f.voxels.size(), 0);
-    f.segments.reserve(clusters.clusters.size());
-    for (std::size_t c = 0; c < clusters.clusters.size(); ++c) {
-      std::vector<int> voxels;
-      voxels.reserve(clusters.clusters[c].size());
-      for (const int k : clusters.clusters[c]) {
-        const int v = f.object_voxels[static_cast<std::size_t>(k)];
-        voxels.push_back(v);
-        voxel_segment[static_cast<std::size_t>(v)] = static_cast<std::uint32_t>(c + 1);
-      }
-      auto g = gaussian_of_voxels(f.voxels, voxels);
-      f.segments.push_back(Segment{std::move(voxels), {}, std::move(g)});
-    }
-    auto points = f.voxels.points_of_parts([&](std::size_t v) { return static_cast<int>(voxel_segment[v]) - 1; },
-                                           f.segments.size());  // ascending: the crop keeps input order
-    for (std::size_t c = 0; c < f.segments.size(); ++c) {
-      for (const int i : points[c]) f.labels[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(c + 1);
-      f.segments[c].points = std::move(points[c]);
-    }
-    if (params_.band.enabled && f.table && !f.segments.empty()) recover_band(cloud, f, voxel_segment);
-    const auto t5 = clock::now();
-    f.timings = {ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4), ms(t4, t5), ms(t0, t5)};
-  }
+  void process(const Cloud& cloud, FrontEndFrame& f);
 
  private:
   // The Euclidean clusters (positions into f.object_voxels) cut by shape,
@@ -411,5 +350,71 @@ class LocationFrontEnd {
   std::size_t table_inliers_ = 0;
   detail::VoxelScratch scratch_;
 };
+
+// Defined outside the class, so not inline: an `extern template` of it (as in
+// finst/pcl/front_end.hpp) keeps a translation unit from compiling it again.
+template <typename Cloud>
+void LocationFrontEnd::process(const Cloud& cloud, FrontEndFrame& f) {
+  using clock = std::chrono::steady_clock;
+  const auto ms = detail::ms_between;
+  const auto t0 = clock::now();
+  f.clustering = params_.clustering;
+  f.table.reset();
+  f.table_reused = false;
+  f.object_voxels.clear();
+  f.segments.clear();
+  f.timings = {};
+  f.labels.assign(cloud.size(), 0);
+  Workspace ws = params_.workspace;
+  if (!ws.is_box() && !centre_) find_centre(cloud);
+  if (!ws.is_box() && !centre_) {  // nothing finite in view yet
+    f.voxels.clear();
+    f.voxels.leaf = params_.leaf;
+    f.timings.total_ms = ms(t0, clock::now());
+    return;
+  }
+  ws.centre = centre_;
+  const auto t1 = clock::now();
+  voxelize_workspace(cloud, ws, params_.leaf, scratch_, f.voxels);  // crop and voxels in one pass
+  const auto t2 = clock::now();
+  const auto fit = find_plane(f.voxels.centroids, params_.plane, table_, table_inliers_);
+  if (fit) {
+    f.table = fit->plane;
+    f.table_reused = fit->refit_previous;
+    table_ = fit->plane;
+    table_inliers_ = fit->inliers.size();
+    for (std::size_t v = 0; v < f.voxels.size(); ++v)
+      if (fit->plane.distance(f.voxels.centroids[v]) > params_.plane.threshold) f.object_voxels.push_back(static_cast<int>(v));
+  } else {
+    for (std::size_t v = 0; v < f.voxels.size(); ++v) f.object_voxels.push_back(static_cast<int>(v));
+  }
+  const auto t3 = clock::now();
+  Clusters clusters = euclidean_clusters(f.voxels.centroids_of(f.object_voxels), params_.clustering);
+  if (params_.segmentation == Segmentation::convex) clusters.clusters = shape_regions(cloud, f, clusters.clusters);
+  const auto t4 = clock::now();
+  // Segment of every voxel (0 = none), then the input points of every segment.
+  std::vector<std::uint32_t> voxel_segment(f.voxels.size(), 0);
+  f.segments.reserve(clusters.clusters.size());
+  for (std::size_t c = 0; c < clusters.clusters.size(); ++c) {
+    std::vector<int> voxels;
+    voxels.reserve(clusters.clusters[c].size());
+    for (const int k : clusters.clusters[c]) {
+      const int v = f.object_voxels[static_cast<std::size_t>(k)];
+      voxels.push_back(v);
+      voxel_segment[static_cast<std::size_t>(v)] = static_cast<std::uint32_t>(c + 1);
+    }
+    auto g = gaussian_of_voxels(f.voxels, voxels);
+    f.segments.push_back(Segment{std::move(voxels), {}, std::move(g)});
+  }
+  auto points = f.voxels.points_of_parts([&](std::size_t v) { return static_cast<int>(voxel_segment[v]) - 1; },
+                                         f.segments.size());  // ascending: the crop keeps input order
+  for (std::size_t c = 0; c < f.segments.size(); ++c) {
+    for (const int i : points[c]) f.labels[static_cast<std::size_t>(i)] = static_cast<std::uint32_t>(c + 1);
+    f.segments[c].points = std::move(points[c]);
+  }
+  if (params_.band.enabled && f.table && !f.segments.empty()) recover_band(cloud, f, voxel_segment);
+  const auto t5 = clock::now();
+  f.timings = {ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4), ms(t4, t5), ms(t0, t5)};
+}
 
 }  // namespace finst

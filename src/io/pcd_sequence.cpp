@@ -226,13 +226,19 @@ PcdSequence::PcdSequence(const fs::path& folder) : folder_(folder) {
   });
 }
 
-void write_labelled(const fs::path& path, const pcl::PointCloud<pcl::PointXYZRGBL>& cloud, bool compressed) {
-  if (cloud.empty()) {
-    // PCL refuses to write an empty cloud; an empty frame is still a frame.
+namespace {
+
+// Writes `cloud` (a PointCloud or a PCLPointCloud2) with PCL's writer, binary
+// or binary_compressed; `header` (the fields' lines) when it is empty, which
+// PCL refuses to write: an empty frame is still a frame.
+template <typename Cloud>
+void write_pcd(const fs::path& path, const Cloud& cloud, bool empty, const char* header, bool compressed, const char* what) {
+  const std::string failed = std::string("could not write ") + what + " (does the folder exist and is it writable?)";
+  if (empty) {
     std::ofstream out(path, std::ios::binary);
-    out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS x y z rgb label\nSIZE 4 4 4 4 4\n"
-           "TYPE F F F U U\nCOUNT 1 1 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n";
-    if (!out) fail(path, "could not write the labelled cloud (does the folder exist and is it writable?)");
+    out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\n" << header
+        << "WIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n";
+    if (!out) fail(path, failed);
     return;
   }
   pcl::PCDWriter writer;
@@ -242,7 +248,14 @@ void write_labelled(const fs::path& path, const pcl::PointCloud<pcl::PointXYZRGB
   } catch (const pcl::PCLException&) {
     rc = -1;
   }
-  if (rc < 0) fail(path, "could not write the labelled cloud (does the folder exist and is it writable?)");
+  if (rc < 0) fail(path, failed);
+}
+
+}  // namespace
+
+void write_labelled(const fs::path& path, const pcl::PointCloud<pcl::PointXYZRGBL>& cloud, bool compressed) {
+  write_pcd(path, cloud, cloud.empty(), "FIELDS x y z rgb label\nSIZE 4 4 4 4 4\nTYPE F F F U U\nCOUNT 1 1 1 1 1\n", compressed,
+            "the labelled cloud");
 }
 
 void write_labels(const fs::path& path, std::uint32_t width, std::uint32_t height, const std::vector<std::uint32_t>& labels,
@@ -251,13 +264,6 @@ void write_labels(const fs::path& path, std::uint32_t width, std::uint32_t heigh
     std::ostringstream msg;
     msg << labels.size() << " labels for a frame of " << width << " x " << height << " points";
     fail(path, msg.str());
-  }
-  if (labels.empty()) {  // as write_labelled: PCL refuses to write an empty cloud
-    std::ofstream out(path, std::ios::binary);
-    out << "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS label\nSIZE 4\nTYPE U\nCOUNT 1\nWIDTH 0\n"
-           "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA binary\n";
-    if (!out) fail(path, "could not write the labels (does the folder exist and is it writable?)");
-    return;
   }
   pcl::PCLPointCloud2 blob;
   blob.width = width;
@@ -271,15 +277,8 @@ void write_labels(const fs::path& path, std::uint32_t width, std::uint32_t heigh
   blob.row_step = 4 * width;
   blob.is_dense = true;
   blob.data.resize(4 * labels.size());
-  std::memcpy(blob.data.data(), labels.data(), blob.data.size());
-  pcl::PCDWriter writer;
-  int rc = -1;
-  try {
-    rc = compressed ? writer.writeBinaryCompressed(path.string(), blob) : writer.writeBinary(path.string(), blob);
-  } catch (const pcl::PCLException&) {
-    rc = -1;
-  }
-  if (rc < 0) fail(path, "could not write the labels (does the folder exist and is it writable?)");
+  if (!labels.empty()) std::memcpy(blob.data.data(), labels.data(), blob.data.size());
+  write_pcd(path, blob, labels.empty(), "FIELDS label\nSIZE 4\nTYPE U\nCOUNT 1\n", compressed, "the labels");
 }
 
 Frame<pcl::PointXYZRGBL> read_result(const fs::path& path, const fs::path& points) {

@@ -8,4 +8,7 @@ namespace finst {
 template FrameResult Individuator<pcl::PointXYZRGBA>::process(const pcl::PointCloud<pcl::PointXYZRGBA>&);
 template FrameResult Individuator<pcl::PointXYZRGBL>::process(const pcl::PointCloud<pcl::PointXYZRGBL>&);
 
+template void LocationFrontEnd::process(const pcl::PointCloud<pcl::PointXYZRGBA>&, FrontEndFrame&);
+template void LocationFrontEnd::process(const pcl::PointCloud<pcl::PointXYZRGBL>&, FrontEndFrame&);
+
 }  // namespace finst

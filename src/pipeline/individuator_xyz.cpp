@@ -8,4 +8,7 @@ namespace finst {
 template FrameResult Individuator<pcl::PointXYZ>::process(const pcl::PointCloud<pcl::PointXYZ>&);
 template FrameResult Individuator<pcl::PointXYZRGB>::process(const pcl::PointCloud<pcl::PointXYZRGB>&);
 
+template void LocationFrontEnd::process(const pcl::PointCloud<pcl::PointXYZ>&, FrontEndFrame&);
+template void LocationFrontEnd::process(const pcl::PointCloud<pcl::PointXYZRGB>&, FrontEndFrame&);
+
 }  // namespace finst

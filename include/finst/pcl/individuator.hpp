@@ -3,12 +3,14 @@
 //
 // The Individuator for PCL clouds, with its pipeline compiled once, in the
 // library: for the four point types below, Individuator<P>::process of a
-// pcl::PointCloud<P> (or a pointer to one) is not compiled again in the
-// including translation unit, which saves most of its build time. Any other
+// pcl::PointCloud<P> (or a pointer to one), and the front end's process
+// (finst/pcl/front_end.hpp), are not compiled again in the including
+// translation unit, which saves most of its build time. Any other
 // point type or cloud type works as with finst/individuator.hpp alone.
 #pragma once
 
 #include "finst/individuator.hpp"
+#include "finst/pcl/front_end.hpp"
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
