@@ -28,9 +28,11 @@ finst_target_warnings(finst_core_tests)
 gtest_discover_tests(finst_core_tests DISCOVERY_TIMEOUT 60)
 
 if(FINST_SANITIZE)
-  # Two kinds of test are left to Release there (each says why): the LCCP baseline (PCL's
+  # Three kinds of test are left to Release there (each says why): the LCCP baseline (PCL's
   # precompiled SupervoxelClustering frees, with plain free(), Eigen-aligned vectors that the
-  # sanitized headers allocated) and the simulator's whole-sequence properties (minutes each).
+  # sanitized headers allocated), the simulator's whole-sequence properties (minutes each) and
+  # two `finst bench` variations of the command-line test (what they check is arithmetic on
+  # options; the sanitized bench still runs every method once there).
   target_compile_definitions(finst_pcl_tests PRIVATE FINST_SANITIZED=1)
 endif()
 
@@ -69,7 +71,7 @@ set_tests_properties(finst_consumer_without_c PROPERTIES FIXTURES_REQUIRED finst
 
 # The command line as a user meets it (exit codes, messages, sim → run → eval).
 add_test(NAME finst_cli COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh" $<TARGET_FILE:finst_cli>
-  "${CMAKE_CURRENT_BINARY_DIR}/cli_scratch")
+  "${CMAKE_CURRENT_BINARY_DIR}/cli_scratch" $<IF:$<BOOL:${FINST_SANITIZE}>,sanitized,release>)
 set_tests_properties(finst_cli PROPERTIES TIMEOUT 600 COST 1000)  # long: started first
 
 # The examples as a user builds and runs them (#8): examples/minimal is a

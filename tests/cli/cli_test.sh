@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # The finst command line as a user meets it: help, exit codes (0 ok, 1 bad
 # input, 2 usage), messages naming the file, and sim → run → eval chained
-# without glue. Usage: cli_test.sh <finst binary> <scratch folder>
+# without glue. Usage: cli_test.sh <finst binary> <scratch folder> [release|sanitized]
+# (sanitized: two bench variations are left to the Release run, tests/CMakeLists.txt).
 set -u
 finst=$1
 dir=$2
+build=${3:-release}
 rm -rf "$dir" && mkdir -p "$dir"
 failures=0
 passes=0
@@ -167,9 +169,11 @@ check "report of labels alone beside whole frames" 0 "report.html" -- "$finst" r
   --result "$dir/lab" --result "$dir/result" --output "$dir/report_lab"
 
 check "bench prints Table I" 0 "proposed" -- "$finst" bench --scenarios apart --seeds 7 --frames 30
-check "bench --ceiling: objects never in contact are all known at once" 0 "ceiling  *1\.0000" -- "$finst" bench --scenarios apart --seeds 7 --frames 30 --methods location --ceiling
+if [ "$build" != sanitized ]; then
+  check "bench --ceiling: objects never in contact are all known at once" 0 "ceiling  *1\.0000" -- "$finst" bench --scenarios apart --seeds 7 --frames 30 --methods location --ceiling
+  check "bench --objects: a scenario variation" 0 "4 objects" -- "$finst" bench --scenarios apart --seeds 7 --frames 30 --methods location --objects 4
+fi
 check "bench refuses a bad seed list" 1 "--seeds" -- "$finst" bench --seeds 1,x --frames 30
-check "bench --objects: a scenario variation" 0 "4 objects" -- "$finst" bench --scenarios apart --seeds 7 --frames 30 --methods location --objects 4
 check "bench refuses unstacking two objects" 1 "--objects" -- "$finst" bench --scenarios unstacking --seeds 7 --frames 30 --objects 2
 check "bench refuses too few frames" 1 "" -- "$finst" bench --scenarios apart --seeds 1 --frames 3
 
