@@ -140,13 +140,12 @@ struct VoxelScratch {
   /// lie in a small box, a cell's voxel is one load from it, with the
   /// locality of the image, instead of a hash probe.
   std::vector<int> dense;
-  std::vector<int> dense_used;  ///< the dense cells in use, one per voxel
-  std::vector<std::uint64_t> voxel_keys;
-  std::vector<int> point_voxel;
-  /// The dense path's per-point buffers (grown, never shrunk): each selected
-  /// point's dense cell and input index, in input order.
-  std::vector<int> point_cell, point_index;
-  std::vector<int> order_tmp;
+  std::vector<int> dense_used;  ///< the dense path: per voxel id, its dense cell
+  std::vector<std::uint64_t> voxel_keys;  ///< the hash path: per voxel id, its key
+  std::vector<int> point_voxel;  ///< per selected point: its voxel id (ids by first appearance)
+  std::vector<int> point_index;  ///< the dense path: the selected points' input indices (grown, never shrunk)
+  std::vector<int> order, order_tmp;  ///< the dense path: voxel ids in cell order, and the sort's second buffer
+  std::vector<int> rank;  ///< per voxel id: its place in cell order, the grid's voxel
   struct Sum {
     float x, y, z;
     int n;
@@ -334,23 +333,26 @@ inline std::vector<std::pair<std::uint64_t, int>> voxel_order(const VoxelScratch
   return order;
 }
 
-/// The hash path's voxels from the scratch's sums, in `order`, and each point's voxel by rank.
-inline void fill_grid(const VoxelScratch& s, const std::vector<std::pair<std::uint64_t, int>>& order, VoxelGrid& grid) {
-  const std::size_t m = order.size();
-  std::vector<int> rank(m);
+/// The grid from the scratch's sums and the first `points` entries of
+/// point_voxel: `m` voxels, the r-th of cell order being `voxel_at(r)` = {its
+/// voxel id, its cell}; each point's voxel by rank.
+template <typename VoxelAt>
+void fill_grid(VoxelScratch& s, std::size_t m, VoxelAt&& voxel_at, std::size_t points, VoxelGrid& grid) {
+  s.rank.resize(m);
   grid.centroids.resize(m);
   grid.cells.resize(m);
   grid.counts.resize(m);
   for (std::size_t r = 0; r < m; ++r) {
-    const std::size_t v = static_cast<std::size_t>(order[r].second);
-    rank[v] = static_cast<int>(r);
+    const std::pair<int, Eigen::Vector3i> at = voxel_at(r);
+    const std::size_t v = static_cast<std::size_t>(at.first);
+    s.rank[v] = static_cast<int>(r);
     const auto& a = s.sums[v];
     grid.centroids[r] = Eigen::Vector3f(a.x, a.y, a.z) / static_cast<float>(a.n);
     grid.counts[r] = a.n;
-    grid.cells[r] = cell_of_key(order[r].first);
+    grid.cells[r] = at.second;
   }
-  grid.voxel_of.resize(s.point_voxel.size());
-  for (std::size_t k = 0; k < s.point_voxel.size(); ++k) grid.voxel_of[k] = rank[static_cast<std::size_t>(s.point_voxel[k])];
+  grid.voxel_of.resize(points);
+  for (std::size_t k = 0; k < points; ++k) grid.voxel_of[k] = s.rank[static_cast<std::size_t>(s.point_voxel[k])];
 }
 
 /// The dense path of voxelize_selected, for points known to lie in `box`: a
@@ -369,11 +371,9 @@ bool voxelize_dense(const Cloud& cloud, std::size_t n, Select&& select, const Ce
   const Eigen::Vector3i extent = box.hi - box.lo + Eigen::Vector3i::Ones();
   const std::size_t cells = static_cast<std::size_t>(extent.x()) * static_cast<std::size_t>(extent.y()) * static_cast<std::size_t>(extent.z());
   if (s.dense.size() < cells) s.dense.assign(cells, -1);
-  if (s.point_cell.size() < n) {
-    s.point_cell.resize(n);
-    s.point_index.resize(n);
-  }
-  int* const first_id = s.point_cell.data();  // per selected point: its voxel, by first appearance
+  if (s.point_voxel.size() < n) s.point_voxel.resize(n);
+  if (s.point_index.size() < n) s.point_index.resize(n);
+  int* const voxel = s.point_voxel.data();
   int* const index = s.point_index.data();
   int* const dense = s.dense.data();
   const float inv = 1.0f / leaf;
@@ -431,17 +431,18 @@ bool voxelize_dense(const Cloud& cloud, std::size_t n, Select&& select, const Ce
     acc.y += p.y;
     acc.z += p.z;
     ++acc.n;
-    first_id[m] = run;
+    voxel[m] = run;
     index[m] = static_cast<int>(i);
     ++m;
   }
   if (run >= 0) s.sums[static_cast<std::size_t>(run)] = acc;
+  grid.points.assign(index, index + m);
   // The voxels in cell order: ids sorted by their cells (two counting-sort
-  // passes of 11 bits over the dense index), each id's rank its voxel.
+  // passes of 11 bits over the dense index).
   static_assert(kMaxDenseCells <= (std::int64_t{1} << 22), "two passes of 11 bits");
   const std::size_t voxels = s.dense_used.size();
-  std::vector<int>& ids = s.order_tmp;
-  std::vector<int>& next = s.point_voxel;
+  std::vector<int>& ids = s.order;
+  std::vector<int>& next = s.order_tmp;
   ids.resize(voxels);
   next.resize(voxels);
   for (std::size_t v = 0; v < voxels; ++v) ids[v] = static_cast<int>(v);
@@ -452,22 +453,15 @@ bool voxelize_dense(const Cloud& cloud, std::size_t n, Select&& select, const Ce
     for (const int v : ids) next[start[static_cast<std::size_t>((s.dense_used[static_cast<std::size_t>(v)] >> shift) & 2047)]++] = v;
     ids.swap(next);
   }
-  std::vector<int>& rank = next;
-  grid.centroids.resize(voxels);
-  grid.cells.resize(voxels);
-  grid.counts.resize(voxels);
-  for (std::size_t r = 0; r < voxels; ++r) {
-    const std::size_t v = static_cast<std::size_t>(ids[r]);
-    rank[v] = static_cast<int>(r);
-    const auto& a = s.sums[v];
-    grid.centroids[r] = Eigen::Vector3f(a.x, a.y, a.z) / static_cast<float>(a.n);
-    grid.counts[r] = a.n;
-    const unsigned c = static_cast<unsigned>(s.dense_used[v]);
-    grid.cells[r] = box.lo + Eigen::Vector3i(static_cast<int>(c % ex), static_cast<int>((c / ex) % ey), static_cast<int>(c / (ex * ey)));
-  }
-  grid.points.assign(index, index + m);
-  grid.voxel_of.resize(m);
-  for (std::size_t k = 0; k < m; ++k) grid.voxel_of[k] = rank[static_cast<std::size_t>(first_id[k])];
+  fill_grid(
+      s, voxels,
+      [&](std::size_t r) {
+        const int v = ids[r];
+        const unsigned c = static_cast<unsigned>(s.dense_used[static_cast<std::size_t>(v)]);
+        return std::pair<int, Eigen::Vector3i>(
+            v, box.lo + Eigen::Vector3i(static_cast<int>(c % ex), static_cast<int>((c / ex) % ey), static_cast<int>(c / (ex * ey))));
+      },
+      m, grid);
   s.clear_tables();
   return true;
 }
@@ -532,7 +526,9 @@ void voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, float
   }
   const auto order = voxel_order(s);
   s.clear_tables();
-  fill_grid(s, order, grid);
+  fill_grid(
+      s, order.size(), [&](std::size_t r) { return std::pair<int, Eigen::Vector3i>(order[r].second, cell_of_key(order[r].first)); },
+      s.point_voxel.size(), grid);
 }
 
 }  // namespace detail

@@ -116,10 +116,10 @@ Runner add_run(CLI::App& app) {
     std::size_t objects = 0;
     io::PcdReader reader;  // one for the stream: no allocation per frame
     io::Frame<pcl::PointXYZRGBA> frame;
+    const bool compressed = o->encoding == "binary_compressed";
     for (std::size_t k = 0; k < seq.size(); ++k) {
       reader.read(seq.path(k), frame);
       const FrameResult r = individuator.process(frame.cloud);
-      const bool compressed = o->encoding == "binary_compressed";
       if (o->fields == "label")
         io::write_labels(out / seq.path(k).filename(), frame.cloud->width, frame.cloud->height, r.labels, compressed);
       else

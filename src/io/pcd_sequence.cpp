@@ -43,9 +43,13 @@ bool PcdInfo::has_field(const std::string& name) const {
   return std::find(fields.begin(), fields.end(), name) != fields.end();
 }
 
-PcdInfo read_pcd_header(const fs::path& path) {
+namespace {
+
+// The header of `path`, checked for x y z when `need_xyz`.
+PcdInfo header_of(const fs::path& path, bool need_xyz) {
   check_readable_file(path);
   const detail::PcdBlob blob = detail::parse_pcd_header(path);
+  if (need_xyz) check_xyz(path, blob);
   PcdInfo info;
   info.width = blob.width;
   info.height = blob.height;
@@ -53,11 +57,11 @@ PcdInfo read_pcd_header(const fs::path& path) {
   return info;
 }
 
-PcdInfo read_pcd_info(const fs::path& path) {
-  check_readable_file(path);
-  check_xyz(path, detail::parse_pcd_header(path));
-  return read_pcd_header(path);
-}
+}  // namespace
+
+PcdInfo read_pcd_header(const fs::path& path) { return header_of(path, false); }
+
+PcdInfo read_pcd_info(const fs::path& path) { return header_of(path, true); }
 
 struct PcdReader::Buffers {
   detail::PcdBlob blob;
@@ -282,7 +286,8 @@ void write_labels(const fs::path& path, std::uint32_t width, std::uint32_t heigh
 }
 
 Frame<pcl::PointXYZRGBL> read_result(const fs::path& path, const fs::path& points) {
-  if (read_pcd_header(path).has_field("x")) {
+  const PcdInfo info = read_pcd_header(path);
+  if (info.has_field("x")) {
     Frame<pcl::PointXYZRGBL> frame = read_frame<pcl::PointXYZRGBL>(path);
     if (!frame.has_truth) fail(path, "has no 'label' field, so it is not a labelled result");
     return frame;
@@ -291,7 +296,6 @@ Frame<pcl::PointXYZRGBL> read_result(const fs::path& path, const fs::path& point
   std::vector<std::uint32_t> labels;
   if (!reader.read_labels(path, labels)) fail(path, "has neither x y z nor a 'label' field, so it is not a labelled result");
   if (points.empty()) fail(path, "holds labels only; the frame they label is needed for x y z (finst render --frames)");
-  const PcdInfo info = read_pcd_header(path);
   Frame<pcl::PointXYZRGBL> frame;
   reader.read(points, frame);
   if (frame.cloud->width != info.width || frame.cloud->height != info.height) {
