@@ -79,28 +79,36 @@ finst::FrontEndParams params_for(const Eigen::Vector3f& centre, bool band = fals
   return p;
 }
 
-// ---- the stock PCL chain, stage by stage
-pcl::PointCloud<pcl::PointXYZ>::Ptr pcl_crop(const Cloud& in, const Eigen::Vector3f& c, float r) {
-  pcl::PointCloud<pcl::PointXYZ>::Ptr out(new pcl::PointCloud<pcl::PointXYZ>);
+// ---- the stock PCL chain, stage by stage (of PointXYZ, or of the input's
+// points for the LCCP chain)
+template <typename PointT = pcl::PointXYZ>
+typename pcl::PointCloud<PointT>::Ptr pcl_crop(const Cloud& in, const Eigen::Vector3f& c, float r) {
+  typename pcl::PointCloud<PointT>::Ptr out(new pcl::PointCloud<PointT>);
   out->reserve(in.size());
   for (const auto& p : in) {
     const Eigen::Vector3f q = p.getVector3fMap();
-    if ((q - c).squaredNorm() <= r * r) out->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+    if ((q - c).squaredNorm() > r * r) continue;
+    if constexpr (std::is_same_v<PointT, pcl::PointXYZ>)
+      out->push_back(pcl::PointXYZ(p.x, p.y, p.z));
+    else
+      out->push_back(p);
   }
   return out;
 }
 
-pcl::PointCloud<pcl::PointXYZ>::Ptr pcl_voxels(const pcl::PointCloud<pcl::PointXYZ>::Ptr& in) {
-  pcl::VoxelGrid<pcl::PointXYZ> vg;
+template <typename PointT>
+typename pcl::PointCloud<PointT>::Ptr pcl_voxels(const std::shared_ptr<pcl::PointCloud<PointT>>& in) {
+  pcl::VoxelGrid<PointT> vg;
   vg.setInputCloud(in);
   vg.setLeafSize(0.01f, 0.01f, 0.01f);
-  pcl::PointCloud<pcl::PointXYZ>::Ptr out(new pcl::PointCloud<pcl::PointXYZ>);
+  typename pcl::PointCloud<PointT>::Ptr out(new pcl::PointCloud<PointT>);
   vg.filter(*out);
   return out;
 }
 
-pcl::PointCloud<pcl::PointXYZ>::Ptr pcl_remove_table(const pcl::PointCloud<pcl::PointXYZ>::Ptr& in) {
-  pcl::SACSegmentation<pcl::PointXYZ> seg;
+template <typename PointT>
+typename pcl::PointCloud<PointT>::Ptr pcl_remove_table(const std::shared_ptr<pcl::PointCloud<PointT>>& in) {
+  pcl::SACSegmentation<PointT> seg;
   seg.setOptimizeCoefficients(true);
   seg.setModelType(pcl::SACMODEL_PLANE);
   seg.setMethodType(pcl::SAC_RANSAC);
@@ -110,7 +118,7 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr pcl_remove_table(const pcl::PointCloud<pcl::
   pcl::ModelCoefficients m;
   pcl::PointIndices inliers;
   seg.segment(inliers, m);
-  pcl::PointCloud<pcl::PointXYZ>::Ptr out(new pcl::PointCloud<pcl::PointXYZ>);
+  typename pcl::PointCloud<PointT>::Ptr out(new pcl::PointCloud<PointT>);
   if (m.values.size() != 4) return in;
   Eigen::Vector4f plane(m.values[0], m.values[1], m.values[2], m.values[3]);
   plane /= plane.head<3>().norm();
@@ -245,9 +253,10 @@ void BM_Finst_FrontEnd_Stream(benchmark::State& state) {
 // Segmentation by shape on the real frames, band recovery on (the defaults):
 // range(0) = 0 finst Euclidean, 1 finst convex, 2 PCL's supervoxels + LCCP
 // on the points finst's Euclidean front end keeps (tests/lccp_baseline.hpp:
-// the LCCP chain's time is that front end's plus LCCP's); range(1) = 0 a
-// fresh front end per frame, 1 one front end through all frames (LCCP has
-// no state to keep: fresh only).
+// that front end's time plus LCCP's), 3 the LCCP chain as a PCL user builds
+// it: crop, pcl::VoxelGrid, pcl::SACSegmentation's plane, then supervoxels +
+// LCCP on the voxels above it; range(1) = 0 a fresh front end per frame, 1
+// one front end through all frames (LCCP has no state to keep: fresh only).
 void BM_Shape(benchmark::State& state) {
   const Dataset& d = dataset(1);
   if (skip_if_empty(state, d)) return;
@@ -260,6 +269,10 @@ void BM_Shape(benchmark::State& state) {
   for (auto _ : state) {
     if (stream) {
       segments += kept.process(*d.frames[k]).segments.size();
+    } else if (method == 3) {
+      const auto objects = pcl_remove_table(pcl_voxels(pcl_crop<pcl::PointXYZRGBA>(*d.frames[k], d.centres[k], 0.5f)));
+      const auto labels = finst::testing::lccp_segments<pcl::PointXYZRGBA>(objects);
+      segments += std::set<std::uint32_t>(labels.begin(), labels.end()).size();
     } else {
       finst::LocationFrontEnd fe(params);
       const auto f = fe.process(*d.frames[k]);
@@ -273,7 +286,7 @@ void BM_Shape(benchmark::State& state) {
     k = (k + 1) % d.frames.size();
   }
   state.counters["segments"] = static_cast<double>(segments) / static_cast<double>(state.iterations());
-  static const char* names[] = {"finst euclidean", "finst convex", "pcl lccp"};
+  static const char* names[] = {"finst euclidean", "finst convex", "pcl lccp on finst's front end", "pcl voxel grid + plane + lccp"};
   state.SetLabel(std::string(names[method]) + (stream ? " in-stream" : " fresh"));
 }
 
@@ -428,7 +441,7 @@ BENCHMARK(BM_Pcl_Chain)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Finst_FrontEnd)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Finst_FrontEnd_WithBand)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Finst_FrontEnd_Stream)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Shape)->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Shape)->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({3, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Crop)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Voxel)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_CropVoxel)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);

@@ -33,19 +33,11 @@ struct LccpSetting {
   unsigned min_segment = 3;
 };
 
-/// Per point of `cloud`: its LCCP segment + 1, or 0 for the points that
-/// `front` (a front-end result on `cloud`) put in no segment.
+/// Per point of `kept`: its LCCP segment (1, 2, …), or 0 for a point in no
+/// supervoxel.
 template <typename PointT>
-std::vector<std::uint32_t> lccp_labels(const pcl::PointCloud<PointT>& cloud, const FrontEndFrame& front,
-                                       const LccpSetting& s = {}) {
-  typename pcl::PointCloud<PointT>::Ptr kept(new pcl::PointCloud<PointT>);
-  std::vector<int> index;
-  for (std::size_t i = 0; i < cloud.size(); ++i)
-    if (front.labels[i] != 0) {
-      kept->push_back(cloud[i]);
-      index.push_back(static_cast<int>(i));
-    }
-  std::vector<std::uint32_t> out(cloud.size(), 0);
+std::vector<std::uint32_t> lccp_segments(const typename pcl::PointCloud<PointT>::Ptr& kept, const LccpSetting& s = {}) {
+  std::vector<std::uint32_t> out(kept->size(), 0);
   if (kept->empty()) return out;
   pcl::SupervoxelClustering<PointT> supervoxels(s.voxel, s.seed);
   supervoxels.setUseSingleCameraTransform(false);
@@ -67,10 +59,28 @@ std::vector<std::uint32_t> lccp_labels(const pcl::PointCloud<PointT>& cloud, con
   lccp.segment();
   const auto labelled = supervoxels.getLabeledCloud();
   lccp.relabelCloud(*labelled);
-  for (std::size_t k = 0; k < index.size(); ++k) {
+  for (std::size_t k = 0; k < out.size(); ++k) {
     const std::uint32_t l = (*labelled)[k].label;
-    out[static_cast<std::size_t>(index[k])] = l == 0 ? 0 : l + 1;  // label 0: in no supervoxel
+    out[k] = l == 0 ? 0 : l + 1;  // label 0: in no supervoxel
   }
+  return out;
+}
+
+/// Per point of `cloud`: its LCCP segment + 1, or 0 for the points that
+/// `front` (a front-end result on `cloud`) put in no segment.
+template <typename PointT>
+std::vector<std::uint32_t> lccp_labels(const pcl::PointCloud<PointT>& cloud, const FrontEndFrame& front,
+                                       const LccpSetting& s = {}) {
+  typename pcl::PointCloud<PointT>::Ptr kept(new pcl::PointCloud<PointT>);
+  std::vector<int> index;
+  for (std::size_t i = 0; i < cloud.size(); ++i)
+    if (front.labels[i] != 0) {
+      kept->push_back(cloud[i]);
+      index.push_back(static_cast<int>(i));
+    }
+  const std::vector<std::uint32_t> segments = lccp_segments<PointT>(kept, s);
+  std::vector<std::uint32_t> out(cloud.size(), 0);
+  for (std::size_t k = 0; k < index.size(); ++k) out[static_cast<std::size_t>(index[k])] = segments[k];
   return out;
 }
 

@@ -185,7 +185,7 @@ TEST(VoxelGrid, WorkspaceGridIsThatOfBruteForceInBothShapes) {
   };
   for (const float leaf : {0.01f, 0.007f, 0.03f}) {
     SCOPED_TRACE(leaf);
-    finst::detail::VoxelScratch scratch;
+    finst::detail::VoxelScratch scratch;  // its first frame takes the blocked table, the second the flat one
     const finst::VoxelGrid s = finst::voxelize_workspace(cloud, sphere, leaf, scratch);
     EXPECT_GT(s.size(), 100u);
     expect_same_grid(s, brute_force_grid(cloud, in_sphere, leaf));
@@ -202,17 +202,29 @@ TEST(VoxelGrid, APointOutsideTheDenseBoxTakesTheHashPath) {
   ASSERT_GT(want.size(), 100u);
   Eigen::Vector3i lo = want.cells.front(), hi = lo;
   for (const auto& c : want.cells) lo = lo.cwiseMin(c), hi = hi.cwiseMax(c);
-  finst::detail::VoxelScratch scratch;
   // A box holding every cell, one missing the last row of cells in x, and one
   // missing the first in z: the first is the dense path, the others give up
-  // on it at the first point outside and start again on the hash table.
+  // on it at the first point outside and start again on the hash table —
+  // each on a scratch's first frame (the blocked table) and on a later one
+  // (the flat table).
+  finst::detail::VoxelScratch used;
+  finst::VoxelGrid first;
+  finst::detail::voxelize_selected(cloud, cloud.size(), [&](std::size_t i) { return finite(cloud[i]); }, 0.01f, used, first,
+                                   finst::detail::CellBox{lo, hi});
+  expect_same_grid(first, want);
   const Eigen::Vector3i x1(1, 0, 0), z1(0, 0, 1);
   for (const finst::detail::CellBox& box : {finst::detail::CellBox{lo, hi}, finst::detail::CellBox{lo, hi - x1},
                                             finst::detail::CellBox{lo + z1, hi}}) {
-    finst::VoxelGrid got;
-    finst::detail::voxelize_selected(cloud, cloud.size(), [&](std::size_t i) { return finite(cloud[i]); }, 0.01f, scratch, got, box);
-    expect_same_grid(got, want);
-    EXPECT_TRUE(std::all_of(scratch.dense.begin(), scratch.dense.end(), [](int d) { return d == -1; })) << "the dense table is left empty";
+    for (const bool first_frame : {true, false}) {
+      SCOPED_TRACE(first_frame);
+      finst::detail::VoxelScratch fresh;
+      finst::detail::VoxelScratch& scratch = first_frame ? fresh : used;
+      finst::VoxelGrid got;
+      finst::detail::voxelize_selected(cloud, cloud.size(), [&](std::size_t i) { return finite(cloud[i]); }, 0.01f, scratch, got, box);
+      expect_same_grid(got, want);
+      EXPECT_TRUE(scratch.first_dense.empty()) << "the blocked table is left empty";
+      EXPECT_TRUE(std::all_of(scratch.dense.begin(), scratch.dense.end(), [](int d) { return d == 0; })) << "the flat table is left empty";
+    }
   }
 }
 

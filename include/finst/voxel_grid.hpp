@@ -20,6 +20,8 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <new>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <system_error>
@@ -131,19 +133,125 @@ class CellTable {
   int shift_ = 64;
 };
 
+/// An allocator whose resize() leaves new elements of a trivial type
+/// uninitialized: for buffers that are written before they are read, so that
+/// a first frame does not zero (and fault in) memory it then overwrites.
+template <typename T>
+struct UninitializedAllocator : std::allocator<T> {
+  template <typename U>
+  struct rebind {
+    using other = UninitializedAllocator<U>;
+  };
+  UninitializedAllocator() = default;
+  template <typename U>
+  UninitializedAllocator(const UninitializedAllocator<U>&) noexcept {}
+  template <typename U>
+  void construct(U* p) noexcept {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+template <typename T>
+using UninitializedVector = std::vector<T, UninitializedAllocator<T>>;
+
+/// A table of ints that are all 0 between uses, taken zeroed from the
+/// allocator (calloc: the system's fresh pages are zero already). Whoever
+/// writes into it sets the entries back to 0.
+class ZeroedTable {
+ public:
+  /// At least `n` entries, all 0 (the contents are dropped when it grows).
+  void ensure(std::size_t n) {
+    if (n <= size_) return;
+    data_.reset();
+    int* p = static_cast<int*>(std::calloc(n, sizeof(int)));
+    if (!p) throw std::bad_alloc();
+    data_.reset(p);
+    size_ = n;
+  }
+  std::size_t size() const { return size_; }
+  int* data() { return data_.get(); }
+  const int* begin() const { return data_.get(); }
+  const int* end() const { return data_.get() + size_; }
+
+ private:
+  struct Free {
+    void operator()(int* p) const { std::free(p); }
+  };
+  std::unique_ptr<int, Free> data_;
+  std::size_t size_ = 0;
+};
+
+/// The same table over a box of cells, stored in blocks of 32 × 4 × 4 cells
+/// (x, along an image row, the longest) taken from a pool as the points reach
+/// them: a frame touches the memory of the blocks its surfaces cross (a few
+/// hundred kilobytes), not that of the whole box (the workspace sphere's
+/// cube: 103³ cells, 4.4 MB at 10 mm). A look-up costs one more load than in
+/// a flat table. All entries are 0 between uses: clear() zeroes the blocks
+/// taken.
+class BlockedCellTable {
+ public:
+  static constexpr int kShiftX = 5, kShiftYZ = 2;
+  static constexpr unsigned kMaskX = (1u << kShiftX) - 1, kMaskYZ = (1u << kShiftYZ) - 1;
+  static constexpr std::size_t kBlock = std::size_t{1} << (kShiftX + 2 * kShiftYZ);
+  /// Prepares for a box of ex × ey × ez cells.
+  void shape(unsigned ex, unsigned ey, unsigned ez) {
+    clear();
+    bx_ = (ex + kMaskX) >> kShiftX;
+    by_ = (ey + kMaskYZ) >> kShiftYZ;
+    const std::size_t blocks = std::size_t{bx_} * by_ * ((ez + kMaskYZ) >> kShiftYZ);
+    if (top_.size() < blocks) top_.assign(blocks, 0);
+  }
+  /// The entry of cell (x, y, z) of the box (its block taken if new): a
+  /// reference valid until the next call.
+  int& at(unsigned x, unsigned y, unsigned z) {
+    int& t = top_[(x >> kShiftX) + bx_ * ((y >> kShiftYZ) + by_ * (z >> kShiftYZ))];
+    if (t == 0) {
+      if (pool_.size() < (used_.size() + 1) * kBlock) pool_.resize(std::max(2 * pool_.size(), 64 * kBlock), 0);
+      used_.push_back(static_cast<unsigned>(&t - top_.data()));
+      t = static_cast<int>(used_.size());
+    }
+    return pool_[static_cast<std::size_t>(t - 1) * kBlock + ((x & kMaskX) | (y & kMaskYZ) << kShiftX | (z & kMaskYZ) << (kShiftX + kShiftYZ))];
+  }
+  /// Every entry 0 again.
+  void clear() {
+    std::fill(pool_.begin(), pool_.begin() + static_cast<std::ptrdiff_t>(used_.size() * kBlock), 0);
+    for (const unsigned b : used_) top_[b] = 0;
+    used_.clear();
+  }
+  /// Whether every entry is 0.
+  bool empty() const {
+    return std::all_of(pool_.begin(), pool_.end(), [](int v) { return v == 0; }) &&
+           std::all_of(top_.begin(), top_.end(), [](int v) { return v == 0; });
+  }
+
+ private:
+  unsigned bx_ = 0, by_ = 0;
+  std::vector<int> top_;        // per block of the box: its place in the pool + 1, or 0
+  std::vector<int> pool_;       // the blocks' entries
+  std::vector<unsigned> used_;  // the blocks taken, in pool order
+};
+
 /// Reusable buffers of voxelize(): keep one per stream so that a frame's voxel
 /// grid allocates nothing once the buffers have grown to the frames' size.
 struct VoxelScratch {
   CellTable table;  ///< empty between calls
-  /// A dense voxel id per cell of the workspace's bounding box of cells (all
-  /// −1 between calls; at most kMaxDenseCells): where the points are known to
+  /// A voxel id + 1 per cell of the workspace's bounding box of cells (all 0
+  /// between calls; at most kMaxDenseCells): where the points are known to
   /// lie in a small box, a cell's voxel is one load from it, with the
-  /// locality of the image, instead of a hash probe.
-  std::vector<int> dense;
+  /// locality of the image, instead of a hash probe. A scratch's first dense
+  /// frame uses the blocked table, which touches only the memory its points
+  /// reach; later frames the flat one, one load cheaper, whose pages the
+  /// first of them faults in once for the stream.
+  ZeroedTable dense;
+  BlockedCellTable first_dense;
+  std::size_t dense_frames = 0;  ///< frames voxelized by the dense path
   std::vector<int> dense_used;  ///< the dense path: per voxel id, its dense cell
   std::vector<std::uint64_t> voxel_keys;  ///< the hash path: per voxel id, its key
-  std::vector<int> point_voxel;  ///< per selected point: its voxel id (ids by first appearance)
-  std::vector<int> point_index;  ///< the dense path: the selected points' input indices (grown, never shrunk)
+  UninitializedVector<int> point_voxel;  ///< per selected point: its voxel id (ids by first appearance)
+  UninitializedVector<int> point_index;  ///< the dense path: the selected points' input indices (grown, never shrunk)
   std::vector<int> order, order_tmp;  ///< the dense path: voxel ids in cell order, and the sort's second buffer
   std::vector<int> rank;  ///< per voxel id: its place in cell order, the grid's voxel
   struct Sum {
@@ -153,7 +261,9 @@ struct VoxelScratch {
   std::vector<Sum> sums;  ///< per voxel: its points' coordinate sums and count (one cache line access)
   void clear_tables() {
     table.clear();
-    for (const int cell : dense_used) dense[static_cast<std::size_t>(cell)] = -1;
+    if (dense.size() > 0)
+      for (const int cell : dense_used) dense.data()[static_cast<std::size_t>(cell)] = 0;
+    first_dense.clear();
     dense_used.clear();
   }
 };
@@ -355,30 +465,22 @@ void fill_grid(VoxelScratch& s, std::size_t m, VoxelAt&& voxel_at, std::size_t p
   for (std::size_t k = 0; k < points; ++k) grid.voxel_of[k] = s.rank[static_cast<std::size_t>(s.point_voxel[k])];
 }
 
-/// The dense path of voxelize_selected, for points known to lie in `box`: a
-/// cell's voxel is one load from the scratch's dense table (x fastest, as the
-/// image's rows run), and the voxels' (z, y, x) order is the table's own (two
-/// counting-sort passes over the used cells' indices instead of a sort of
-/// keys). Consecutive points of an image row mostly fall into the voxel of the
-/// point before: while they do, neither the table nor the voxel's sums in
-/// memory are touched (the running sums stay in registers: the same additions
-/// in the same order as one per point through memory).
-/// Returns false, leaving `grid` to the caller, when a selected point's cell
-/// lies outside the box (rounding at its edge): the hash path takes it.
-template <typename Cloud, typename Select>
-bool voxelize_dense(const Cloud& cloud, std::size_t n, Select&& select, const CellBox& box, float leaf, VoxelScratch& s,
-                    VoxelGrid& grid) {
-  const Eigen::Vector3i extent = box.hi - box.lo + Eigen::Vector3i::Ones();
-  const std::size_t cells = static_cast<std::size_t>(extent.x()) * static_cast<std::size_t>(extent.y()) * static_cast<std::size_t>(extent.z());
-  if (s.dense.size() < cells) s.dense.assign(cells, -1);
+/// The pass of the dense path over the points: each selected point's voxel
+/// id into point_voxel and its index into point_index, the voxels' sums, and
+/// per voxel id its cell index (x fastest) in dense_used; `entry(x, y, z)`
+/// is the table entry (voxel id + 1, or 0) of cell (x, y, z) of the box of
+/// ex × ey × ez cells from `lo`. Returns the points selected, or kGaveUp
+/// when one lies outside the box.
+constexpr std::size_t kGaveUp = ~std::size_t{0};
+template <typename Cloud, typename Select, typename Entry>
+std::size_t dense_pass(const Cloud& cloud, std::size_t n, Select&& select, const Eigen::Vector3i& lo, unsigned ex, unsigned ey,
+                       unsigned ez, float leaf, VoxelScratch& s, Entry&& entry) {
   if (s.point_voxel.size() < n) s.point_voxel.resize(n);
   if (s.point_index.size() < n) s.point_index.resize(n);
   int* const voxel = s.point_voxel.data();
   int* const index = s.point_index.data();
-  int* const dense = s.dense.data();
   const float inv = 1.0f / leaf;
-  const unsigned ex = static_cast<unsigned>(extent.x()), ey = static_cast<unsigned>(extent.y()), ez = static_cast<unsigned>(extent.z());
-  const int lx = box.lo.x(), ly = box.lo.y(), lz = box.lo.z();
+  const int lx = lo.x(), ly = lo.y(), lz = lo.z();
   s.dense_used.clear();
   s.sums.clear();
   std::size_t m = 0;
@@ -412,20 +514,17 @@ bool voxelize_dense(const Cloud& cloud, std::size_t n, Select&& select, const Ce
     if (!((ux == rx) & (uy == ry) & (uz == rz))) {
       rx = ux, ry = uy, rz = uz;
 #endif
-      if (!((ux < ex) & (uy < ey) & (uz < ez))) {
-        s.clear_tables();
-        return false;
-      }
-      const unsigned c = ux + ex * (uy + ey * uz);
-      int& d = dense[c];
-      if (d < 0) {
-        d = static_cast<int>(s.sums.size());
+      if (!((ux < ex) & (uy < ey) & (uz < ez))) return kGaveUp;
+      int& d = entry(ux, uy, uz);
+      if (d == 0) {
+        const unsigned c = ux + ex * (uy + ey * uz);
         s.dense_used.push_back(static_cast<int>(c));
         s.sums.push_back({0.0f, 0.0f, 0.0f, 0});
+        d = static_cast<int>(s.sums.size());
       }
       if (run >= 0) s.sums[static_cast<std::size_t>(run)] = acc;
-      run = d;
-      acc = s.sums[static_cast<std::size_t>(d)];
+      run = d - 1;
+      acc = s.sums[static_cast<std::size_t>(run)];
     }
     acc.x += p.x;
     acc.y += p.y;
@@ -436,6 +535,40 @@ bool voxelize_dense(const Cloud& cloud, std::size_t n, Select&& select, const Ce
     ++m;
   }
   if (run >= 0) s.sums[static_cast<std::size_t>(run)] = acc;
+  return m;
+}
+
+/// The dense path of voxelize_selected, for points known to lie in `box`: a
+/// cell's voxel is one load from the scratch's dense table (x fastest, as the
+/// image's rows run), and the voxels' (z, y, x) order is the table's own (two
+/// counting-sort passes over the used cells' indices instead of a sort of
+/// keys). Consecutive points of an image row mostly fall into the voxel of the
+/// point before: while they do, neither the table nor the voxel's sums in
+/// memory are touched (the running sums stay in registers: the same additions
+/// in the same order as one per point through memory).
+/// Returns false, leaving `grid` to the caller, when a selected point's cell
+/// lies outside the box (rounding at its edge): the hash path takes it.
+template <typename Cloud, typename Select>
+bool voxelize_dense(const Cloud& cloud, std::size_t n, Select&& select, const CellBox& box, float leaf, VoxelScratch& s,
+                    VoxelGrid& grid) {
+  const Eigen::Vector3i extent = box.hi - box.lo + Eigen::Vector3i::Ones();
+  const unsigned ex = static_cast<unsigned>(extent.x()), ey = static_cast<unsigned>(extent.y()), ez = static_cast<unsigned>(extent.z());
+  std::size_t m;
+  if (s.dense_frames++ == 0) {
+    s.first_dense.shape(ex, ey, ez);
+    m = dense_pass(cloud, n, select, box.lo, ex, ey, ez, leaf, s,
+                   [&](unsigned x, unsigned y, unsigned z) -> int& { return s.first_dense.at(x, y, z); });
+  } else {
+    s.dense.ensure(std::size_t{ex} * ey * ez);
+    int* const table = s.dense.data();
+    m = dense_pass(cloud, n, select, box.lo, ex, ey, ez, leaf, s,
+                   [&](unsigned x, unsigned y, unsigned z) -> int& { return table[x + ex * (y + ey * z)]; });
+  }
+  if (m == kGaveUp) {
+    s.clear_tables();
+    return false;
+  }
+  const int* const index = s.point_index.data();
   grid.points.assign(index, index + m);
   // The voxels in cell order: ids sorted by their cells (two counting-sort
   // passes of 11 bits over the dense index).
