@@ -148,16 +148,21 @@ TEST(VoxelGrid, NeighboursAreThoseOfBruteForceInZYXOrder) {
   std::vector<char> in(g.size());
   for (auto& b : in) b = rng.uniform() < 0.5;
   const finst::VoxelNeighbours index(g, [&](std::size_t v) { return in[v] != 0; });
-  for (const int reach : {0, 1, 2}) {
-    for (std::size_t v = 0; v < g.size(); v += 7) {
-      std::vector<int> got;
-      index.for_each_neighbour(g.cells[v], reach, [&](int u) { got.push_back(u); });
-      std::vector<int> want;
-      for (std::size_t u = 0; u < g.size(); ++u)
-        if (in[u] && ((g.cells[u] - g.cells[v]).cwiseAbs().array() <= reach).all()) want.push_back(static_cast<int>(u));
-      // The grid's voxels are in (z, y, x) order: brute force in index order is the visiting order.
-      EXPECT_EQ(got, want) << "voxel " << v << " reach " << reach;
-      EXPECT_EQ(index.any_neighbour(g.cells[v], reach), !want.empty());
+  // Cubes inside the index's table, across its edges and outside it (the
+  // voxels' cells, and cells beyond the voxels' box).
+  for (const int reach : {0, 1, 2, 3, 5}) {
+    for (const Eigen::Vector3i& shift : {Eigen::Vector3i(0, 0, 0), Eigen::Vector3i(6, 0, 0), Eigen::Vector3i(0, -7, 4)}) {
+      for (std::size_t v = 0; v < g.size(); v += 7) {
+        const Eigen::Vector3i cell = g.cells[v] + shift;
+        std::vector<int> got;
+        index.for_each_neighbour(cell, reach, [&](int u) { got.push_back(u); });
+        std::vector<int> want;
+        for (std::size_t u = 0; u < g.size(); ++u)
+          if (in[u] && ((g.cells[u] - cell).cwiseAbs().array() <= reach).all()) want.push_back(static_cast<int>(u));
+        // The grid's voxels are in (z, y, x) order: brute force in index order is the visiting order.
+        EXPECT_EQ(got, want) << "voxel " << v << " reach " << reach << " shift " << shift.transpose();
+        EXPECT_EQ(index.any_neighbour(cell, reach), !want.empty());
+      }
     }
   }
   // The list form indexes the same voxels.

@@ -187,25 +187,29 @@ class LocationFrontEnd {
                                               const std::vector<std::vector<int>>& clusters) const {
     const ConvexParams& p = params_.convex;
     const VoxelNeighbours index(f.voxels, f.object_voxels, [](std::size_t) { return true; });  // one for every step
-    const auto normals = p.normals.from_points
-                             ? voxel_point_normals(cloud, f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index)
-                             : voxel_normals(f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index);
     const int reach = cells_within(params_.clustering.tolerance, params_.leaf);
     using Point = std::decay_t<decltype(cloud[0])>;
     if constexpr (detail::has_rgb_v<Point>) {
       if (p.colour.enabled) {
-        // Per object voxel: the sum of its points' colours and their count.
+        // Per object voxel: the sum of its points' colours and their count,
+        // summed in the pass that reads the points for the normals.
         const std::size_t n = f.object_voxels.size();
-        std::vector<int> position(f.voxels.size(), -1);
-        for (std::size_t k = 0; k < n; ++k) position[static_cast<std::size_t>(f.object_voxels[k])] = static_cast<int>(k);
         std::vector<Eigen::Vector3f> sum(n, Eigen::Vector3f::Zero()), mean;
         std::vector<float> count(n, 0.0f);
-        for (std::size_t k = 0; k < f.voxels.points.size(); ++k) {
-          const int at = position[static_cast<std::size_t>(f.voxels.voxel_of[k])];
-          if (at < 0) continue;
-          const auto& q = cloud[static_cast<std::size_t>(f.voxels.points[k])];
-          sum[static_cast<std::size_t>(at)] += Eigen::Vector3f(q.r, q.g, q.b);
-          count[static_cast<std::size_t>(at)] += 1;
+        const auto add_colour = [&](std::size_t k, const Point& q) {
+          sum[k] += Eigen::Vector3f(q.r, q.g, q.b);
+          count[k] += 1;
+        };
+        const auto normals = p.normals.from_points
+                                 ? voxel_point_normals(cloud, f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index, add_colour)
+                                 : voxel_normals(f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index);
+        if (!p.normals.from_points) {
+          std::vector<int> position(f.voxels.size(), -1);
+          for (std::size_t k = 0; k < n; ++k) position[static_cast<std::size_t>(f.object_voxels[k])] = static_cast<int>(k);
+          for (std::size_t k = 0; k < f.voxels.points.size(); ++k) {
+            const int at = position[static_cast<std::size_t>(f.voxels.voxel_of[k])];
+            if (at >= 0) add_colour(static_cast<std::size_t>(at), cloud[static_cast<std::size_t>(f.voxels.points[k])]);
+          }
         }
         if (p.colour.edge_rgb > 0 || p.colour.edge_chroma > 0)  // colour edges of either kind
           for (std::size_t k = 0; k < n; ++k) mean.push_back(sum[k] / std::max(1.0f, count[k]));
@@ -223,6 +227,9 @@ class LocationFrontEnd {
         return join_regions_by_colour(f.voxels, f.object_voxels, std::move(regions), colour, cluster_of, p.colour, &index);
       }
     }
+    const auto normals = p.normals.from_points
+                             ? voxel_point_normals(cloud, f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index)
+                             : voxel_normals(f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index);
     return convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, {}, &index);
   }
 

@@ -126,11 +126,13 @@ inline std::vector<Eigen::Vector3f> voxel_normals(const VoxelGrid& grid, const s
 
 /// The same from the input points of the voxels within params.passes cells
 /// (`cloud` is the cloud `grid` was made of): with no pass, a voxel's own
-/// points alone (NaN below three, or in a line).
-template <typename Cloud>
+/// points alone (NaN below three, or in a line). `also(k, p)` is called for
+/// every input point p of voxels[k], in the pass that reads them (a caller
+/// that needs more of the same points reads them once).
+template <typename Cloud, typename Also>
 std::vector<Eigen::Vector3f> voxel_point_normals(const Cloud& cloud, const VoxelGrid& grid, const std::vector<int>& voxels,
-                                                 const Eigen::Vector3f& eye, const NormalParams& params = {},
-                                                 const VoxelNeighbours* index = nullptr) {
+                                                 const Eigen::Vector3f& eye, const NormalParams& params,
+                                                 const VoxelNeighbours* index, Also&& also) {
   params.validate();
   if (voxels.empty()) return {};
   std::vector<int> position(grid.size(), -1);
@@ -142,8 +144,16 @@ std::vector<Eigen::Vector3f> voxel_point_normals(const Cloud& cloud, const Voxel
     if (at < 0) continue;
     const auto& p = cloud[static_cast<std::size_t>(grid.points[k])];
     moments[static_cast<std::size_t>(at)].add(Eigen::Vector3d(p.x, p.y, p.z) - origin);
+    also(static_cast<std::size_t>(at), p);
   }
   return detail::normals_of_moments(grid, voxels, std::move(moments), eye, params, index);
+}
+
+template <typename Cloud>
+std::vector<Eigen::Vector3f> voxel_point_normals(const Cloud& cloud, const VoxelGrid& grid, const std::vector<int>& voxels,
+                                                 const Eigen::Vector3f& eye, const NormalParams& params = {},
+                                                 const VoxelNeighbours* index = nullptr) {
+  return voxel_point_normals(cloud, grid, voxels, eye, params, index, [](std::size_t, const auto&) {});
 }
 
 }  // namespace finst

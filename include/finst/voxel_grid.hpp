@@ -357,6 +357,16 @@ class VoxelNeighbours {
   /// `reach` of `cell` on every axis (z, then y, then x outermost first).
   template <typename Visit>
   void for_each_neighbour(const Eigen::Vector3i& cell, int reach, Visit&& visit) const {
+    if (const int* first = cube(cell, reach)) {  // rows of the dense table, unchecked
+      const int side = 2 * reach + 1;
+      for (int dz = 0; dz < side; ++dz, first += plane_)
+        for (int dy = 0; dy < side; ++dy) {
+          const int* row = first + dy * extent_.x();
+          for (int dx = 0; dx < side; ++dx)
+            if (row[dx] >= 0) visit(row[dx]);
+        }
+      return;
+    }
     for (int dz = -reach; dz <= reach; ++dz)
       for (int dy = -reach; dy <= reach; ++dy)
         for (int dx = -reach; dx <= reach; ++dx) {
@@ -366,6 +376,16 @@ class VoxelNeighbours {
   }
   /// Whether an indexed voxel lies within `reach` cells of `cell`.
   bool any_neighbour(const Eigen::Vector3i& cell, int reach) const {
+    if (const int* first = cube(cell, reach)) {
+      const int side = 2 * reach + 1;
+      for (int dz = 0; dz < side; ++dz, first += plane_)
+        for (int dy = 0; dy < side; ++dy) {
+          const int* row = first + dy * extent_.x();
+          for (int dx = 0; dx < side; ++dx)
+            if (row[dx] >= 0) return true;
+        }
+      return false;
+    }
     for (int dz = -reach; dz <= reach; ++dz)
       for (int dy = -reach; dy <= reach; ++dy)
         for (int dx = -reach; dx <= reach; ++dx)
@@ -379,6 +399,20 @@ class VoxelNeighbours {
   /// boxes as sparse as 1 voxel in 64 cells still beat the hash table per
   /// frame of the convex front end: measured.)
   static constexpr std::int64_t kMaxDenseCells = std::int64_t{1} << 21;
+  /// Empty cells around the voxels' box in the dense table: a cube of cells
+  /// within this reach of an indexed voxel's cell is all inside the table,
+  /// and is read row by row without a bounds test per cell.
+  static constexpr int kPad = 2;
+  /// The table entry of the cube's first cell (−reach on every axis) when
+  /// the whole cube lies inside the dense table; nullptr otherwise.
+  const int* cube(const Eigen::Vector3i& cell, int reach) const {
+    if (dense_.empty()) return nullptr;
+    const Eigen::Array3i c = (cell - lo_).array();
+    if (!((c - reach >= 0).all() && (c + reach < extent_).all())) return nullptr;
+    return dense_.data() + (static_cast<std::size_t>(c.z() - reach) * static_cast<std::size_t>(extent_.y()) + static_cast<std::size_t>(c.y() - reach)) *
+                               static_cast<std::size_t>(extent_.x()) +
+           static_cast<std::size_t>(c.x() - reach);
+  }
   void build(const VoxelGrid& grid, const std::vector<int>& chosen) {
     size_ = chosen.size();
     if (chosen.empty()) return;
@@ -387,10 +421,13 @@ class VoxelNeighbours {
       lo = lo.cwiseMin(grid.cells[static_cast<std::size_t>(v)]);
       hi = hi.cwiseMax(grid.cells[static_cast<std::size_t>(v)]);
     }
+    lo.array() -= kPad;
+    hi.array() += kPad;
     const Eigen::Array<std::int64_t, 3, 1> extent = (hi - lo).cast<std::int64_t>().array() + 1;
     if (extent.prod() <= kMaxDenseCells) {
       lo_ = lo;
       extent_ = extent.cast<int>();
+      plane_ = static_cast<std::ptrdiff_t>(extent_.x()) * extent_.y();
       dense_.assign(static_cast<std::size_t>(extent.prod()), -1);
       for (const int v : chosen) {
         const Eigen::Vector3i c = grid.cells[static_cast<std::size_t>(v)] - lo_;
@@ -404,6 +441,7 @@ class VoxelNeighbours {
   std::size_t size_ = 0;
   Eigen::Vector3i lo_ = Eigen::Vector3i::Zero();
   Eigen::Array3i extent_ = Eigen::Array3i::Zero();
+  std::ptrdiff_t plane_ = 0;  // cells per z plane of the dense table
   std::vector<int> dense_;  // per cell of the box [lo_, lo_ + extent_): its voxel, or −1
   detail::CellTable table_{16};
 };
