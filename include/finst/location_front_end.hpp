@@ -284,6 +284,8 @@ class LocationFrontEnd {
     const Eigen::Vector3f eye = sensor_.eye();
     const float eye_height = plane.distance(eye);
     const float tol2 = params_.clustering.tolerance * params_.clustering.tolerance;
+    std::vector<std::size_t> had(f.segments.size());  // points per segment before the band's
+    for (std::size_t c = 0; c < f.segments.size(); ++c) had[c] = f.segments[c].points.size();
     bool added = false;
     for (std::size_t k = 0; k < f.voxels.points.size(); ++k) {
       const std::size_t v = static_cast<std::size_t>(f.voxels.voxel_of[k]);
@@ -315,8 +317,11 @@ class LocationFrontEnd {
       f.segments[c - 1].points.push_back(i);
       added = true;
     }
-    if (added)
-      for (auto& s : f.segments) std::sort(s.points.begin(), s.points.end());
+    if (added)  // both runs ascending: the band's points come in input order too
+      for (std::size_t c = 0; c < f.segments.size(); ++c) {
+        auto& points = f.segments[c].points;
+        std::inplace_merge(points.begin(), points.begin() + static_cast<std::ptrdiff_t>(had[c]), points.end());
+      }
   }
 
   // Where the optical axis meets the table, from this frame: the dominant
