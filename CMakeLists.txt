@@ -18,6 +18,20 @@ option(FINST_BUILD_EXAMPLES "Build the finst examples" ${FINST_TOP_LEVEL})
 option(FINST_SANITIZE "Build finst, its tests and tools with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(FINST_WERROR "Treat compiler warnings as errors in finst's own targets" OFF)
 option(FINST_FUZZ "Build the libFuzzer targets in tests/fuzz (Clang; instruments the whole tree)" OFF)
+# The Python module: on when pybind11 is installed (pybind11-dev), except under the sanitizers
+# (an instrumented module needs an instrumented interpreter). Built against Debian's python3
+# unless Python_EXECUTABLE says otherwise.
+if(NOT Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3)  # Debian's, with its numpy and pytest
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 CONFIG QUIET)
+if(pybind11_FOUND AND NOT FINST_SANITIZE AND NOT FINST_FUZZ)
+  set(FINST_PYTHON_DEFAULT ${FINST_TOP_LEVEL})
+else()
+  set(FINST_PYTHON_DEFAULT OFF)
+endif()
+option(FINST_BUILD_PYTHON "Build the Python module finst (pybind11)" ${FINST_PYTHON_DEFAULT})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -118,9 +132,15 @@ add_library(finst_cli_core STATIC src/cli/sim.cpp src/cli/run.cpp src/cli/config
   src/cli/svg_plot.cpp src/cli/scoring.cpp src/cli/progress.cpp)
 target_include_directories(finst_cli_core PUBLIC "${PROJECT_SOURCE_DIR}/src/cli")
 target_link_libraries(finst_cli_core PUBLIC finst::finst CLI11::CLI11 PNG::PNG nlohmann_json::nlohmann_json Threads::Threads)
+set_target_properties(finst_cli_core PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
 finst_target_warnings(finst_cli_core)
 add_executable(finst_cli src/cli/main.cpp)
 set_target_properties(finst_cli PROPERTIES OUTPUT_NAME finst)
 target_link_libraries(finst_cli PRIVATE finst_cli_core)
 finst_target_warnings(finst_cli)
 install(TARGETS finst_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# ------------------------------------------------------------ the Python module
+if(FINST_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

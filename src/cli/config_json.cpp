@@ -3,6 +3,7 @@
 #include "config_json.hpp"
 
 #include "finst/io/error.hpp"
+#include "finst/io/sequence_info.hpp"
 #include "finst/parameter_table.hpp"
 
 #include <array>
@@ -131,6 +132,26 @@ IndividuatorConfig read_config_file(const std::string& path) {
   } catch (const json::exception& e) {
     throw io::Error(path + ": not valid JSON: " + e.what());
   }
+  return config_from_json(j, path);
+}
+
+void apply_sequence_workspace(IndividuatorConfig& config, const std::string& folder) {
+  const io::SequenceInfo info = io::read_sequence_info(folder);
+  if (!info.workspace || config.front_end.workspace.centre || config.front_end.workspace.is_box()) return;
+  const auto vector = [](const std::array<double, 3>& a) {
+    return Eigen::Vector3f(static_cast<float>(a[0]), static_cast<float>(a[1]), static_cast<float>(a[2]));
+  };
+  const auto& w = *info.workspace;
+  if (w.box_min && w.box_max) {
+    config.front_end.workspace.box_min = vector(*w.box_min);
+    config.front_end.workspace.box_max = vector(*w.box_max);
+  } else if (w.centre) {
+    config.front_end.workspace.centre = vector(*w.centre);
+    config.front_end.workspace.radius = static_cast<float>(w.radius);
+  }
+}
+
+IndividuatorConfig config_from_json(const json& j, const std::string& path) {
   const auto fail = [&](const std::string& key, const std::string& what) -> io::Error {
     return io::Error(path + ": '" + key + "' " + what);
   };

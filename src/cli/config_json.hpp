@@ -18,4 +18,12 @@ nlohmann::json config_to_json(const IndividuatorConfig& config);
 /// Throws io::Error naming the file and the key; the result is validated.
 IndividuatorConfig read_config_file(const std::string& path);
 
+/// The workspace of the sequence in `folder` (its sequence.json, when it has
+/// one: finst sim writes the scene's) unless `config` sets one already — what
+/// `finst run --input folder` does. Throws io::Error for a malformed file.
+void apply_sequence_workspace(IndividuatorConfig& config, const std::string& folder);
+
+/// The same from a parsed JSON value; `where` names its source in the errors.
+IndividuatorConfig config_from_json(const nlohmann::json& j, const std::string& where);
+
 }  // namespace finst::cli

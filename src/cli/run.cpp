@@ -22,10 +22,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-Eigen::Vector3f to_vector3f(const std::array<double, 3>& a) {
-  return Eigen::Vector3d(a[0], a[1], a[2]).cast<float>();
-}
-
 // The configuration of a run: the file's (or the defaults), the method when
 // given, and the workspace a sequence.json names unless the file names one.
 IndividuatorConfig config_of(const std::string& file, const std::string& method, const std::string& segmentation,
@@ -34,17 +30,7 @@ IndividuatorConfig config_of(const std::string& file, const std::string& method,
   if (!file.empty()) config = read_config_file(file);
   if (!method.empty()) config.method = parse_method(method);  // only when given: the file's otherwise
   if (!segmentation.empty()) config.front_end.segmentation = parse_segmentation(segmentation);
-  const io::SequenceInfo info = io::read_sequence_info(input);
-  if (info.workspace && !config.front_end.workspace.centre && !config.front_end.workspace.is_box()) {
-    const auto& w = *info.workspace;
-    if (w.box_min && w.box_max) {
-      config.front_end.workspace.box_min = to_vector3f(*w.box_min);
-      config.front_end.workspace.box_max = to_vector3f(*w.box_max);
-    } else if (w.centre) {
-      config.front_end.workspace.centre = to_vector3f(*w.centre);
-      config.front_end.workspace.radius = static_cast<float>(w.radius);
-    }
-  }
+  apply_sequence_workspace(config, input);
   return config;
 }
 
