@@ -173,7 +173,7 @@ def test_labels_equal_finst_runs_on_the_same_frames(sequence):
     # Individuator(sequence=...) does. An instance without it finds the centre
     # from the first frame (here 0.1 mm nearer the camera): the crop keeps a
     # point or two more at the sphere's surface, the table plane fitted to the
-    # voxels moves in its sixth decimal, and a few points at its threshold
+    # voxels moves in its sixth decimal, and a few points of the table band
     # change label.
     same, alone = finst.Individuator(sequence=truth), finst.Individuator()
     differing = 0
