@@ -327,26 +327,20 @@ class LocationFrontEnd {
   // Where the optical axis meets the table, from this frame: the dominant
   // plane of what the central cone of the view sees (within ~14° of the axis,
   // where the camera looks at the workspace; the floor or a wall may dominate
-  // the whole image), from every fourth point (the plane of ~20 000 points
-  // instead of ~80 000: the centre moves by at most 1 mm on the mOSD frames,
-  // measured, and a fresh stream's first frame is ~1 ms faster). Failing a
-  // table, the median depth along the axis.
+  // the whole image). Failing a table, the median depth along the axis.
+  // (From every fourth point it took 1.5 ms instead of 2.2 ms of a fresh
+  // frame, but the centre moved by up to 1 mm and, through the crop and the
+  // table plane, a held-out stacking PMOTA by 0.006: measured and dropped.)
   template <typename Cloud>
   void find_centre(const Cloud& cloud) {
     // Points farther than half the voxel keys' range (5 km at 10 mm) are
     // driver garbage, not a table: they must not make the frame an error.
     const float max_depth = params_.leaf * static_cast<float>(1 << 19);
-    constexpr std::size_t kStride = 4;
-    struct Sampled {  // every kStride-th point of the cloud
-      const Cloud& cloud;
-      std::size_t size() const { return (cloud.size() + kStride - 1) / kStride; }
-      decltype(auto) operator[](std::size_t i) const { return cloud[i * kStride]; }
-    } sampled{cloud};
     VoxelGrid grid;
     detail::voxelize_selected(
-        sampled, sampled.size(),
+        cloud, cloud.size(),
         [&](std::size_t i) {
-          const auto& p = sampled[i];
+          const auto& p = cloud[i];
           return detail::finite_xyz(p) && p.z > 0 && p.z < max_depth && std::abs(p.x) < 0.25f * p.z && std::abs(p.y) < 0.25f * p.z;
         },
         params_.leaf, scratch_, grid);
