@@ -218,24 +218,38 @@ void BM_Finst_FrontEnd_WithBand(benchmark::State& state) {
   state.SetLabel(dataset_name(static_cast<int>(state.range(0))));
 }
 
+// 30 consecutive synthetic frames of the stacking scenario (seed 3, frames
+// 120–149, the hand at work): the streams below.
+const std::vector<Cloud::Ptr>& synthetic_stream() {
+  static const std::vector<Cloud::Ptr> frames = [] {
+    finst::sim::ScenarioConfig c;
+    c.seed = 3;
+    const finst::sim::Scenario s(c);
+    std::vector<Cloud::Ptr> out;
+    for (int k = 120; k < 150; ++k) {
+      Cloud::Ptr cloud(new Cloud);
+      pcl::copyPointCloud(s.render_frame(k), *cloud);
+      out.push_back(cloud);
+    }
+    return out;
+  }();
+  return frames;
+}
+
 // finst in a stream: consecutive synthetic frames, the table plane reused;
 // range(0): 0 Euclidean, 1 convex segmentation.
 void BM_Finst_FrontEnd_Stream(benchmark::State& state) {
-  finst::sim::ScenarioConfig c;
-  c.seed = 3;
-  const finst::sim::Scenario s(c);
-  std::vector<pcl::PointCloud<pcl::PointXYZRGBL>> frames;
-  for (int k = 120; k < 150; ++k) frames.push_back(s.render_frame(k));
+  const std::vector<Cloud::Ptr>& frames = synthetic_stream();
   finst::FrontEndParams params;
   params.segmentation = state.range(0) == 0 ? finst::Segmentation::euclidean : finst::Segmentation::convex;
   finst::LocationFrontEnd fe(params);
   finst::FrontEndFrame f;  // reused, as the Individuator reuses it
-  fe.process(frames[0], f);
+  fe.process(*frames[0], f);
   std::size_t k = 0;
   double ws = 0, vox = 0, plane = 0, cl = 0, seg = 0;
   const double faults0 = page_faults();
   for (auto _ : state) {
-    fe.process(frames[k], f);
+    fe.process(*frames[k], f);
     ws += f.timings.workspace_ms, vox += f.timings.voxel_ms, plane += f.timings.plane_ms;
     cl += f.timings.cluster_ms, seg += f.timings.segment_ms;
     k = (k + 1) % frames.size();
@@ -296,20 +310,8 @@ void BM_Shape(benchmark::State& state) {
 // BM_Finst_FrontEnd_Stream, 1 the mOSD learn frames. Counters: each front
 // end's mean time per frame from its own timings, and their difference.
 void BM_Shape_Pair(benchmark::State& state) {
-  std::vector<Cloud::Ptr> frames;
-  if (state.range(0) == 0) {
-    finst::sim::ScenarioConfig c;
-    c.seed = 3;
-    const finst::sim::Scenario s(c);
-    for (int k = 120; k < 150; ++k) {
-      Cloud::Ptr cloud(new Cloud);
-      pcl::copyPointCloud(s.render_frame(k), *cloud);
-      frames.push_back(cloud);
-    }
-  } else {
-    frames = dataset(1).frames;
-    if (frames.empty()) return (void)skip_if_empty(state, dataset(1));
-  }
+  if (state.range(0) == 1 && skip_if_empty(state, dataset(1))) return;
+  const std::vector<Cloud::Ptr>& frames = state.range(0) == 0 ? synthetic_stream() : dataset(1).frames;
   finst::FrontEndParams pe, pc;
   pc.segmentation = finst::Segmentation::convex;
   finst::LocationFrontEnd euclidean(pe), convex(pc);

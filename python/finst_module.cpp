@@ -52,7 +52,7 @@ py::array_t<std::uint32_t> label_array(const std::vector<std::uint32_t>& labels,
   return out;
 }
 
-py::array_t<double> matrix(const Eigen::MatrixXd& m) {
+py::array_t<double> matrix(const Eigen::Matrix3d& m) {
   py::array_t<double> out({static_cast<py::ssize_t>(m.rows()), static_cast<py::ssize_t>(m.cols())});
   for (Eigen::Index r = 0; r < m.rows(); ++r)
     for (Eigen::Index c = 0; c < m.cols(); ++c) out.mutable_at(r, c) = m(r, c);
@@ -97,11 +97,13 @@ class PyIndividuator {
     for (const auto& o : r.objects) {
       py::dict d;
       d["id"] = o.id;
-      d["centroid"] = matrix(o.gaussian.mean()).attr("reshape")(3);
+      py::array_t<double> centroid(3);
+      std::copy(o.gaussian.mean().data(), o.gaussian.mean().data() + 3, centroid.mutable_data());
+      d["centroid"] = centroid;
       d["covariance"] = matrix(o.gaussian.covariance());
-      d["points"] = py::array_t<std::int64_t>(static_cast<py::ssize_t>(o.points.size()));
-      auto pts = d["points"].cast<py::array_t<std::int64_t>>();
-      std::copy(o.points.begin(), o.points.end(), pts.mutable_data());
+      py::array_t<std::int64_t> points(static_cast<py::ssize_t>(o.points.size()));
+      std::copy(o.points.begin(), o.points.end(), points.mutable_data());
+      d["points"] = points;
       d["state"] = finst::to_string(o.state);
       d["rectified"] = finst::to_string(o.rectified);
       objects.append(d);

@@ -188,6 +188,13 @@ class LocationFrontEnd {
     const ConvexParams& p = params_.convex;
     const VoxelNeighbours index(f.voxels, f.object_voxels, [](std::size_t) { return true; });  // one for every step
     const int reach = cells_within(params_.clustering.tolerance, params_.leaf);
+    // The normals; `also(k, p)` sees every input point p of object voxel k
+    // when they are computed from the points.
+    const auto normals_with = [&](auto&& also) {
+      return p.normals.from_points
+                 ? voxel_point_normals(cloud, f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index, also)
+                 : voxel_normals(f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index);
+    };
     using Point = std::decay_t<decltype(cloud[0])>;
     if constexpr (detail::has_rgb_v<Point>) {
       if (p.colour.enabled) {
@@ -200,10 +207,8 @@ class LocationFrontEnd {
           sum[k] += Eigen::Vector3f(q.r, q.g, q.b);
           count[k] += 1;
         };
-        const auto normals = p.normals.from_points
-                                 ? voxel_point_normals(cloud, f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index, add_colour)
-                                 : voxel_normals(f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index);
-        if (!p.normals.from_points) {
+        const auto normals = normals_with(add_colour);
+        if (!p.normals.from_points) {  // the colours need a pass of their own
           std::vector<int> position(f.voxels.size(), -1);
           for (std::size_t k = 0; k < n; ++k) position[static_cast<std::size_t>(f.object_voxels[k])] = static_cast<int>(k);
           for (std::size_t k = 0; k < f.voxels.points.size(); ++k) {
@@ -227,10 +232,7 @@ class LocationFrontEnd {
         return join_regions_by_colour(f.voxels, f.object_voxels, std::move(regions), colour, cluster_of, p.colour, &index);
       }
     }
-    const auto normals = p.normals.from_points
-                             ? voxel_point_normals(cloud, f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index)
-                             : voxel_normals(f.voxels, f.object_voxels, sensor_.eye(), p.normals, &index);
-    return convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, {}, &index);
+    return convex_regions(f.voxels, f.object_voxels, normals_with([](std::size_t, const Point&) {}), clusters, p, reach, {}, &index);
   }
 
   // Gives the table-band points beside a segment back to it (BandRecovery).

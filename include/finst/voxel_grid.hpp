@@ -357,40 +357,14 @@ class VoxelNeighbours {
   /// `reach` of `cell` on every axis (z, then y, then x outermost first).
   template <typename Visit>
   void for_each_neighbour(const Eigen::Vector3i& cell, int reach, Visit&& visit) const {
-    if (const int* first = cube(cell, reach)) {  // rows of the dense table, unchecked
-      const int side = 2 * reach + 1;
-      for (int dz = 0; dz < side; ++dz, first += plane_)
-        for (int dy = 0; dy < side; ++dy) {
-          const int* row = first + dy * extent_.x();
-          for (int dx = 0; dx < side; ++dx)
-            if (row[dx] >= 0) visit(row[dx]);
-        }
-      return;
-    }
-    for (int dz = -reach; dz <= reach; ++dz)
-      for (int dy = -reach; dy <= reach; ++dy)
-        for (int dx = -reach; dx <= reach; ++dx) {
-          const int u = at(cell + Eigen::Vector3i(dx, dy, dz));
-          if (u >= 0) visit(u);
-        }
+    visit_until(cell, reach, [&](int u) {
+      visit(u);
+      return false;
+    });
   }
   /// Whether an indexed voxel lies within `reach` cells of `cell`.
   bool any_neighbour(const Eigen::Vector3i& cell, int reach) const {
-    if (const int* first = cube(cell, reach)) {
-      const int side = 2 * reach + 1;
-      for (int dz = 0; dz < side; ++dz, first += plane_)
-        for (int dy = 0; dy < side; ++dy) {
-          const int* row = first + dy * extent_.x();
-          for (int dx = 0; dx < side; ++dx)
-            if (row[dx] >= 0) return true;
-        }
-      return false;
-    }
-    for (int dz = -reach; dz <= reach; ++dz)
-      for (int dy = -reach; dy <= reach; ++dy)
-        for (int dx = -reach; dx <= reach; ++dx)
-          if (at(cell + Eigen::Vector3i(dx, dy, dz)) >= 0) return true;
-    return false;
+    return visit_until(cell, reach, [](int) { return true; });
   }
 
  private:
@@ -403,6 +377,28 @@ class VoxelNeighbours {
   /// within this reach of an indexed voxel's cell is all inside the table,
   /// and is read row by row without a bounds test per cell.
   static constexpr int kPad = 2;
+  /// Visits the indexed voxels of the cube in for_each_neighbour's order
+  /// until `stop(v)` says so; whether it did.
+  template <typename Stop>
+  bool visit_until(const Eigen::Vector3i& cell, int reach, Stop&& stop) const {
+    if (const int* first = cube(cell, reach)) {  // rows of the dense table, unchecked
+      const int side = 2 * reach + 1;
+      for (int dz = 0; dz < side; ++dz, first += plane_)
+        for (int dy = 0; dy < side; ++dy) {
+          const int* row = first + dy * extent_.x();
+          for (int dx = 0; dx < side; ++dx)
+            if (row[dx] >= 0 && stop(row[dx])) return true;
+        }
+      return false;
+    }
+    for (int dz = -reach; dz <= reach; ++dz)
+      for (int dy = -reach; dy <= reach; ++dy)
+        for (int dx = -reach; dx <= reach; ++dx) {
+          const int u = at(cell + Eigen::Vector3i(dx, dy, dz));
+          if (u >= 0 && stop(u)) return true;
+        }
+    return false;
+  }
   /// The table entry of the cube's first cell (−reach on every axis) when
   /// the whole cube lies inside the dense table; nullptr otherwise.
   const int* cube(const Eigen::Vector3i& cell, int reach) const {
@@ -578,7 +574,8 @@ std::size_t dense_pass(const Cloud& cloud, std::size_t n, Select&& select, const
 
 /// The dense path of voxelize_selected, for points known to lie in `box`: a
 /// cell's voxel is one load from the scratch's dense table (x fastest, as the
-/// image's rows run), and the voxels' (z, y, x) order is the table's own (two
+/// image's rows run; on the scratch's first dense frame, two from its blocked
+/// table), and the voxels' (z, y, x) order is the table's own (two
 /// counting-sort passes over the used cells' indices instead of a sort of
 /// keys). Consecutive points of an image row mostly fall into the voxel of the
 /// point before: while they do, neither the table nor the voxel's sums in
