@@ -32,6 +32,16 @@ else()
   set(FINST_PYTHON_DEFAULT OFF)
 endif()
 option(FINST_BUILD_PYTHON "Build the Python module finst (pybind11)" ${FINST_PYTHON_DEFAULT})
+# The ROS 1 node (ros/, plain CMake, no catkin workspace): built when Debian's roscpp,
+# sensor_msgs, visualization_msgs and std_msgs are installed (ros/CMakeLists.txt looks:
+# their CMake files add definitions to the directory that finds them, so only ros/ does).
+if(FINST_TOP_LEVEL AND NOT FINST_FUZZ)
+  set(FINST_ROS_DEFAULT ON)
+else()
+  set(FINST_ROS_DEFAULT OFF)
+endif()
+option(FINST_BUILD_ROS "Build the ROS 1 node finst_node (package finst_ros) when the ROS packages are installed"
+       ${FINST_ROS_DEFAULT})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -143,4 +153,9 @@ install(TARGETS finst_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # ------------------------------------------------------------ the Python module
 if(FINST_BUILD_PYTHON)
   add_subdirectory(python)
+endif()
+
+# ------------------------------------------------------------------ the ROS node
+if(FINST_BUILD_ROS)
+  add_subdirectory(ros)
 endif()
