@@ -1,7 +1,7 @@
 <!-- finst_node on a camera's registered point cloud (docs/ros.md).
      roslaunch finst_ros finst.launch [input:=<topic>] [method:=proposed|location|feature]
        [segmentation:=convex|euclidean] [config:=<JSON file or JSON text>] [sequence:=<folder>]
-       [queue_size:=1] [lazy:=false] [rviz:=false] [fixed_frame:=<frame of the clouds>] -->
+       [queue_size:=1] [lazy:=false] [jump_back_reset:=1.0] [rviz:=false] [fixed_frame:=<frame of the clouds>] -->
 <launch>
   <arg name="input" default="/camera/depth_registered/points"/>
   <arg name="method" default=""/>
@@ -10,6 +10,7 @@
   <arg name="sequence" default=""/>
   <arg name="queue_size" default="1"/>
   <arg name="lazy" default="false"/>
+  <arg name="jump_back_reset" default="1.0"/>
   <arg name="rviz" default="false"/>
   <arg name="fixed_frame" default="camera_rgb_optical_frame"/>
 
@@ -21,6 +22,7 @@
     <param name="sequence" type="str" value="$(arg sequence)"/>
     <param name="queue_size" type="int" value="$(arg queue_size)"/>
     <param name="lazy" type="bool" value="$(arg lazy)"/>
+    <param name="jump_back_reset" type="double" value="$(arg jump_back_reset)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="finst_rviz"

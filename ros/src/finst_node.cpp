@@ -78,6 +78,7 @@ class FinstNode {
   FinstNode() : pnh_("~"), individuator_(config_of(pnh_)) {
     queue_size_ = std::max(1, pnh_.param("queue_size", 1));
     lazy_ = pnh_.param("lazy", false);
+    jump_back_s_ = pnh_.param("jump_back_reset", 1.0);
     const auto watch = [this](const ros::SingleSubscriberPublisher&) { update_subscription(); };
     output_ = pnh_.advertise<sensor_msgs::PointCloud2>("output", 1, watch, watch);
     markers_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1, watch, watch);
@@ -93,9 +94,10 @@ class FinstNode {
   void summarize() const {
     const finst::cli::Series recent{recent_ms_};
     std::printf("finst: %zu frames received, %zu individuated, %zu skipped (unreadable or of another size), "
-                "%zu late (stamp not after the previous frame's), %zu dropped (gaps in header.seq); "
+                "%zu late (stamp not after the previous frame's), %zu dropped (gaps in header.seq), "
+                "%zu restarts (stamps jumping back); "
                 "per frame in the node %.2f ms mean, %.2f ms max, %.2f ms p50 and %.2f ms p99 of the last %zu\n",
-                received_, individuated_, skipped_, late_, dropped_, individuated_ ? total_ms_ / individuated_ : 0.0,
+                received_, individuated_, skipped_, late_, dropped_, resets_, individuated_ ? total_ms_ / individuated_ : 0.0,
                 max_ms_, recent.quantile(0.5), recent.quantile(0.99), recent_ms_.size());
     std::fflush(stdout);
   }
@@ -122,6 +124,16 @@ class FinstNode {
     if (have_seq_ && h.seq > last_seq_ + 1) dropped_ += h.seq - last_seq_ - 1;
     have_seq_ = true;
     last_seq_ = h.seq;
+    if (!h.stamp.isZero() && !last_stamp_.isZero() && jump_back_s_ > 0 &&
+        (last_stamp_ - h.stamp).toSec() > jump_back_s_) {
+      // A bag played again (rosbag play -l) or a new recording: a new stream, as tf clears its buffer.
+      ROS_WARN("finst: the stamps jumped back by %.3f s: a new stream, IDs start again at 1",
+               (last_stamp_ - h.stamp).toSec());
+      individuator_.reset();
+      ++resets_;
+      have_layout_ = false;
+      last_stamp_ = ros::Time();
+    }
     if (!h.stamp.isZero() && !last_stamp_.isZero() && h.stamp <= last_stamp_) {
       ++late_;
       ROS_WARN_THROTTLE(5, "finst: frame %u skipped: its stamp %.6f is not after the previous frame's (%.6f)", h.seq,
@@ -183,10 +195,11 @@ class FinstNode {
   ros::Publisher output_, markers_, image_, objects_;
   int queue_size_ = 1;
   bool lazy_ = false;
+  double jump_back_s_ = 1.0;
   bool have_layout_ = false, have_seq_ = false;
   std::uint32_t width_ = 0, height_ = 0, last_seq_ = 0;
   ros::Time last_stamp_;
-  std::size_t received_ = 0, skipped_ = 0, late_ = 0, dropped_ = 0;
+  std::size_t received_ = 0, skipped_ = 0, late_ = 0, dropped_ = 0, resets_ = 0;
   static constexpr std::size_t kRecent = 10000;
   std::size_t individuated_ = 0;
   double total_ms_ = 0, max_ms_ = 0;

@@ -52,6 +52,7 @@ from std_msgs.msg import String  # noqa: E402
 from visualization_msgs.msg import MarkerArray  # noqa: E402
 
 FRAMES = 30
+RESTART_FRAMES = 5
 TOPIC = "/camera/depth_registered/points"  # the launch file's default input
 FRAME_ID = "camera_rgb_optical_frame"
 
@@ -113,6 +114,14 @@ with rosbag.Bag(bag_path, "w") as bag:
         if k == 24:  # stamped before the frame before it: late, skipped
             seq += 1
             write(cloud_message(f["xyz"], f["rgb"], seq, stamp - rospy.Duration(0.01)))
+    # The bag again from its start, 10 s earlier (as rosbag play -l): a new stream, whose
+    # labels are those of a fresh run again.
+    for k, path in enumerate(inputs[:RESTART_FRAMES]):
+        f = finst.read_pcd(path)
+        seq += 1
+        stamp = t0 - rospy.Duration(10) + rospy.Duration(k / 30.0)
+        write(cloud_message(f["xyz"], f["rgb"], seq, stamp))
+        expected[stamp] = k
 
 # ---------------------------------------------------------------- roscore, the node, the recording
 processes = []
@@ -194,8 +203,8 @@ log = open(os.path.join(scratch, "node.log")).read()
 summary = [line for line in log.splitlines() if "frames received" in line]
 check(summary, "the node printed no summary on shutdown:\n" + log[-3000:])
 print(summary[-1])
-check(f"{seq} frames received, {FRAMES} individuated, 2 skipped" in summary[-1] and "1 late" in summary[-1]
-      and "0 dropped" in summary[-1], "the summary's counts")
+check(f"{seq} frames received, {FRAMES + RESTART_FRAMES} individuated, 2 skipped" in summary[-1]
+      and "1 late" in summary[-1] and "0 dropped" in summary[-1] and "1 restarts" in summary[-1], "the summary's counts")
 for kind, r in received.items():
     check(sorted(r) == sorted(expected), f"{kind}: frames stamped {sorted(set(r) ^ set(expected))} differ")
 
@@ -229,8 +238,8 @@ for s, k in sorted(expected.items()):
     check(markers[0].action == markers[0].DELETEALL, f"frame {k}: the markers do not clear the previous frame's")
     check({int(m.text) for m in markers if m.type == m.TEXT_VIEW_FACING} == ids, f"frame {k}: marker IDs")
 
-print(f"ros.bag: {labels_equal} frames of {FRAMES} came back from the installed node with finst run's labels "
-      f"({len(received['output'])} on each of its four topics)")
+print(f"ros.bag: {labels_equal} frames ({FRAMES}, then {RESTART_FRAMES} of a restart) came back from the installed "
+      f"node with finst run's labels, on each of its four topics")
 # Passed: the frames and bags go (a few hundred MB), the logs stay.
 for name in ("input.bag", "sequence", "run"):
     path = os.path.join(scratch, name)
