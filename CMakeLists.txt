@@ -35,13 +35,9 @@ option(FINST_BUILD_PYTHON "Build the Python module finst (pybind11)" ${FINST_PYT
 # The ROS 1 node (ros/, plain CMake, no catkin workspace): built when Debian's roscpp,
 # sensor_msgs, visualization_msgs and std_msgs are installed (ros/CMakeLists.txt looks:
 # their CMake files add definitions to the directory that finds them, so only ros/ does).
-if(FINST_TOP_LEVEL AND NOT FINST_FUZZ)
-  set(FINST_ROS_DEFAULT ON)
-else()
-  set(FINST_ROS_DEFAULT OFF)
-endif()
+# Under the sanitizers only its message conversions and their tests are built.
 option(FINST_BUILD_ROS "Build the ROS 1 node finst_node (package finst_ros) when the ROS packages are installed"
-       ${FINST_ROS_DEFAULT})
+       ${FINST_TOP_LEVEL})
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

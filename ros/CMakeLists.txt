@@ -26,6 +26,15 @@ target_link_libraries(finst_ros_messages PUBLIC finst::finst finst_cli_core
   ${sensor_msgs_LIBRARIES} ${visualization_msgs_LIBRARIES} ${std_msgs_LIBRARIES})
 finst_target_warnings(finst_ros_messages)
 
+if(FINST_SANITIZE)
+  # The conversions (which read whatever bytes a message brings) are what the sanitizers check;
+  # the node and its bag test run in the Release build.
+  if(FINST_BUILD_TESTS)
+    add_subdirectory(tests)
+  endif()
+  return()
+endif()
+
 add_executable(finst_node src/finst_node.cpp)
 target_link_libraries(finst_node PRIVATE finst_ros_messages ${roscpp_LIBRARIES})
 finst_target_warnings(finst_node)

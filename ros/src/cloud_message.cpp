@@ -58,9 +58,12 @@ void check_layout(const sensor_msgs::PointCloud2& msg) {
   if (static_cast<std::uint64_t>(msg.row_step) * msg.height > msg.data.size())
     throw CloudError("the cloud has " + std::to_string(msg.data.size()) + " bytes of data for " +
                      std::to_string(msg.height) + " rows of " + std::to_string(msg.row_step) + " bytes");
-  for (const auto& f : msg.fields)
-    if (datatype_size(f.datatype) == 0 || !inside_point(msg, f))
+  for (const auto& f : msg.fields) {
+    if (datatype_size(f.datatype) == 0)
+      throw CloudError("field '" + f.name + "' has datatype " + std::to_string(f.datatype) + ", which PointField does not define");
+    if (!inside_point(msg, f))
       throw CloudError("field '" + f.name + "' lies outside the point (point_step " + std::to_string(msg.point_step) + ")");
+  }
 }
 
 float read_coordinate(const std::uint8_t* p, const PointField& f) {

@@ -15,7 +15,9 @@ gtest_discover_tests(finst_ros_tests DISCOVERY_TIMEOUT 60)
 execute_process(COMMAND "${Python_EXECUTABLE}" -c "import rospy, rosbag, roslaunch, rosgraph, sensor_msgs.msg, std_msgs.msg, visualization_msgs.msg, numpy"
                 RESULT_VARIABLE finst_ros_test_deps OUTPUT_QUIET ERROR_QUIET)
 find_program(FINST_ROSCORE roscore)
-if(finst_ros_test_deps EQUAL 0 AND FINST_ROSCORE AND TARGET finst_python)
+if(NOT TARGET finst_node)
+  # the sanitizer build: the conversions alone
+elseif(finst_ros_test_deps EQUAL 0 AND FINST_ROSCORE AND TARGET finst_python)
   add_test(NAME ros.bag
            COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/bag_test.py"
              --finst "$<TARGET_FILE:finst_cli>" --prefix "${PROJECT_BINARY_DIR}/tests/staging"

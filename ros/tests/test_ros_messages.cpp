@@ -144,6 +144,10 @@ TEST(RosCloud, RejectsWhatItCannotReadWithAReason) {
   EXPECT_NE(message_of(m).find("outside the point"), std::string::npos) << message_of(m);
 
   m = xyz_rgb_cloud();
+  m.fields[3].datatype = 42;
+  EXPECT_NE(message_of(m).find("datatype 42"), std::string::npos) << message_of(m);
+
+  m = xyz_rgb_cloud();
   m.width = 0, m.height = 0, m.data.clear();  // an empty cloud is a cloud
   EXPECT_EQ(message_of(m), "no error");
 }
