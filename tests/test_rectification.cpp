@@ -146,6 +146,56 @@ TEST(SplitByFeature, WhatNoModelExplainsIsANewCandidateAndAnAbsentObjectIsOcclud
   EXPECT_FALSE(out[1].memory.clear_points.empty());  // learnt from its voxels
 }
 
+TEST(SplitByFeature, WhatNoModelExplainsAtTheWorkspaceBoundaryIsMoreOfThePartItTouches) {
+  // The scene above, cropped by a sphere whose surface passes through the
+  // unknown box's far face (x = 0.15): something reaching in from outside, as
+  // an arm entering. With edge_margin it joins the known box's part; without
+  // (the default, the paper) it is new.
+  const V3 a(0, 0, 1), c(0.10, 0, 0.99);
+  const V3 c_size(0.10, 0.10, 0.06);
+  Scene scene;
+  scene.add(box(a, kSize, 5), 0);
+  scene.add(box(c, c_size, 6), 1);
+  finst::FrontEndFrame f = frame_of(scene, {{0, 1}});
+  f.workspace.centre = Eigen::Vector3f(-0.30f, 0, 0.99f);
+  f.workspace.radius = 0.45f;
+  for (const double margin : {0.02, 0.0}) {
+    finst::FeatureMemory ma;
+    ma.observe_clear(voxel_centroids(box(a, kSize, 7)));
+    finst::RectificationParams params;
+    params.edge_margin = margin;
+    std::vector<finst::Individual> out;
+    const auto given = finst::split_by_feature(scene.cloud, f, f.voxels.voxel_of_points(scene.cloud.size()),
+                                               f.segments[0].voxels, f.segments[0].points, {&ma}, params, out);
+    EXPECT_EQ(given, std::vector<bool>{true});
+    if (margin > 0) {
+      ASSERT_EQ(out.size(), 1u);
+      EXPECT_GE(of_part(out[0], scene, 0), 0.95 * part_size(scene, 0));
+      EXPECT_GE(of_part(out[0], scene, 1), 0.95 * part_size(scene, 1));
+    } else {
+      ASSERT_EQ(out.size(), 2u);
+      EXPECT_EQ(out[1].rectified, finst::Rectified::none);
+      EXPECT_GE(of_part(out[1], scene, 1), 0.85 * part_size(scene, 1));
+    }
+  }
+}
+
+TEST(Workspace, NearBoundaryIsWithinTheMarginOfTheSphereOrTheBoxAndNeverWithoutACentre) {
+  finst::Workspace sphere;
+  EXPECT_FALSE(sphere.near_boundary(Eigen::Vector3f(0, 0, 0.6f), 0.02f));  // centre not found yet
+  sphere.centre = Eigen::Vector3f(0, 0, 1);
+  EXPECT_TRUE(sphere.near_boundary(Eigen::Vector3f(0.49f, 0, 1), 0.02f));
+  EXPECT_TRUE(sphere.near_boundary(Eigen::Vector3f(0, -0.3f, 1.4f), 0.02f));  // |(0, -0.3, 0.4)| = 0.5
+  EXPECT_FALSE(sphere.near_boundary(Eigen::Vector3f(0.47f, 0, 1), 0.02f));
+  EXPECT_FALSE(sphere.near_boundary(Eigen::Vector3f(0, 0, 1), 0.02f));
+  finst::Workspace box;
+  box.box_min = Eigen::Vector3f(-0.2f, -0.2f, 0.5f);
+  box.box_max = Eigen::Vector3f(0.2f, 0.2f, 1.5f);
+  EXPECT_TRUE(box.near_boundary(Eigen::Vector3f(0.19f, 0, 1), 0.02f));
+  EXPECT_TRUE(box.near_boundary(Eigen::Vector3f(0, 0, 0.51f), 0.02f));
+  EXPECT_FALSE(box.near_boundary(Eigen::Vector3f(0.17f, 0.17f, 1.47f), 0.02f));
+}
+
 TEST(SplitByFeature, LeftoverVoxelsJoinTheNearestPartWithinTheTolerance) {
   // Voxels in a row along x, 1 cm apart where they touch: part 0 at x = 0,
   // part 1 at 7 cm; unlabelled at 1, 2, 3 cm (a chain to part 0), 6 cm (beside

@@ -135,6 +135,7 @@ struct FrontEndTimings {
 
 
 struct FrontEndFrame {
+  Workspace workspace;         ///< the crop the points were taken from (its centre set, unless a box)
   VoxelGrid voxels;            ///< of the cropped points
   ClusteringParams clustering;  ///< how the segments were found: a segment is at least min_size voxels, apart from the others by the tolerance
   std::optional<Plane> table;  ///< none when no table is in view
@@ -392,6 +393,7 @@ void LocationFrontEnd::process(const Cloud& cloud, FrontEndFrame& f) {
     return;
   }
   ws.centre = centre_;
+  f.workspace = ws;
   const auto t1 = clock::now();
   voxelize_workspace(cloud, ws, params_.leaf, scratch_, f.voxels);  // crop and voxels in one pass
   const auto t2 = clock::now();

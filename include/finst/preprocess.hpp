@@ -32,6 +32,14 @@ struct Workspace {
   std::optional<Eigen::Vector3f> box_min, box_max;  ///< when both set: a box instead of the sphere
 
   bool is_box() const { return box_min.has_value() && box_max.has_value(); }
+  /// Whether `p` (inside the workspace) lies within `margin` of its boundary:
+  /// where something reaching in from outside is cut off. False while the
+  /// sphere's centre is unset.
+  bool near_boundary(const Eigen::Vector3f& p, float margin) const {
+    if (is_box())
+      return ((p - *box_min).array() <= margin).any() || ((*box_max - p).array() <= margin).any();
+    return centre && (p - *centre).norm() >= radius - margin;
+  }
   /// Throws std::invalid_argument for a non-positive or non-finite radius or
   /// an empty box.
   void validate() const {

@@ -53,8 +53,8 @@ void check_layout(const sensor_msgs::PointCloud2& msg) {
   const std::uint64_t n = static_cast<std::uint64_t>(msg.width) * msg.height;
   if (n == 0) return;
   if (static_cast<std::uint64_t>(msg.width) * msg.point_step > msg.row_step)
-    throw CloudError("row_step " + std::to_string(msg.row_step) + " is less than width × point_step (" +
-                     std::to_string(msg.width) + " × " + std::to_string(msg.point_step) + ")");
+    throw CloudError("row_step " + std::to_string(msg.row_step) + " is less than width x point_step (" +
+                     std::to_string(msg.width) + " x " + std::to_string(msg.point_step) + ")");
   if (static_cast<std::uint64_t>(msg.row_step) * msg.height > msg.data.size())
     throw CloudError("the cloud has " + std::to_string(msg.data.size()) + " bytes of data for " +
                      std::to_string(msg.height) + " rows of " + std::to_string(msg.row_step) + " bytes");
@@ -165,7 +165,7 @@ void labelled_message(const sensor_msgs::PointCloud2& in, const std::vector<std:
 void label_image(const std_msgs::Header& header, std::uint32_t width, std::uint32_t height,
                  const std::vector<std::uint32_t>& labels, sensor_msgs::Image& out) {
   if (labels.size() != static_cast<std::size_t>(width) * height)
-    throw CloudError(std::to_string(labels.size()) + " labels for an image of " + std::to_string(width) + " × " +
+    throw CloudError(std::to_string(labels.size()) + " labels for an image of " + std::to_string(width) + " x " +
                      std::to_string(height));
   out.header = header;
   out.width = width;

@@ -80,10 +80,12 @@ class FinstNode {
     lazy_ = pnh_.param("lazy", false);
     jump_back_s_ = pnh_.param("jump_back_reset", 1.0);
     const auto watch = [this](const ros::SingleSubscriberPublisher&) { update_subscription(); };
-    output_ = pnh_.advertise<sensor_msgs::PointCloud2>("output", 1, watch, watch);
-    markers_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", 1, watch, watch);
-    image_ = pnh_.advertise<sensor_msgs::Image>("label_image", 1, watch, watch);
-    objects_ = pnh_.advertise<std_msgs::String>("objects", 1, watch, watch);
+    // Outgoing frames queue as incoming ones do: 1, the newest wins for a slow subscriber too.
+    const auto q = static_cast<std::uint32_t>(queue_size_);
+    output_ = pnh_.advertise<sensor_msgs::PointCloud2>("output", q, watch, watch);
+    markers_ = pnh_.advertise<visualization_msgs::MarkerArray>("markers", q, watch, watch);
+    image_ = pnh_.advertise<sensor_msgs::Image>("label_image", q, watch, watch);
+    objects_ = pnh_.advertise<std_msgs::String>("objects", q, watch, watch);
     update_subscription();
     ROS_INFO("finst: method %s, %s front end; listening on %s (queue %d%s)",
              finst::to_string(individuator_.config().method),
@@ -142,7 +144,7 @@ class FinstNode {
     }
     if (have_layout_ && (msg->width != width_ || msg->height != height_)) {
       ++skipped_;
-      ROS_WARN_THROTTLE(5, "finst: frame %u skipped: %u × %u points, the stream's frames have %u × %u", h.seq,
+      ROS_WARN_THROTTLE(5, "finst: frame %u skipped: %u x %u points, the stream's frames have %u x %u", h.seq,
                         msg->width, msg->height, width_, height_);
       return;
     }

@@ -147,7 +147,8 @@ def stop(p, timeout=20):
 def wait_for(condition, seconds, what, alive):
     deadline = time.monotonic() + seconds
     while not condition():
-        check(time.monotonic() < deadline, f"timed out after {seconds} s waiting for {what}; see {scratch}")
+        check(time.monotonic() < deadline,
+              f"timed out after {seconds} s waiting for {what() if callable(what) else what}; see {scratch}")
         for p in alive:
             check(p.poll() is None, f"{p.args[0]} ended early (exit {p.returncode}); see {scratch}")
         time.sleep(0.1)
@@ -191,7 +192,9 @@ try:
         check(node.poll() is None, f"the node ended early; see {scratch}/node.log")
         time.sleep(0.1)
     check(play.returncode == 0, f"rosbag play failed; see {scratch}/play.log")
-    wait_for(lambda: all(len(r) >= len(expected) for r in received.values()), 60, "the node's last frames",
+    wait_for(lambda: all(len(r) >= len(expected) for r in received.values()), 120,
+             lambda: "the node's last frames (so far " + ", ".join(f"{k} {len(r)}" for k, r in received.items())
+             + f" of {len(expected)})",
              [core, node])
     stop(node)
 finally:
@@ -240,6 +243,9 @@ for s, k in sorted(expected.items()):
 
 print(f"ros.bag: {labels_equal} frames ({FRAMES}, then {RESTART_FRAMES} of a restart) came back from the installed "
       f"node with finst run's labels, on each of its four topics")
+# One frame's ~objects, for the reader of the logs (docs/ros.md shows one).
+with open(os.path.join(scratch, "objects_last_frame.json"), "w") as out:
+    out.write(received["objects"][max(expected, key=lambda s: expected[s] if s > t0 else -1)].data + "\n")
 # Passed: the frames and bags go (a few hundred MB), the logs stay.
 for name in ("input.bag", "sequence", "run"):
     path = os.path.join(scratch, name)

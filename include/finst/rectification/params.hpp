@@ -57,6 +57,15 @@ struct RectificationParams {
   /// Measured (docs/results.md): occluding +0.015-0.035 on 10 of 12 seeds,
   /// stacking unchanged.
   bool join_fragments = true;
+  /// Outlier voxels of a split that reach within this distance [m] of the
+  /// workspace's boundary are more of something reaching in from outside
+  /// (the arm entering): they join the part they touch instead of becoming a
+  /// new object. 0: off (the paper: every cluster no model explains is new).
+  /// Measured on unstacking seeds 1-3 (docs/results.md): 0.02 keeps the hand
+  /// one track and lifts PMOTA with the hand scored from 0.48 to 0.77, but
+  /// with it not scored lowers it from 0.85 to 0.73 (seed 3: the one hand
+  /// model takes in the box it grasps); off until that is solved.
+  double edge_margin = 0.0;
   int min_new_voxels = 30;  ///< outlier voxels form a new candidate from this many (per cluster) …
   double inside_mahalanobis = 0.0;  ///< … when their mean lies farther than this from every part's Gaussian (0: always)
   void validate() const {
@@ -74,6 +83,8 @@ struct RectificationParams {
       throw std::invalid_argument("finst::RectificationParams: inside_mahalanobis must be finite and >= 0");
     if (!(contain_mahalanobis >= 0) || !std::isfinite(contain_mahalanobis))
       throw std::invalid_argument("finst::RectificationParams: contain_mahalanobis must be finite and >= 0");
+    if (!(edge_margin >= 0) || !std::isfinite(edge_margin))
+      throw std::invalid_argument("finst::RectificationParams: edge_margin must be finite and >= 0");
     if (min_new_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_new_voxels must be >= 1");
   }
 };

@@ -67,8 +67,11 @@ inline std::size_t attach_leftovers(const VoxelGrid& grid, const std::vector<int
 
 /// Outlier voxels (label −1 of `voxels`): their clusters at the frame's
 /// clustering tolerance of at least min_new_voxels, whose mean lies outside
-/// every part's Gaussian by inside_mahalanobis, become new parts numbered from
-/// `parts` in `part_of_voxel`. Returns their voxels' centroids.
+/// every part's Gaussian by inside_mahalanobis, and that do not reach the
+/// workspace's boundary (within edge_margin: more of something reaching in
+/// from outside, the arm entering, which joins the part it touches), become
+/// new parts numbered from `parts` in `part_of_voxel`. Returns their voxels'
+/// centroids.
 inline std::vector<std::vector<Eigen::Vector3f>> new_parts_of_outliers(
     const FrontEndFrame& f, const std::vector<int>& voxels, const std::vector<Eigen::Vector3f>& pts, const std::vector<int>& label,
     const std::vector<std::optional<Gaussian<double, 3>>>& part_gaussian, const RectificationParams& params,
@@ -91,6 +94,13 @@ inline std::vector<std::vector<Eigen::Vector3f>> new_parts_of_outliers(
     bool inside = false;
     for (const auto& g : part_gaussian) inside = inside || (g && g->mahalanobis_squared(mean) <= inside2);
     if (inside) continue;
+    if (params.edge_margin > 0) {
+      const auto margin = static_cast<float>(params.edge_margin);
+      const bool at_edge = std::any_of(cluster.begin(), cluster.end(), [&](int k) {
+        return f.workspace.near_boundary(outlier_pts[static_cast<std::size_t>(k)], margin);
+      });
+      if (at_edge) continue;
+    }
     out.emplace_back();
     for (const int k : cluster) {
       part_of_voxel[static_cast<std::size_t>(outlier_voxels[static_cast<std::size_t>(k)])] = static_cast<int>(parts + out.size() - 1);
