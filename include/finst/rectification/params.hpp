@@ -64,7 +64,7 @@ struct RectificationParams {
   /// Measured on unstacking seeds 1-3 (docs/results.md): 0.02 keeps the hand
   /// one track and lifts PMOTA with the hand scored from 0.48 to 0.77, but
   /// with it not scored lowers it from 0.85 to 0.73 (seed 3: the one hand
-  /// model takes in the box it grasps); off until that is solved.
+  /// model takes in the box it grasps); off until both readings gain.
   double edge_margin = 0.0;
   int min_new_voxels = 30;  ///< outlier voxels form a new candidate from this many (per cluster) …
   double inside_mahalanobis = 0.0;  ///< … when their mean lies farther than this from every part's Gaussian (0: always)
