@@ -208,7 +208,7 @@ Runner add_bench(CLI::App& app) {
   app.add_option("--methods", o->methods, "Comma-separated methods: location, proposed, feature")
       ->capture_default_str();
   app.add_option("--segmentation", o->segmentations,
-                 "Comma-separated front ends: euclidean, convex (default: the config file's, else euclidean); "
+                 "Comma-separated front ends: euclidean, convex (default: the config file's, else convex); "
                  "each method runs with each")
       ->capture_default_str();
   app.add_option("--frames", o->frames, "Frames per sequence (>= 30)")->capture_default_str();
