@@ -14,6 +14,8 @@
 #include <std_msgs/String.h>
 #include <visualization_msgs/MarkerArray.h>
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -212,6 +214,13 @@ class FinstNode {
 }  // namespace finst_ros
 
 int main(int argc, char** argv) {
+  // Every frame's outputs are new buffers of megabytes (a 640 x 480 labelled cloud is 6 MB, its
+  // serialized copy as much again). glibc maps blocks that large afresh and unmaps them when
+  // freed, so each frame paid for ~4 000 new pages: 29 ms of page faults per frame with all four
+  // outputs subscribed, against 4 ms of copying and writing (docs/ros.md). Kept in the heap, the
+  // freed blocks serve the next frame.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
   ros::init(argc, argv, "finst");
   try {
     finst_ros::FinstNode node;
