@@ -18,6 +18,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -78,9 +79,13 @@ finst::IndividuatorConfig config_of(ros::NodeHandle& pnh) {
 class FinstNode {
  public:
   FinstNode() : pnh_("~"), individuator_(config_of(pnh_)) {
-    queue_size_ = std::max(1, pnh_.param("queue_size", 1));
+    queue_size_ = pnh_.param("queue_size", 1);
     lazy_ = pnh_.param("lazy", false);
     jump_back_s_ = pnh_.param("jump_back_reset", 1.0);
+    if (queue_size_ < 1 || queue_size_ > 10000)
+      throw std::invalid_argument("~queue_size must be in [1, 10000], not " + std::to_string(queue_size_));
+    if (!(jump_back_s_ >= 0) || !std::isfinite(jump_back_s_))
+      throw std::invalid_argument("~jump_back_reset must be a finite number of seconds >= 0 (0: never)");
     const auto watch = [this](const ros::SingleSubscriberPublisher&) { update_subscription(); };
     // Outgoing frames queue as incoming ones do: 1, the newest wins for a slow subscriber too.
     const auto q = static_cast<std::uint32_t>(queue_size_);
@@ -227,7 +232,9 @@ int main(int argc, char** argv) {
     ros::spin();
     node.summarize();
   } catch (const std::exception& e) {
-    ROS_FATAL("finst: %s", e.what());
+    // Not ROS_FATAL: the node's handles are gone by now, and with the last of them ROS shut its
+    // console down.
+    std::fprintf(stderr, "finst_node: %s\n", e.what());
     return 1;
   }
   return 0;

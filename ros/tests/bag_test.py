@@ -166,6 +166,14 @@ try:
             return False
 
     wait_for(master_online, 60, "roscore", [core])
+    # Absurd parameters stop the node at once with finst's message.
+    node_exe = os.path.join(os.path.abspath(args.prefix), "lib", "finst_ros", "finst_node")
+    for bad, message in [("_queue_size:=0", "~queue_size must be in [1, 10000]"),
+                         ("_config:={\"front_end\": {\"lef\": 1}}", "'front_end.lef' is not a parameter"),
+                         ("_method:=fastest", "unknown method 'fastest'")]:
+        r = subprocess.run([node_exe, "__name:=finst_bad_" + str(len(message)), bad], capture_output=True, text=True,
+                           timeout=60)
+        check(r.returncode == 1 and message in r.stderr, f"{bad}: exit {r.returncode}, {r.stderr[-500:]}")
     node = start("roslaunch", "finst_ros", "finst.launch", "queue_size:=40", f"sequence:={seq_dir}", log="node.log")
 
     rospy.init_node("finst_bag_test", disable_signals=True)
