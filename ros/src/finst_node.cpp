@@ -101,12 +101,17 @@ class FinstNode {
   }
 
   void summarize() const {
+    if (individuated_ == 0) {
+      std::printf("finst: %zu frames received, none individuated\n", received_);
+      std::fflush(stdout);
+      return;
+    }
     const finst::cli::Series recent{recent_ms_};
     std::printf("finst: %zu frames received, %zu individuated, %zu skipped (unreadable or of another size), "
                 "%zu late (stamp not after the previous frame's), %zu dropped (gaps in header.seq), "
                 "%zu restarts (stamps jumping back); "
                 "per frame in the node %.2f ms mean, %.2f ms max, %.2f ms p50 and %.2f ms p99 of the last %zu\n",
-                received_, individuated_, skipped_, late_, dropped_, resets_, individuated_ ? total_ms_ / individuated_ : 0.0,
+                received_, individuated_, skipped_, late_, dropped_, resets_, total_ms_ / static_cast<double>(individuated_),
                 max_ms_, recent.quantile(0.5), recent.quantile(0.99), recent_ms_.size());
     std::fflush(stdout);
   }

@@ -205,6 +205,22 @@ try:
              + f" of {len(expected)})",
              [core, node])
     stop(node)
+
+    # ~lazy: subscribed to its input only while something subscribes to an output.
+    lazy = start(node_exe, "__name:=finst_lazy", "_lazy:=true", log="lazy.log")
+
+    def input_subscribed():
+        return any(t == "/finst_lazy/input" and s for t, s in master.getSystemState()[1])
+
+    wait_for(lambda: any(t == "/finst_lazy/objects" for t, _ in master.getSystemState()[0]), 60, "the lazy node",
+             [core, lazy])
+    time.sleep(1)
+    check(not input_subscribed(), "a lazy node with no subscriber subscribed to its input")
+    listener = rospy.Subscriber("/finst_lazy/objects", String, lambda m: None)
+    wait_for(input_subscribed, 30, "the lazy node to subscribe to its input", [core, lazy])
+    listener.unregister()
+    wait_for(lambda: not input_subscribed(), 30, "the lazy node to unsubscribe", [core, lazy])
+    stop(lazy)
 finally:
     for p in reversed(processes):
         stop(p)
