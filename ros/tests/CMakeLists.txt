@@ -22,7 +22,7 @@ elseif(finst_ros_test_deps EQUAL 0 AND FINST_ROSCORE AND TARGET finst_python)
            COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/bag_test.py"
              --finst "$<TARGET_FILE:finst_cli>" --prefix "${PROJECT_BINARY_DIR}/tests/staging"
              --scratch "${CMAKE_CURRENT_BINARY_DIR}/bag_test")
-  set_tests_properties(ros.bag PROPERTIES FIXTURES_REQUIRED finst_staged TIMEOUT 300
+  set_tests_properties(ros.bag PROPERTIES FIXTURES_REQUIRED finst_staged TIMEOUT 400
     ENVIRONMENT "PYTHONPATH=$<TARGET_FILE_DIR:finst_python>")
 else()
   message(STATUS "finst: the ROS bag test needs python3-rospy, python3-rosbag, python3-roslaunch, "

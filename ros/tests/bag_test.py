@@ -165,14 +165,14 @@ try:
         except Exception:
             return False
 
-    wait_for(master_online, 60, "roscore", [core])
+    wait_for(master_online, 30, "roscore", [core])
     # Absurd parameters stop the node at once with finst's message.
     node_exe = os.path.join(os.path.abspath(args.prefix), "lib", "finst_ros", "finst_node")
     for bad, message in [("_queue_size:=0", "~queue_size must be in [1, 10000]"),
                          ("_config:={\"front_end\": {\"lef\": 1}}", "'front_end.lef' is not a parameter"),
                          ("_method:=fastest", "unknown method 'fastest'")]:
         r = subprocess.run([node_exe, "__name:=finst_bad_" + str(len(message)), bad], capture_output=True, text=True,
-                           timeout=60)
+                           timeout=20)
         check(r.returncode == 1 and message in r.stderr, f"{bad}: exit {r.returncode}, {r.stderr[-500:]}")
     node = start("roslaunch", "finst_ros", "finst.launch", "queue_size:=40", f"sequence:={seq_dir}", log="node.log")
 
@@ -192,15 +192,15 @@ try:
                          queue_size=100),
         rospy.Subscriber("/finst/objects", String, keep("objects", stamp_of_objects), queue_size=100),
     ]
-    wait_for(lambda: all(s.get_num_connections() > 0 for s in subscribers), 60, "the node's topics", [core, node])
+    wait_for(lambda: all(s.get_num_connections() > 0 for s in subscribers), 30, "the node's topics", [core, node])
     play = start("rosbag", "play", "--wait-for-subscribers", "--quiet", bag_path, log="play.log")
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 90
     while play.poll() is None:
-        check(time.monotonic() < deadline, "rosbag play did not finish in 120 s")
+        check(time.monotonic() < deadline, "rosbag play did not finish in 90 s")
         check(node.poll() is None, f"the node ended early; see {scratch}/node.log")
         time.sleep(0.1)
     check(play.returncode == 0, f"rosbag play failed; see {scratch}/play.log")
-    wait_for(lambda: all(len(r) >= len(expected) for r in received.values()), 120,
+    wait_for(lambda: all(len(r) >= len(expected) for r in received.values()), 60,
              lambda: "the node's last frames (so far " + ", ".join(f"{k} {len(r)}" for k, r in received.items())
              + f" of {len(expected)})",
              [core, node])
@@ -212,14 +212,14 @@ try:
     def input_subscribed():
         return any(t == "/finst_lazy/input" and s for t, s in master.getSystemState()[1])
 
-    wait_for(lambda: any(t == "/finst_lazy/objects" for t, _ in master.getSystemState()[0]), 60, "the lazy node",
+    wait_for(lambda: any(t == "/finst_lazy/objects" for t, _ in master.getSystemState()[0]), 20, "the lazy node",
              [core, lazy])
     time.sleep(1)
     check(not input_subscribed(), "a lazy node with no subscriber subscribed to its input")
     listener = rospy.Subscriber("/finst_lazy/objects", String, lambda m: None)
-    wait_for(input_subscribed, 30, "the lazy node to subscribe to its input", [core, lazy])
+    wait_for(input_subscribed, 20, "the lazy node to subscribe to its input", [core, lazy])
     listener.unregister()
-    wait_for(lambda: not input_subscribed(), 30, "the lazy node to unsubscribe", [core, lazy])
+    wait_for(lambda: not input_subscribed(), 20, "the lazy node to unsubscribe", [core, lazy])
     stop(lazy)
 finally:
     for p in reversed(processes):
