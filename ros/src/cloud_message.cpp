@@ -195,16 +195,16 @@ Extent extent_of(const pcl::PointCloud<Point>& cloud, const std::vector<int>& po
   return e;
 }
 
-void object_markers(const std_msgs::Header& header, const pcl::PointCloud<Point>& cloud,
-                    const finst::FrameResult& result, visualization_msgs::MarkerArray& out) {
+void object_markers(const std_msgs::Header& header, const pcl::PointCloud<Point>& cloud, const FrameReport& frame,
+                    visualization_msgs::MarkerArray& out) {
   out.markers.clear();
   visualization_msgs::Marker clear;
   clear.header = header;
   clear.ns = "finst";
   clear.action = visualization_msgs::Marker::DELETEALL;
   out.markers.push_back(clear);
-  for (const auto& o : result.objects) {
-    const Extent e = extent_of(cloud, o.points);
+  for (const auto& o : frame.objects) {
+    const Extent e = extent_of(cloud, *o.points);
     const finst::cli::Rgb c = finst::cli::label_colour(o.id);
     visualization_msgs::Marker box;
     box.header = header;
@@ -230,29 +230,28 @@ void object_markers(const std_msgs::Header& header, const pcl::PointCloud<Point>
   }
 }
 
-std::string objects_json(const std_msgs::Header& header, const pcl::PointCloud<Point>& cloud,
-                         const finst::FrameResult& result) {
+std::string objects_json(const std_msgs::Header& header, const pcl::PointCloud<Point>& cloud, const FrameReport& frame) {
   using nlohmann::json;
   json objects = json::array();
-  for (const auto& o : result.objects) {
-    const Extent e = extent_of(cloud, o.points);
-    const Eigen::Vector3d m = o.gaussian.mean();
-    const Eigen::Matrix3d s = o.gaussian.covariance();
+  for (const auto& o : frame.objects) {
+    const Extent e = extent_of(cloud, *o.points);
+    const Eigen::Vector3d& m = o.centroid;
+    const Eigen::Matrix3d& s = o.covariance;
     json cov = json::array();
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c) cov.push_back(s(r, c));
     objects.push_back({{"id", o.id},
-                       {"points", o.points.size()},
+                       {"points", o.points->size()},
                        {"centroid", {m.x(), m.y(), m.z()}},
                        {"covariance", cov},
                        {"min", {e.min.x(), e.min.y(), e.min.z()}},
                        {"max", {e.max.x(), e.max.y(), e.max.z()}},
-                       {"state", finst::to_string(o.state)},
-                       {"rectified", finst::to_string(o.rectified)}});
+                       {"state", o.state},
+                       {"rectified", o.rectified}});
   }
   const json doc = {{"header", {{"stamp", {{"secs", header.stamp.sec}, {"nsecs", header.stamp.nsec}}}, {"frame_id", header.frame_id}, {"seq", header.seq}}},
                     {"objects", objects},
-                    {"occluded", result.occluded}};
+                    {"occluded", frame.occluded}};
   return doc.dump();
 }
 

@@ -3,8 +3,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #pragma once
 
-#include "finst/individuator.hpp"
-
+#include <Eigen/Core>
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 #include <sensor_msgs/Image.h>
@@ -46,6 +45,22 @@ void labelled_message(const sensor_msgs::PointCloud2& in, const std::vector<std:
 void label_image(const std_msgs::Header& header, std::uint32_t width, std::uint32_t height,
                  const std::vector<std::uint32_t>& labels, sensor_msgs::Image& out);
 
+/// What the outputs tell of one object of a frame (finst::TrackedObject's
+/// Gaussian, points and states, without the pipeline's headers).
+struct ObjectReport {
+  std::uint32_t id = 0;
+  const std::vector<int>* points = nullptr;  ///< its input point indices (the frame result's)
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
+  const char* state = "";      ///< finst::to_string(ObjectState)
+  const char* rectified = "";  ///< finst::to_string(Rectified)
+};
+/// A frame's objects, and the live tracks not seen in it.
+struct FrameReport {
+  std::vector<ObjectReport> objects;
+  std::vector<std::uint32_t> occluded;
+};
+
 /// An object's axis-aligned extent: the bounds of its finite points.
 struct Extent {
   Eigen::Vector3f min = Eigen::Vector3f::Zero(), max = Eigen::Vector3f::Zero();
@@ -55,13 +70,12 @@ Extent extent_of(const pcl::PointCloud<Point>& cloud, const std::vector<int>& po
 /// Per object a CUBE over its extent (translucent, in the colour `finst render`
 /// gives its ID) and a TEXT_VIEW_FACING with its ID above it, after a
 /// DELETEALL marker that clears the previous frame's. Namespace "finst".
-void object_markers(const std_msgs::Header& header, const pcl::PointCloud<Point>& cloud,
-                    const finst::FrameResult& result, visualization_msgs::MarkerArray& out);
+void object_markers(const std_msgs::Header& header, const pcl::PointCloud<Point>& cloud, const FrameReport& frame,
+                    visualization_msgs::MarkerArray& out);
 
 /// The frame's objects as a JSON object (docs/ros.md): header (stamp, frame_id,
 /// seq), objects (id, points, centroid, covariance row-major, min, max, state,
 /// rectified) and occluded (IDs of live tracks not seen).
-std::string objects_json(const std_msgs::Header& header, const pcl::PointCloud<Point>& cloud,
-                         const finst::FrameResult& result);
+std::string objects_json(const std_msgs::Header& header, const pcl::PointCloud<Point>& cloud, const FrameReport& frame);
 
 }  // namespace finst_ros

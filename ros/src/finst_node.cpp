@@ -76,6 +76,16 @@ finst::IndividuatorConfig config_of(ros::NodeHandle& pnh) {
   return config;
 }
 
+// The frame's objects as the outputs tell them.
+FrameReport report_of(const finst::FrameResult& r) {
+  FrameReport f;
+  for (const auto& o : r.objects)
+    f.objects.push_back({o.id, &o.points, o.gaussian.mean(), o.gaussian.covariance(), finst::to_string(o.state),
+                         finst::to_string(o.rectified)});
+  f.occluded = r.occluded;
+  return f;
+}
+
 class FinstNode {
  public:
   FinstNode() : pnh_("~"), individuator_(config_of(pnh_)) {
@@ -182,15 +192,18 @@ class FinstNode {
       label_image(h, msg->width, msg->height, r.labels, *image);
       image_.publish(image);
     }
-    if (markers_.getNumSubscribers() > 0) {
-      visualization_msgs::MarkerArrayPtr markers(new visualization_msgs::MarkerArray);
-      object_markers(h, cloud_, r, *markers);
-      markers_.publish(markers);
-    }
-    if (objects_.getNumSubscribers() > 0) {
-      std_msgs::StringPtr objects(new std_msgs::String);
-      objects->data = objects_json(h, cloud_, r);
-      objects_.publish(objects);
+    if (markers_.getNumSubscribers() > 0 || objects_.getNumSubscribers() > 0) {
+      const FrameReport report = report_of(r);
+      if (markers_.getNumSubscribers() > 0) {
+        visualization_msgs::MarkerArrayPtr markers(new visualization_msgs::MarkerArray);
+        object_markers(h, cloud_, report, *markers);
+        markers_.publish(markers);
+      }
+      if (objects_.getNumSubscribers() > 0) {
+        std_msgs::StringPtr objects(new std_msgs::String);
+        objects->data = objects_json(h, cloud_, report);
+        objects_.publish(objects);
+      }
     }
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     ++individuated_;

@@ -210,18 +210,16 @@ TEST(RosCloud, LabelImageIsThe32BitImageOfTheLabels) {
 // NaN point), one whose points are all without depth.
 struct TwoObjects {
   pcl::PointCloud<finst_ros::Point> cloud;
-  finst::FrameResult result;
+  std::vector<int> a_points = {0, 1, 2, 3, 4}, b_points = {5};
+  finst_ros::FrameReport result;
   TwoObjects() {
     const float nan = std::numeric_limits<float>::quiet_NaN();
     const float xyz[6][3] = {{0.1f, 0.2f, 1.0f}, {0.3f, 0.1f, 1.2f}, {0.2f, 0.4f, 1.1f},
                              {nan, nan, nan},     {0.15f, 0.3f, 0.9f}, {nan, nan, nan}};
     cloud.resize(6);
     for (int i = 0; i < 6; ++i) cloud[i].x = xyz[i][0], cloud[i].y = xyz[i][1], cloud[i].z = xyz[i][2];
-    const finst::TrackedObject a{3, finst::Gaussian<double, 3>(Eigen::Vector3d(0.2, 0.25, 1.05), Eigen::Matrix3d::Identity() * 0.01),
-                                 {0, 1, 2, 3, 4}, finst::ObjectState::tracked, finst::Rectified::split};
-    const finst::TrackedObject b{12, finst::Gaussian<double, 3>(Eigen::Vector3d(0, 0, 1), Eigen::Matrix3d::Identity() * 0.02),
-                                 {5}, finst::ObjectState::new_object, finst::Rectified::none};
-    result.objects = {a, b};
+    result.objects = {{3, &a_points, Eigen::Vector3d(0.2, 0.25, 1.05), Eigen::Matrix3d::Identity() * 0.01, "tracked", "split"},
+                      {12, &b_points, Eigen::Vector3d(0, 0, 1), Eigen::Matrix3d::Identity() * 0.02, "new", "none"}};
     result.occluded = {8};
   }
 };
