@@ -26,29 +26,24 @@ target_link_libraries(finst_ros_messages PUBLIC finst::finst finst_cli_core
   ${sensor_msgs_LIBRARIES} ${visualization_msgs_LIBRARIES} ${std_msgs_LIBRARIES})
 finst_target_warnings(finst_ros_messages)
 
-if(FINST_SANITIZE)
-  # The conversions (which read whatever bytes a message brings) are what the sanitizers check;
-  # the node and its bag test run in the Release build.
-  if(FINST_BUILD_TESTS)
-    add_subdirectory(tests)
-  endif()
-  return()
+# Under the sanitizers only the conversions (which read whatever bytes a message brings) and
+# their tests: the node and its bag test run in the Release build.
+if(NOT FINST_SANITIZE)
+  add_executable(finst_node src/finst_node.cpp)
+  target_link_libraries(finst_node PRIVATE finst_ros_messages ${roscpp_LIBRARIES})
+  finst_target_warnings(finst_node)
+
+  set(FINST_ROS_SHARE "${CMAKE_INSTALL_DATADIR}/finst_ros")
+  install(TARGETS finst_node RUNTIME DESTINATION "${CMAKE_INSTALL_LIBDIR}/finst_ros")
+  install(FILES package.xml DESTINATION "${FINST_ROS_SHARE}")
+  install(DIRECTORY launch rviz DESTINATION "${FINST_ROS_SHARE}")
+  # roslaunch looks for a node's executable inside its package folder: a link there to lib/finst_ros/.
+  install(CODE "
+    set(link \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${FINST_ROS_SHARE}/finst_node\")
+    file(REMOVE \"\${link}\")
+    file(CREATE_LINK \"../../${CMAKE_INSTALL_LIBDIR}/finst_ros/finst_node\" \"\${link}\" SYMBOLIC)
+    message(STATUS \"Installing: \${link}\")")
 endif()
-
-add_executable(finst_node src/finst_node.cpp)
-target_link_libraries(finst_node PRIVATE finst_ros_messages ${roscpp_LIBRARIES})
-finst_target_warnings(finst_node)
-
-set(FINST_ROS_SHARE "${CMAKE_INSTALL_DATADIR}/finst_ros")
-install(TARGETS finst_node RUNTIME DESTINATION "${CMAKE_INSTALL_LIBDIR}/finst_ros")
-install(FILES package.xml DESTINATION "${FINST_ROS_SHARE}")
-install(DIRECTORY launch rviz DESTINATION "${FINST_ROS_SHARE}")
-# roslaunch looks for a node's executable inside its package folder: a link there to lib/finst_ros/.
-install(CODE "
-  set(link \"\$ENV{DESTDIR}\${CMAKE_INSTALL_PREFIX}/${FINST_ROS_SHARE}/finst_node\")
-  file(REMOVE \"\${link}\")
-  file(CREATE_LINK \"../../${CMAKE_INSTALL_LIBDIR}/finst_ros/finst_node\" \"\${link}\" SYMBOLIC)
-  message(STATUS \"Installing: \${link}\")")
 
 if(FINST_BUILD_TESTS)
   add_subdirectory(tests)

@@ -384,7 +384,8 @@ void LocationFrontEnd::process(const Cloud& cloud, FrontEndFrame& f) {
   f.segments.clear();
   f.timings = {};
   f.labels.assign(cloud.size(), 0);
-  Workspace ws = params_.workspace;
+  Workspace& ws = f.workspace;
+  ws = params_.workspace;
   if (!ws.is_box() && !centre_) find_centre(cloud);
   if (!ws.is_box() && !centre_) {  // nothing finite in view yet
     f.voxels.clear();
@@ -393,7 +394,6 @@ void LocationFrontEnd::process(const Cloud& cloud, FrontEndFrame& f) {
     return;
   }
   ws.centre = centre_;
-  f.workspace = ws;
   const auto t1 = clock::now();
   voxelize_workspace(cloud, ws, params_.leaf, scratch_, f.voxels);  // crop and voxels in one pass
   const auto t2 = clock::now();

@@ -66,14 +66,9 @@ finst::IndividuatorConfig config_of(ros::NodeHandle& pnh) {
       throw std::invalid_argument("~config must be a dictionary, JSON text or the path of a JSON file");
     }
   }
-  const std::string method = pnh.param<std::string>("method", "");
-  const std::string segmentation = pnh.param<std::string>("segmentation", "");
-  const std::string sequence = pnh.param<std::string>("sequence", "");
-  if (!method.empty()) config.method = finst::parse_method(method);
-  if (!segmentation.empty()) config.front_end.segmentation = finst::parse_segmentation(segmentation);
-  if (!sequence.empty()) finst::cli::apply_sequence_workspace(config, sequence);
-  config.validate();
-  return config;
+  finst::cli::apply_run_options(config, pnh.param<std::string>("method", ""), pnh.param<std::string>("segmentation", ""),
+                                pnh.param<std::string>("sequence", ""));
+  return config;  // validated by the Individuator
 }
 
 // The frame's objects as the outputs tell them.
@@ -145,8 +140,7 @@ class FinstNode {
     const auto start = std::chrono::steady_clock::now();
     ++received_;
     const std_msgs::Header& h = msg->header;
-    if (have_seq_ && h.seq > last_seq_ + 1) dropped_ += h.seq - last_seq_ - 1;
-    have_seq_ = true;
+    if (received_ > 1 && h.seq > last_seq_ + 1) dropped_ += h.seq - last_seq_ - 1;
     last_seq_ = h.seq;
     if (!h.stamp.isZero() && !last_stamp_.isZero() && jump_back_s_ > 0 &&
         (last_stamp_ - h.stamp).toSec() > jump_back_s_) {
@@ -223,7 +217,7 @@ class FinstNode {
   int queue_size_ = 1;
   bool lazy_ = false;
   double jump_back_s_ = 1.0;
-  bool have_layout_ = false, have_seq_ = false;
+  bool have_layout_ = false;
   std::uint32_t width_ = 0, height_ = 0, last_seq_ = 0;
   ros::Time last_stamp_;
   std::size_t received_ = 0, skipped_ = 0, late_ = 0, dropped_ = 0, resets_ = 0;

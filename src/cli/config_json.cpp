@@ -151,6 +151,13 @@ void apply_sequence_workspace(IndividuatorConfig& config, const std::string& fol
   }
 }
 
+void apply_run_options(IndividuatorConfig& config, const std::string& method, const std::string& segmentation,
+                       const std::string& folder) {
+  if (!method.empty()) config.method = parse_method(method);
+  if (!segmentation.empty()) config.front_end.segmentation = parse_segmentation(segmentation);
+  if (!folder.empty()) apply_sequence_workspace(config, folder);
+}
+
 IndividuatorConfig config_from_json(const json& j, const std::string& path) {
   const auto fail = [&](const std::string& key, const std::string& what) -> io::Error {
     return io::Error(path + ": '" + key + "' " + what);

@@ -23,6 +23,14 @@ IndividuatorConfig read_config_file(const std::string& path);
 /// `finst run --input folder` does. Throws io::Error for a malformed file.
 void apply_sequence_workspace(IndividuatorConfig& config, const std::string& folder);
 
+/// `finst run`'s options on `config`: the method and the front end when named
+/// (empty: the configuration's), then the workspace of the sequence in
+/// `folder` when one is given (apply_sequence_workspace). Throws
+/// std::invalid_argument for an unknown name, io::Error for a malformed
+/// sequence.json.
+void apply_run_options(IndividuatorConfig& config, const std::string& method, const std::string& segmentation,
+                       const std::string& folder);
+
 /// The same from a parsed JSON value; `where` names its source in the errors.
 IndividuatorConfig config_from_json(const nlohmann::json& j, const std::string& where);
 

@@ -28,9 +28,7 @@ IndividuatorConfig config_of(const std::string& file, const std::string& method,
                              const std::string& input) {
   IndividuatorConfig config;
   if (!file.empty()) config = read_config_file(file);
-  if (!method.empty()) config.method = parse_method(method);  // only when given: the file's otherwise
-  if (!segmentation.empty()) config.front_end.segmentation = parse_segmentation(segmentation);
-  apply_sequence_workspace(config, input);
+  apply_run_options(config, method, segmentation, input);  // the method only when given: the file's otherwise
   return config;
 }
 
