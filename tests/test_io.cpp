@@ -4,6 +4,7 @@
 #include "finst/io/output_folder.hpp"
 #include "finst/io/pcd_sequence.hpp"
 #include "finst/io/sequence_info.hpp"
+#include "../src/io/pcd_parser.hpp"
 
 #include <gtest/gtest.h>
 
@@ -405,6 +406,84 @@ TEST(PcdIo, RealFramesReadExactlyAsPclReadsThem) {
       ASSERT_EQ(pcl::io::loadPCDFile(file.string(), labelled), 0);
       ASSERT_TRUE(frame.has_truth);
       for (std::size_t i = 0; i < labelled.size(); i += 97) ASSERT_EQ(frame.truth[i], labelled[i].label) << i;
+    }
+  }
+}
+
+// LZF by its definition, one byte at a time: the oracle of the reader's decoder.
+bool lzf_by_definition(const std::vector<std::uint8_t>& in, std::vector<std::uint8_t>& out) {
+  std::size_t i = 0;
+  out.clear();
+  while (i < in.size()) {
+    const std::size_t ctrl = in[i++];
+    if (ctrl < 32) {
+      for (std::size_t k = 0; k <= ctrl; ++k) {
+        if (i >= in.size()) return false;
+        out.push_back(in[i++]);
+      }
+      continue;
+    }
+    std::size_t len = ctrl >> 5;
+    if (len == 7) {
+      if (i >= in.size()) return false;
+      len += in[i++];
+    }
+    if (i >= in.size()) return false;
+    const std::size_t back = ((ctrl & 0x1f) << 8) + in[i++] + 1;
+    if (back > out.size()) return false;
+    for (std::size_t k = 0; k < len + 2; ++k) out.push_back(out[out.size() - back]);
+  }
+  return true;
+}
+
+// A valid LZF stream of random commands: literals of 1..32 bytes, back
+// references of every length (3..264) at periods from 1 to 8192, the near ones
+// (below 16 bytes, each handled apart by the decoder) often.
+std::vector<std::uint8_t> random_lzf(std::mt19937& rng, std::size_t commands) {
+  std::vector<std::uint8_t> in;
+  std::size_t produced = 0;
+  for (std::size_t c = 0; c < commands; ++c) {
+    if (produced == 0 || rng() % 3 == 0) {
+      const std::size_t len = 1 + rng() % 32;
+      in.push_back(static_cast<std::uint8_t>(len - 1));
+      for (std::size_t k = 0; k < len; ++k) in.push_back(static_cast<std::uint8_t>(rng()));
+      produced += len;
+      continue;
+    }
+    const std::size_t far = std::min<std::size_t>(produced, 8192);
+    const std::size_t back = rng() % 2 ? 1 + rng() % std::min<std::size_t>(far, 20) : 1 + rng() % far;
+    const std::size_t len = rng() % 4 ? 3 + rng() % 14 : 3 + rng() % 262;
+    const std::size_t l = std::min<std::size_t>(len - 2, 7);
+    in.push_back(static_cast<std::uint8_t>(l << 5 | (back - 1) >> 8));
+    if (l == 7) in.push_back(static_cast<std::uint8_t>(len - 9));
+    in.push_back(static_cast<std::uint8_t>((back - 1) & 0xff));
+    produced += len;
+  }
+  return in;
+}
+
+TEST(PcdIo, LzfDecodesEveryCommandAsItsDefinitionSays) {
+  std::mt19937 rng(5);
+  std::vector<std::uint8_t> expected;
+  for (int trial = 0; trial < 400; ++trial) {
+    const auto in = random_lzf(rng, trial < 100 ? static_cast<std::size_t>(trial) : 1 + rng() % 3000);
+    ASSERT_TRUE(lzf_by_definition(in, expected));
+    std::vector<std::uint8_t> out(expected.size(), 0xee);
+    ASSERT_TRUE(finst::io::detail::lzf_decompress(in.data(), in.size(), out)) << trial;
+    ASSERT_EQ(out, expected) << trial;
+    // The wrong output size, and a damaged stream: refused or, where the
+    // damage still decodes, decoded exactly as the definition does.
+    std::vector<std::uint8_t> other(expected.size() + 1);
+    EXPECT_FALSE(finst::io::detail::lzf_decompress(in.data(), in.size(), other));
+    if (in.empty()) continue;
+    auto damaged = in;
+    damaged[rng() % damaged.size()] = static_cast<std::uint8_t>(rng());
+    std::vector<std::uint8_t> truth;
+    const bool valid = lzf_by_definition(damaged, truth) && truth.size() == expected.size();
+    std::vector<std::uint8_t> got(expected.size());
+    ASSERT_EQ(finst::io::detail::lzf_decompress(damaged.data(), damaged.size(), got), valid) << trial;
+    if (valid) {
+      ASSERT_EQ(got, truth) << trial;
     }
   }
 }

@@ -206,12 +206,11 @@ double read_value(const std::uint8_t* value, const PcdField& f, std::uint32_t k)
   return static_cast<double>(v);
 }
 
-bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::vector<std::uint8_t>& out) {
-  const std::uint8_t* ip = in;
-  const std::uint8_t* const in_end = in + in_size;
-  std::uint8_t* const base = out.data();
-  std::size_t op = 0;
-  const std::size_t out_size = out.size();
+namespace {
+
+// Every command bounds-checked, from input `ip` and output offset `op` on.
+bool lzf_checked(const std::uint8_t* ip, const std::uint8_t* const in_end, std::uint8_t* const base, std::size_t op,
+                 const std::size_t out_size) {
   while (ip < in_end) {
     std::size_t ctrl = *ip++;
     if (ctrl < 32) {  // a literal run of ctrl + 1 bytes
@@ -254,6 +253,72 @@ bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::vector<std
     }
   }
   return op == out_size;
+}
+
+}  // namespace
+
+bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::vector<std::uint8_t>& out) {
+  const std::uint8_t* ip = in;
+  const std::uint8_t* const in_end = in + in_size;
+  std::uint8_t* const base = out.data();
+  const std::size_t out_size = out.size();
+  std::uint8_t* op = base;
+  // While this much room is left at both ends no command needs a bounds test:
+  // one reads at most 33 input bytes (a literal's fixed 32-byte copy from the
+  // byte after its control byte) and writes at most 264 + 15 output bytes (a
+  // back reference's copy in whole 16-byte moves). The rest is checked.
+  constexpr std::size_t kInRoom = 34, kOutRoom = 288;
+  if (in_size >= kInRoom && out_size >= kOutRoom) {
+    const std::uint8_t* const in_fast = in_end - kInRoom;
+    const std::uint8_t* const out_fast = base + out_size - kOutRoom;
+    while (ip <= in_fast && op <= out_fast) {
+      const std::size_t ctrl = *ip;
+      if (ctrl < 32) {  // a literal run of ctrl + 1 bytes; the bytes copied past it are written again next
+        std::memcpy(op, ip + 1, 16);
+        std::memcpy(op + 16, ip + 17, 16);
+        op += ctrl + 1;
+        ip += ctrl + 2;
+        continue;
+      }
+      std::size_t len = ctrl >> 5;  // a back reference
+      ++ip;
+      if (len == 7) len += *ip++;
+      const std::size_t back = ((ctrl & 0x1f) << 8) + *ip++ + 1;
+      len += 2;
+      if (back > static_cast<std::size_t>(op - base)) return false;
+      // out[k] = out[k - back], in moves no longer than `back` so that each
+      // reads bytes written already.
+      const std::uint8_t* const from = op - back;
+      if (back >= 16) {
+        std::memcpy(op, from, 16);
+        std::memcpy(op + 16, from + 16, 16);
+        if (len > 32)
+          for (std::size_t k = 32; k < len; k += 16) std::memcpy(op + k, from + k, 16);
+      } else if (back >= 8) {
+        std::memcpy(op, from, 8);
+        std::memcpy(op + 8, from + 8, 8);
+        if (len > 16)
+          for (std::size_t k = 16; k < len; k += 8) std::memcpy(op + k, from + k, 8);
+      } else if (back == 4) {  // one 4-byte value repeated (a float, a colour): most near references
+        std::uint32_t v;
+        std::memcpy(&v, from, 4);
+        const std::uint64_t pattern = v | std::uint64_t{v} << 32;
+        std::memcpy(op, &pattern, 8);
+        std::memcpy(op + 8, &pattern, 8);
+        if (len > 16)
+          for (std::size_t k = 16; k < len; k += 8) std::memcpy(op + k, &pattern, 8);
+      } else {
+        // The period's smallest multiple of at least 8 bytes byte by byte,
+        // then 8-byte moves from that far back.
+        static constexpr std::uint8_t kPeriod8[8] = {0, 8, 8, 9, 8, 10, 12, 14};
+        const std::size_t d = kPeriod8[back];
+        for (std::size_t k = 0; k < d; ++k) op[k] = from[k];
+        for (std::size_t k = d; k < len; k += 8) std::memcpy(op + k, op + k - d, 8);
+      }
+      op += len;
+    }
+  }
+  return lzf_checked(ip, in_end, base, static_cast<std::size_t>(op - base), out_size);
 }
 
 PcdBlob parse_pcd_header(const fs::path& path) {

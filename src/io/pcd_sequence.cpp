@@ -136,31 +136,55 @@ void PcdReader::read(const fs::path& path, Frame<PointT>& frame) {
   cloud.sensor_origin_ = Eigen::Vector4f::Zero();
   cloud.sensor_orientation_ = Eigen::Quaternionf::Identity();
 
-  // Field by field: in the field-major layout of binary_compressed each is
-  // one contiguous run.
-  copy_axis(blob, *blob.field("x"), cloud, 0);
-  copy_axis(blob, *blob.field("y"), cloud, 1);
-  copy_axis(blob, *blob.field("z"), cloud, 2);
-  bool dense = true;
-  for (std::size_t i = 0; i < n; ++i) dense = dense && std::isfinite(cloud[i].x) && std::isfinite(cloud[i].y) && std::isfinite(cloud[i].z);
-  cloud.is_dense = dense;
+  // The colour: its field's value ('rgb' made opaque), or what a new point has.
+  const std::uint8_t* vc = nullptr;
+  std::size_t sc = 0;
+  std::uint32_t opaque = 0, none = 0;
   if constexpr (pcl::traits::has_color_v<PointT>) {
     const detail::PcdField* colour = blob.field("rgba");
     if (!colour) colour = blob.field("rgb");
     if (colour && colour->size == 4) {
-      const std::uint8_t* v = blob.values(*colour);
-      const std::size_t stride = blob.stride(*colour);
-      const std::uint32_t opaque = colour->name == "rgb" ? 0xff000000u : 0u;
-      for (std::size_t i = 0; i < n; ++i) {
-        std::uint32_t rgba;
-        std::memcpy(&rgba, v + i * stride, 4);
-        cloud[i].rgba = rgba | opaque;
-      }
-    } else {
-      const std::uint32_t none = PointT{}.rgba;  // what a new point has
-      for (std::size_t i = 0; i < n; ++i) cloud[i].rgba = none;
+      vc = blob.values(*colour);
+      sc = blob.stride(*colour);
+      opaque = colour->name == "rgb" ? 0xff000000u : 0u;
     }
+    none = PointT{}.rgba;
   }
+  bool finite = true;
+  const auto finish = [&](std::size_t i, PointT& p) {
+    finite &= std::isfinite(p.x) & std::isfinite(p.y) & std::isfinite(p.z);
+    if constexpr (pcl::traits::has_color_v<PointT>) {
+      std::uint32_t rgba = none;
+      if (vc) {
+        std::memcpy(&rgba, vc + i * sc, 4);
+        rgba |= opaque;
+      }
+      p.rgba = rgba;
+    }
+  };
+  const detail::PcdField& fx = *blob.field("x");
+  const detail::PcdField& fy = *blob.field("y");
+  const detail::PcdField& fz = *blob.field("z");
+  const auto is_float = [](const detail::PcdField& f) { return f.type == 'F' && f.size == 4; };
+  if (is_float(fx) && is_float(fy) && is_float(fz)) {
+    // The common layout in one pass over the cloud: each point written once.
+    const std::uint8_t *vx = blob.values(fx), *vy = blob.values(fy), *vz = blob.values(fz);
+    const std::size_t sx = blob.stride(fx), sy = blob.stride(fy), sz = blob.stride(fz);
+    for (std::size_t i = 0; i < n; ++i) {
+      PointT& p = cloud[i];
+      std::memcpy(&p.x, vx + i * sx, 4);
+      std::memcpy(&p.y, vy + i * sy, 4);
+      std::memcpy(&p.z, vz + i * sz, 4);
+      finish(i, p);
+    }
+  } else {
+    // Field by field, each converted to float.
+    copy_axis(blob, fx, cloud, 0);
+    copy_axis(blob, fy, cloud, 1);
+    copy_axis(blob, fz, cloud, 2);
+    for (std::size_t i = 0; i < n; ++i) finish(i, cloud[i]);
+  }
+  cloud.is_dense = finite;
   frame.has_truth = label != nullptr;
   if (label) {
     frame.truth.resize(n);
