@@ -25,6 +25,7 @@
 #include <optional>
 #include <stdexcept>
 #include <system_error>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -65,6 +66,13 @@ template <typename P>
 bool finite_xyz(const P& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
+
+/// Whether a point keeps x y z as the first three of a `float data[4]`, as
+/// PCL's point types do (one 16-byte load reads them).
+template <typename P, typename = void>
+struct has_xyz4 : std::false_type {};
+template <typename P>
+struct has_xyz4<P, std::enable_if_t<std::is_same_v<decltype(P::data), float[4]>>> : std::true_type {};
 
 /// floor(v) for finite |v| < 2^31, without a libm call (baseline x86-64 has
 /// no floor instruction); exactly std::floor in that range.
@@ -193,30 +201,37 @@ class ZeroedTable {
 /// taken.
 class BlockedCellTable {
  public:
-  static constexpr int kShiftX = 5, kShiftYZ = 2;
-  static constexpr unsigned kMaskX = (1u << kShiftX) - 1, kMaskYZ = (1u << kShiftYZ) - 1;
-  static constexpr std::size_t kBlock = std::size_t{1} << (kShiftX + 2 * kShiftYZ);
+  static constexpr int kShiftX = 4, kShiftY = 2, kShiftZ = 3;
+  static constexpr unsigned kMaskX = (1u << kShiftX) - 1, kMaskY = (1u << kShiftY) - 1, kMaskZ = (1u << kShiftZ) - 1;
+  static constexpr std::size_t kBlock = std::size_t{1} << (kShiftX + kShiftY + kShiftZ);
   /// Prepares for a box of ex × ey × ez cells.
   void shape(unsigned ex, unsigned ey, unsigned ez) {
     clear();
     bx_ = (ex + kMaskX) >> kShiftX;
-    by_ = (ey + kMaskYZ) >> kShiftYZ;
-    const std::size_t blocks = std::size_t{bx_} * by_ * ((ez + kMaskYZ) >> kShiftYZ);
+    by_ = (ey + kMaskY) >> kShiftY;
+    const std::size_t blocks = std::size_t{bx_} * by_ * ((ez + kMaskZ) >> kShiftZ);
     if (top_.size() < blocks) top_.assign(blocks, 0);
   }
   /// The entry of cell (x, y, z) of the box (its block taken if new): a
-  /// reference valid until the next call.
+  /// reference valid until the next call. Consecutive look-ups mostly stay in
+  /// one block: its entries' address is kept.
   int& at(unsigned x, unsigned y, unsigned z) {
-    int& t = top_[(x >> kShiftX) + bx_ * ((y >> kShiftYZ) + by_ * (z >> kShiftYZ))];
-    if (t == 0) {
-      if (pool_.size() < (used_.size() + 1) * kBlock) pool_.resize(std::max(2 * pool_.size(), 64 * kBlock), 0);
-      used_.push_back(static_cast<unsigned>(&t - top_.data()));
-      t = static_cast<int>(used_.size());
+    const std::size_t b = (x >> kShiftX) + std::size_t{bx_} * ((y >> kShiftY) + std::size_t{by_} * (z >> kShiftZ));
+    if (b != last_block_) {
+      int& t = top_[b];
+      if (t == 0) {
+        if (pool_.size() < (used_.size() + 1) * kBlock) pool_.resize(std::max(2 * pool_.size(), 64 * kBlock), 0);
+        used_.push_back(static_cast<unsigned>(b));
+        t = static_cast<int>(used_.size());
+      }
+      last_block_ = b;
+      last_entries_ = pool_.data() + static_cast<std::size_t>(t - 1) * kBlock;
     }
-    return pool_[static_cast<std::size_t>(t - 1) * kBlock + ((x & kMaskX) | (y & kMaskYZ) << kShiftX | (z & kMaskYZ) << (kShiftX + kShiftYZ))];
+    return last_entries_[(x & kMaskX) | (y & kMaskY) << kShiftX | (z & kMaskZ) << (kShiftX + kShiftY)];
   }
   /// Every entry 0 again.
   void clear() {
+    last_block_ = kNoBlock;
     std::fill(pool_.begin(), pool_.begin() + static_cast<std::ptrdiff_t>(used_.size() * kBlock), 0);
     for (const unsigned b : used_) top_[b] = 0;
     used_.clear();
@@ -232,6 +247,9 @@ class BlockedCellTable {
   std::vector<int> top_;        // per block of the box: its place in the pool + 1, or 0
   std::vector<int> pool_;       // the blocks' entries
   std::vector<unsigned> used_;  // the blocks taken, in pool order
+  static constexpr std::size_t kNoBlock = ~std::size_t{0};
+  std::size_t last_block_ = kNoBlock;  // the block looked up last, and its entries
+  int* last_entries_ = nullptr;
 };
 
 /// Reusable buffers of voxelize(): keep one per stream so that a frame's voxel
@@ -259,6 +277,12 @@ struct VoxelScratch {
     int n;
   };
   std::vector<Sum> sums;  ///< per voxel: its points' coordinate sums and count (one cache line access)
+  /// The dense path's sums as it adds them: the count a float (exact: that
+  /// path takes fewer than 2^24 points), so that a point is one 4-lane add.
+  struct Sum4 {
+    float x, y, z, n;
+  };
+  std::vector<Sum4> sums4;
   void clear_tables() {
     table.clear();
     if (dense.size() > 0)
@@ -514,61 +538,68 @@ std::size_t dense_pass(const Cloud& cloud, std::size_t n, Select&& select, const
   int* const voxel = s.point_voxel.data();
   int* const index = s.point_index.data();
   const float inv = 1.0f / leaf;
-  const int lx = lo.x(), ly = lo.y(), lz = lo.z();
   s.dense_used.clear();
-  s.sums.clear();
+  s.sums4.clear();
   std::size_t m = 0;
-  int run = -1;
-  VoxelScratch::Sum acc{0.0f, 0.0f, 0.0f, 0};
 #if defined(__SSE2__)
   // The three cells of a point at once: floor as truncation, one less where
-  // that rounded up (exactly fast_floor per axis).
+  // that rounded up (exactly fast_floor per axis); in the box when each is
+  // below its extent as unsigned numbers (compared signed after flipping the sign bits).
   const __m128 vinv = _mm_setr_ps(inv, inv, inv, 0.0f);
-  const __m128i vlo = _mm_setr_epi32(lx, ly, lz, 0);
-  __m128i prev = _mm_set1_epi32(-1);  // the run's cell
-#else
-  unsigned rx = ~0u, ry = ~0u, rz = ~0u;  // the run's cell
+  const __m128i vlo = _mm_setr_epi32(lo.x(), lo.y(), lo.z(), 0);
+  const __m128i flip = _mm_set1_epi32(static_cast<int>(0x80000000u));
+  const __m128 xyz_mask = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
+  const __m128 w_one = _mm_setr_ps(0.0f, 0.0f, 0.0f, 1.0f);
+  const __m128i vext = _mm_xor_si128(_mm_setr_epi32(static_cast<int>(ex), static_cast<int>(ey), static_cast<int>(ez), 1), flip);
 #endif
+  // Every selected point the same few steps, no branch on whether it stays
+  // in the voxel of the point before (on noisy depth that branch is
+  // unpredictable): its cell, its voxel from the table, the voxel's sums in
+  // memory plus (x, y, z, 1). The additions per voxel are in point order.
   for (std::size_t i = 0; i < n; ++i) {
     if (!select(i)) continue;
     const auto& p = cloud[i];
 #if defined(__SSE2__)
-    const __m128 f = _mm_mul_ps(_mm_setr_ps(p.x, p.y, p.z, 0.0f), vinv);
+    __m128 xyz1;  // (x, y, z, 1)
+    if constexpr (has_xyz4<std::decay_t<decltype(p)>>::value)
+      xyz1 = _mm_or_ps(_mm_and_ps(_mm_loadu_ps(p.data), xyz_mask), w_one);
+    else
+      xyz1 = _mm_setr_ps(p.x, p.y, p.z, 1.0f);
+    const __m128 f = _mm_mul_ps(xyz1, vinv);
     const __m128i t = _mm_cvttps_epi32(f);
     const __m128i u = _mm_sub_epi32(_mm_add_epi32(t, _mm_castps_si128(_mm_cmpgt_ps(_mm_cvtepi32_ps(t), f))), vlo);
-    if (_mm_movemask_epi8(_mm_cmpeq_epi32(u, prev)) != 0xffff) {
-      prev = u;
-      const unsigned ux = static_cast<unsigned>(_mm_cvtsi128_si32(u));
-      const unsigned uy = static_cast<unsigned>(_mm_cvtsi128_si32(_mm_shuffle_epi32(u, 1)));
-      const unsigned uz = static_cast<unsigned>(_mm_cvtsi128_si32(_mm_shuffle_epi32(u, 2)));
+    if (_mm_movemask_epi8(_mm_cmplt_epi32(_mm_xor_si128(u, flip), vext)) != 0xffff) return kGaveUp;
+    const unsigned ux = static_cast<unsigned>(_mm_cvtsi128_si32(u));
+    const unsigned uy = static_cast<unsigned>(_mm_cvtsi128_si32(_mm_shuffle_epi32(u, 1)));
+    const unsigned uz = static_cast<unsigned>(_mm_cvtsi128_si32(_mm_shuffle_epi32(u, 2)));
 #else
-    const unsigned ux = static_cast<unsigned>(static_cast<int>(fast_floor(p.x * inv)) - lx);
-    const unsigned uy = static_cast<unsigned>(static_cast<int>(fast_floor(p.y * inv)) - ly);
-    const unsigned uz = static_cast<unsigned>(static_cast<int>(fast_floor(p.z * inv)) - lz);
-    if (!((ux == rx) & (uy == ry) & (uz == rz))) {
-      rx = ux, ry = uy, rz = uz;
+    const unsigned ux = static_cast<unsigned>(static_cast<int>(fast_floor(p.x * inv)) - lo.x());
+    const unsigned uy = static_cast<unsigned>(static_cast<int>(fast_floor(p.y * inv)) - lo.y());
+    const unsigned uz = static_cast<unsigned>(static_cast<int>(fast_floor(p.z * inv)) - lo.z());
+    if (!((ux < ex) & (uy < ey) & (uz < ez))) return kGaveUp;
 #endif
-      if (!((ux < ex) & (uy < ey) & (uz < ez))) return kGaveUp;
-      int& d = entry(ux, uy, uz);
-      if (d == 0) {
-        const unsigned c = ux + ex * (uy + ey * uz);
-        s.dense_used.push_back(static_cast<int>(c));
-        s.sums.push_back({0.0f, 0.0f, 0.0f, 0});
-        d = static_cast<int>(s.sums.size());
-      }
-      if (run >= 0) s.sums[static_cast<std::size_t>(run)] = acc;
-      run = d - 1;
-      acc = s.sums[static_cast<std::size_t>(run)];
+    int& d = entry(ux, uy, uz);
+    if (d == 0) {
+      s.dense_used.push_back(static_cast<int>(ux + ex * (uy + ey * uz)));
+      s.sums4.push_back({0.0f, 0.0f, 0.0f, 0.0f});
+      d = static_cast<int>(s.sums4.size());
     }
-    acc.x += p.x;
-    acc.y += p.y;
-    acc.z += p.z;
-    ++acc.n;
-    voxel[m] = run;
+    const int id = d - 1;
+    float* const a = &s.sums4[static_cast<std::size_t>(id)].x;
+#if defined(__SSE2__)
+    _mm_storeu_ps(a, _mm_add_ps(_mm_loadu_ps(a), xyz1));
+#else
+    a[0] += p.x, a[1] += p.y, a[2] += p.z, a[3] += 1.0f;
+#endif
+    voxel[m] = id;
     index[m] = static_cast<int>(i);
     ++m;
   }
-  if (run >= 0) s.sums[static_cast<std::size_t>(run)] = acc;
+  s.sums.resize(s.sums4.size());
+  for (std::size_t v = 0; v < s.sums4.size(); ++v) {
+    const auto& a = s.sums4[v];
+    s.sums[v] = {a.x, a.y, a.z, static_cast<int>(a.n)};
+  }
   return m;
 }
 
@@ -647,7 +678,7 @@ void voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, float
   if (!(leaf > 0) || !std::isfinite(leaf)) throw std::invalid_argument("finst::voxelize: leaf must be > 0");
   grid.leaf = leaf;
   s.clear_tables();
-  if (box && voxelize_dense(cloud, n, select, *box, leaf, s, grid)) return;
+  if (box && n < (std::size_t{1} << 24) && voxelize_dense(cloud, n, select, *box, leaf, s, grid)) return;
   const float inv = 1.0f / leaf;
   constexpr float kLimit = 1 << 20;
   constexpr std::uint64_t kNone = ~std::uint64_t{0};
