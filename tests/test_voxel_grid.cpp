@@ -17,6 +17,7 @@
 #include <map>
 #include <numeric>
 #include <set>
+#include <random>
 #include <tuple>
 #include <vector>
 
@@ -231,6 +232,51 @@ TEST(VoxelGrid, APointOutsideTheDenseBoxTakesTheHashPath) {
       EXPECT_TRUE(std::all_of(scratch.dense.begin(), scratch.dense.end(), [](int d) { return d == 0; })) << "the flat table is left empty";
     }
   }
+}
+
+// The hash path (cells' blocks found by hash): brute force's grid for points
+// spread over the whole key range, both signs, in image order and shuffled,
+// runs that cross block edges back and forth; a point past 2^20 cells is
+// refused and leaves the scratch as it found it.
+TEST(VoxelGrid, TheHashPathIsBruteForceAtAnyScaleAndRefusesTheFar) {
+  finst::Rng rng(31);
+  Cloud wide;
+  const float far = static_cast<float>((1 << 20) - 16);  // its neighbours below stay inside
+  for (int k = 0; k < 3000; ++k) {
+    const auto coord = [&] { return static_cast<float>(rng.uniform(-1.0, 1.0)) * (rng.chance(0.5) ? far : 40.0f); };
+    const Point p{coord(), coord(), coord(), 1};
+    wide.push_back(p);
+    for (int j = 0; j < 3; ++j)  // its neighbours, across the blocks' edges (16 × 4 × 8 cells) in every axis
+      wide.push_back({p.x + static_cast<float>(rng.uniform(-9, 9)), p.y + static_cast<float>(rng.uniform(-3, 3)),
+                      p.z + static_cast<float>(rng.uniform(-5, 5)), 1});
+  }
+  Cloud image = frame(90, 120, 32);
+  Cloud shuffled = image;
+  std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937(33));
+  const auto finite = [](const Point& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); };
+  finst::detail::VoxelScratch scratch;
+  const std::vector<std::pair<const Cloud*, float>> cases = {{&wide, 1.0f}, {&image, 0.01f}, {&shuffled, 0.01f}, {&image, 0.002f}};
+  for (const auto& [cloud, leaf] : cases) {
+    SCOPED_TRACE(leaf);
+    std::vector<int> indices;
+    for (std::size_t i = 0; i < cloud->size(); ++i)
+      if (finite((*cloud)[i])) indices.push_back(static_cast<int>(i));
+    expect_same_grid(finst::voxelize(*cloud, indices, leaf, scratch), brute_force_grid(*cloud, finite, leaf));
+    EXPECT_TRUE(scratch.sparse.empty()) << "the table is left empty";
+  }
+  for (const float beyond : {static_cast<float>(1 << 20), -static_cast<float>(1 << 20) - 2.0f, 1e30f}) {
+    Cloud bad = image;
+    bad[500] = {0.0f, beyond, 1.0f, 1};
+    std::vector<int> all;
+    for (std::size_t i = 0; i < bad.size(); ++i)
+      if (finite(bad[i])) all.push_back(static_cast<int>(i));
+    EXPECT_THROW(finst::voxelize(bad, all, 1.0f, scratch), std::invalid_argument) << beyond;
+    EXPECT_TRUE(scratch.sparse.empty());
+  }
+  std::vector<int> indices;
+  for (std::size_t i = 0; i < image.size(); ++i)
+    if (finite(image[i])) indices.push_back(static_cast<int>(i));
+  expect_same_grid(finst::voxelize(image, indices, 0.01f, scratch), brute_force_grid(image, finite, 0.01f));
 }
 
 TEST(VoxelGrid, OneScratchAndGridThroughFramesOfEverySize) {

@@ -252,6 +252,45 @@ class BlockedCellTable {
   int* last_entries_ = nullptr;
 };
 
+/// The same blocks for a box of any size (cells below 2^21 per axis): the
+/// blocks found through a hash table of their coordinates, which consecutive
+/// look-ups mostly skip (the last block's entries are kept).
+class SparseCellTable {
+ public:
+  static constexpr int kShiftX = BlockedCellTable::kShiftX, kShiftY = BlockedCellTable::kShiftY,
+                       kShiftZ = BlockedCellTable::kShiftZ;
+  static constexpr unsigned kMaskX = BlockedCellTable::kMaskX, kMaskY = BlockedCellTable::kMaskY,
+                            kMaskZ = BlockedCellTable::kMaskZ;
+  static constexpr std::size_t kBlock = BlockedCellTable::kBlock;
+  /// The entry of cell (x, y, z) (its block taken if new): a reference valid
+  /// until the next call.
+  int& at(unsigned x, unsigned y, unsigned z) {
+    const std::uint64_t b = std::uint64_t{x >> kShiftX} | std::uint64_t{y >> kShiftY} << 21 | std::uint64_t{z >> kShiftZ} << 42;
+    if (b != last_block_) {
+      const int fresh = static_cast<int>(blocks_.size());
+      const int t = blocks_.insert(b, fresh);
+      if (t == fresh && pool_.size() < (blocks_.size()) * kBlock) pool_.resize(std::max(2 * pool_.size(), 64 * kBlock), 0);
+      last_block_ = b;
+      last_entries_ = pool_.data() + static_cast<std::size_t>(t) * kBlock;
+    }
+    return last_entries_[(x & kMaskX) | (y & kMaskY) << kShiftX | (z & kMaskZ) << (kShiftX + kShiftY)];
+  }
+  /// Every entry 0 again.
+  void clear() {
+    last_block_ = kNoBlock;
+    std::fill(pool_.begin(), pool_.begin() + static_cast<std::ptrdiff_t>(blocks_.size() * kBlock), 0);
+    blocks_.clear();
+  }
+  bool empty() const { return blocks_.size() == 0 && std::all_of(pool_.begin(), pool_.end(), [](int v) { return v == 0; }); }
+
+ private:
+  static constexpr std::uint64_t kNoBlock = ~std::uint64_t{0};
+  CellTable blocks_{64};       // block coordinates → place in the pool
+  std::vector<int> pool_;      // the blocks' entries: voxel id + 1, or 0
+  std::uint64_t last_block_ = kNoBlock;
+  int* last_entries_ = nullptr;
+};
+
 /// Reusable buffers of voxelize(): keep one per stream so that a frame's voxel
 /// grid allocates nothing once the buffers have grown to the frames' size.
 struct VoxelScratch {
@@ -265,6 +304,7 @@ struct VoxelScratch {
   /// first of them faults in once for the stream.
   ZeroedTable dense;
   BlockedCellTable first_dense;
+  SparseCellTable sparse;  ///< the hash path's cells (a point's block through the hash table)
   std::size_t dense_frames = 0;  ///< frames voxelized by the dense path
   std::vector<int> dense_used;  ///< the dense path: per voxel id, its dense cell
   std::vector<std::uint64_t> voxel_keys;  ///< the hash path: per voxel id, its key
@@ -288,6 +328,7 @@ struct VoxelScratch {
     if (dense.size() > 0)
       for (const int cell : dense_used) dense.data()[static_cast<std::size_t>(cell)] = 0;
     first_dense.clear();
+    sparse.clear();
     dense_used.clear();
   }
 };
@@ -523,22 +564,22 @@ void fill_grid(VoxelScratch& s, std::size_t m, VoxelAt&& voxel_at, std::size_t p
   for (std::size_t k = 0; k < points; ++k) grid.voxel_of[k] = s.rank[static_cast<std::size_t>(s.point_voxel[k])];
 }
 
-/// The pass of the dense path over the points: each selected point's voxel
-/// id into point_voxel and its index into point_index, the voxels' sums, and
-/// per voxel id its cell index (x fastest) in dense_used; `entry(x, y, z)`
-/// is the table entry (voxel id + 1, or 0) of cell (x, y, z) of the box of
-/// ex × ey × ez cells from `lo`. Returns the points selected, or kGaveUp
-/// when one lies outside the box.
+/// The pass over the points of both paths: each selected point's voxel id
+/// into point_voxel and its index into point_index, the voxels' sums;
+/// `entry(x, y, z)` is the table entry (voxel id + 1, or 0) of cell (x, y, z)
+/// of the box of ex × ey × ez cells from `lo`, `created(x, y, z)` told of
+/// each new voxel's cell in turn. Returns the points selected, or kGaveUp
+/// when one lies outside the box (or is not finite). Takes fewer than 2^24
+/// points (the counts are summed as floats).
 constexpr std::size_t kGaveUp = ~std::size_t{0};
-template <typename Cloud, typename Select, typename Entry>
+template <typename Cloud, typename Select, typename Entry, typename Created>
 std::size_t dense_pass(const Cloud& cloud, std::size_t n, Select&& select, const Eigen::Vector3i& lo, unsigned ex, unsigned ey,
-                       unsigned ez, float leaf, VoxelScratch& s, Entry&& entry) {
+                       unsigned ez, float leaf, VoxelScratch& s, Entry&& entry, Created&& created) {
   if (s.point_voxel.size() < n) s.point_voxel.resize(n);
   if (s.point_index.size() < n) s.point_index.resize(n);
   int* const voxel = s.point_voxel.data();
   int* const index = s.point_index.data();
   const float inv = 1.0f / leaf;
-  s.dense_used.clear();
   s.sums4.clear();
   std::size_t m = 0;
 #if defined(__SSE2__)
@@ -573,14 +614,17 @@ std::size_t dense_pass(const Cloud& cloud, std::size_t n, Select&& select, const
     const unsigned uy = static_cast<unsigned>(_mm_cvtsi128_si32(_mm_shuffle_epi32(u, 1)));
     const unsigned uz = static_cast<unsigned>(_mm_cvtsi128_si32(_mm_shuffle_epi32(u, 2)));
 #else
-    const unsigned ux = static_cast<unsigned>(static_cast<int>(fast_floor(p.x * inv)) - lo.x());
-    const unsigned uy = static_cast<unsigned>(static_cast<int>(fast_floor(p.y * inv)) - lo.y());
-    const unsigned uz = static_cast<unsigned>(static_cast<int>(fast_floor(p.z * inv)) - lo.z());
+    const float fx = p.x * inv, fy = p.y * inv, fz = p.z * inv;
+    constexpr float kFar = float(1 << 30);
+    if (!(std::abs(fx) < kFar && std::abs(fy) < kFar && std::abs(fz) < kFar)) return kGaveUp;
+    const unsigned ux = static_cast<unsigned>(static_cast<int>(fast_floor(fx)) - lo.x());
+    const unsigned uy = static_cast<unsigned>(static_cast<int>(fast_floor(fy)) - lo.y());
+    const unsigned uz = static_cast<unsigned>(static_cast<int>(fast_floor(fz)) - lo.z());
     if (!((ux < ex) & (uy < ey) & (uz < ez))) return kGaveUp;
 #endif
     int& d = entry(ux, uy, uz);
     if (d == 0) {
-      s.dense_used.push_back(static_cast<int>(ux + ex * (uy + ey * uz)));
+      created(ux, uy, uz);
       s.sums4.push_back({0.0f, 0.0f, 0.0f, 0.0f});
       d = static_cast<int>(s.sums4.size());
     }
@@ -620,15 +664,17 @@ bool voxelize_dense(const Cloud& cloud, std::size_t n, Select&& select, const Ce
   const Eigen::Vector3i extent = box.hi - box.lo + Eigen::Vector3i::Ones();
   const unsigned ex = static_cast<unsigned>(extent.x()), ey = static_cast<unsigned>(extent.y()), ez = static_cast<unsigned>(extent.z());
   std::size_t m;
+  s.dense_used.clear();
+  const auto created = [&](unsigned x, unsigned y, unsigned z) { s.dense_used.push_back(static_cast<int>(x + ex * (y + ey * z))); };
   if (s.dense_frames++ == 0) {
     s.first_dense.shape(ex, ey, ez);
     m = dense_pass(cloud, n, select, box.lo, ex, ey, ez, leaf, s,
-                   [&](unsigned x, unsigned y, unsigned z) -> int& { return s.first_dense.at(x, y, z); });
+                   [&](unsigned x, unsigned y, unsigned z) -> int& { return s.first_dense.at(x, y, z); }, created);
   } else {
     s.dense.ensure(std::size_t{ex} * ey * ez);
     int* const table = s.dense.data();
     m = dense_pass(cloud, n, select, box.lo, ex, ey, ez, leaf, s,
-                   [&](unsigned x, unsigned y, unsigned z) -> int& { return table[x + ex * (y + ey * z)]; });
+                   [&](unsigned x, unsigned y, unsigned z) -> int& { return table[x + ex * (y + ey * z)]; }, created);
   }
   if (m == kGaveUp) {
     s.clear_tables();
@@ -679,6 +725,28 @@ void voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, float
   grid.leaf = leaf;
   s.clear_tables();
   if (box && n < (std::size_t{1} << 24) && voxelize_dense(cloud, n, select, *box, leaf, s, grid)) return;
+  if (n < (std::size_t{1} << 24)) {
+    // The cells of ±2^20 voxels around the origin as one box: the same pass
+    // as the dense path's, the cells' blocks found by hash.
+    constexpr int kHalf = 1 << 20;
+    s.voxel_keys.clear();
+    const std::size_t m = dense_pass(
+        cloud, n, select, Eigen::Vector3i::Constant(-kHalf), 2u * kHalf, 2u * kHalf, 2u * kHalf, leaf, s,
+        [&](unsigned x, unsigned y, unsigned z) -> int& { return s.sparse.at(x, y, z); },
+        [&](unsigned x, unsigned y, unsigned z) {
+          s.voxel_keys.push_back(cell_key(static_cast<int>(x) - kHalf, static_cast<int>(y) - kHalf, static_cast<int>(z) - kHalf));
+        });
+    s.clear_tables();
+    if (m == kGaveUp) throw std::invalid_argument("finst::voxelize: a point lies beyond 2^20 voxels from the origin");
+    grid.points.assign(s.point_index.data(), s.point_index.data() + m);
+    const auto order = voxel_order(s);
+    fill_grid(
+        s, order.size(), [&](std::size_t r) { return std::pair<int, Eigen::Vector3i>(order[r].second, cell_of_key(order[r].first)); },
+        m, grid);
+    return;
+  }
+  // More points than the float counts take: one probe of the hash table of
+  // cells per point that is not in either of the last two voxels.
   const float inv = 1.0f / leaf;
   constexpr float kLimit = 1 << 20;
   constexpr std::uint64_t kNone = ~std::uint64_t{0};
