@@ -152,7 +152,7 @@ void PcdReader::read(const fs::path& path, Frame<PointT>& frame) {
   }
   bool finite = true;
   const auto finish = [&](std::size_t i, PointT& p) {
-    finite &= std::isfinite(p.x) & std::isfinite(p.y) & std::isfinite(p.z);
+    finite = finite && std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
     if constexpr (pcl::traits::has_color_v<PointT>) {
       std::uint32_t rgba = none;
       if (vc) {
