@@ -236,33 +236,44 @@ TEST(VoxelGrid, APointOutsideTheDenseBoxTakesTheHashPath) {
 
 // The hash path (cells' blocks found by hash): brute force's grid for points
 // spread over the whole key range, both signs, in image order and shuffled,
-// runs that cross block edges back and forth; a point past 2^20 cells is
-// refused and leaves the scratch as it found it.
+// runs that cross block edges back and forth, and points scattered over more
+// blocks than the table holds (the per-point hash loop then, the table's
+// memory bounded); a point past 2^20 cells is refused and leaves the scratch
+// as it found it.
 TEST(VoxelGrid, TheHashPathIsBruteForceAtAnyScaleAndRefusesTheFar) {
   finst::Rng rng(31);
-  Cloud wide;
-  const float far = static_cast<float>((1 << 20) - 16);  // its neighbours below stay inside
-  for (int k = 0; k < 3000; ++k) {
-    const auto coord = [&] { return static_cast<float>(rng.uniform(-1.0, 1.0)) * (rng.chance(0.5) ? far : 40.0f); };
-    const Point p{coord(), coord(), coord(), 1};
-    wide.push_back(p);
-    for (int j = 0; j < 3; ++j)  // its neighbours, across the blocks' edges (16 × 4 × 8 cells) in every axis
-      wide.push_back({p.x + static_cast<float>(rng.uniform(-9, 9)), p.y + static_cast<float>(rng.uniform(-3, 3)),
-                      p.z + static_cast<float>(rng.uniform(-5, 5)), 1});
-  }
+  const auto scattered = [&](int seeds) {
+    Cloud c;
+    const float far = static_cast<float>((1 << 20) - 16);  // its neighbours below stay inside
+    for (int k = 0; k < seeds; ++k) {
+      const auto coord = [&] { return static_cast<float>(rng.uniform(-1.0, 1.0)) * (rng.chance(0.5) ? far : 40.0f); };
+      const Point p{coord(), coord(), coord(), 1};
+      c.push_back(p);
+      for (int j = 0; j < 3; ++j)  // its neighbours, across the blocks' edges (16 × 4 × 8 cells) in every axis
+        c.push_back({p.x + static_cast<float>(rng.uniform(-9, 9)), p.y + static_cast<float>(rng.uniform(-3, 3)),
+                     p.z + static_cast<float>(rng.uniform(-5, 5)), 1});
+    }
+    return c;
+  };
+  const Cloud spread = scattered(300);  // fewer blocks than the table holds
+  const Cloud wide = scattered(3000);   // more
   Cloud image = frame(90, 120, 32);
   Cloud shuffled = image;
   std::shuffle(shuffled.begin(), shuffled.end(), std::mt19937(33));
   const auto finite = [](const Point& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); };
   finst::detail::VoxelScratch scratch;
-  const std::vector<std::pair<const Cloud*, float>> cases = {{&wide, 1.0f}, {&image, 0.01f}, {&shuffled, 0.01f}, {&image, 0.002f}};
+  constexpr std::size_t kMaxEntries = finst::detail::SparseCellTable::kMaxBlocks * finst::detail::SparseCellTable::kBlock;
+  const std::vector<std::pair<const Cloud*, float>> cases = {
+      {&spread, 1.0f}, {&wide, 1.0f}, {&image, 0.01f}, {&shuffled, 0.01f}, {&image, 0.002f}};
   for (const auto& [cloud, leaf] : cases) {
-    SCOPED_TRACE(leaf);
+    SCOPED_TRACE(cloud->size());
     std::vector<int> indices;
     for (std::size_t i = 0; i < cloud->size(); ++i)
       if (finite((*cloud)[i])) indices.push_back(static_cast<int>(i));
     expect_same_grid(finst::voxelize(*cloud, indices, leaf, scratch), brute_force_grid(*cloud, finite, leaf));
     EXPECT_TRUE(scratch.sparse.empty()) << "the table is left empty";
+    EXPECT_GT(scratch.sparse.capacity(), 0u) << "the blocks were used";
+    EXPECT_LE(scratch.sparse.capacity(), kMaxEntries);
   }
   for (const float beyond : {static_cast<float>(1 << 20), -static_cast<float>(1 << 20) - 2.0f, 1e30f}) {
     Cloud bad = image;

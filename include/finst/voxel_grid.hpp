@@ -254,9 +254,14 @@ class BlockedCellTable {
 
 /// The same blocks for a box of any size (cells below 2^21 per axis): the
 /// blocks found through a hash table of their coordinates, which consecutive
-/// look-ups mostly skip (the last block's entries are kept).
+/// look-ups mostly skip (the last block's entries are kept). At most
+/// kMaxBlocks blocks (4 MiB of entries; a frame's central cone takes ~100–160):
+/// a look-up past them sets overflowed() and answers with a spare entry, and
+/// the caller starts again another way — points scattered one per block must
+/// not cost 2 KiB each.
 class SparseCellTable {
  public:
+  static constexpr std::size_t kMaxBlocks = 2048;
   static constexpr int kShiftX = BlockedCellTable::kShiftX, kShiftY = BlockedCellTable::kShiftY,
                        kShiftZ = BlockedCellTable::kShiftZ;
   static constexpr unsigned kMaskX = BlockedCellTable::kMaskX, kMaskY = BlockedCellTable::kMaskY,
@@ -268,8 +273,13 @@ class SparseCellTable {
     const std::uint64_t b = std::uint64_t{x >> kShiftX} | std::uint64_t{y >> kShiftY} << 21 | std::uint64_t{z >> kShiftZ} << 42;
     if (b != last_block_) {
       const int fresh = static_cast<int>(blocks_.size());
+      if (fresh == static_cast<int>(kMaxBlocks) && blocks_.find(b) < 0) {
+        overflowed_ = true;
+        return spare_;
+      }
       const int t = blocks_.insert(b, fresh);
-      if (t == fresh && pool_.size() < (blocks_.size()) * kBlock) pool_.resize(std::max(2 * pool_.size(), 64 * kBlock), 0);
+      if (t == fresh && pool_.size() < (blocks_.size()) * kBlock)
+        pool_.resize(std::min(std::max(2 * pool_.size(), 64 * kBlock), kMaxBlocks * kBlock), 0);
       last_block_ = b;
       last_entries_ = pool_.data() + static_cast<std::size_t>(t) * kBlock;
     }
@@ -280,8 +290,14 @@ class SparseCellTable {
     last_block_ = kNoBlock;
     std::fill(pool_.begin(), pool_.begin() + static_cast<std::ptrdiff_t>(blocks_.size() * kBlock), 0);
     blocks_.clear();
+    overflowed_ = false;
+    spare_ = 0;
   }
   bool empty() const { return blocks_.size() == 0 && std::all_of(pool_.begin(), pool_.end(), [](int v) { return v == 0; }); }
+  /// Whether a look-up since the last clear() found no room.
+  bool overflowed() const { return overflowed_; }
+  /// Entries held, all blocks (bounded by kMaxBlocks · kBlock).
+  std::size_t capacity() const { return pool_.size(); }
 
  private:
   static constexpr std::uint64_t kNoBlock = ~std::uint64_t{0};
@@ -289,6 +305,8 @@ class SparseCellTable {
   std::vector<int> pool_;      // the blocks' entries: voxel id + 1, or 0
   std::uint64_t last_block_ = kNoBlock;
   int* last_entries_ = nullptr;
+  bool overflowed_ = false;
+  int spare_ = 0;  // the entry of every cell past kMaxBlocks
 };
 
 /// Reusable buffers of voxelize(): keep one per stream so that a frame's voxel
@@ -712,7 +730,8 @@ bool voxelize_dense(const Cloud& cloud, std::size_t n, Select&& select, const Ce
 }
 
 /// The voxel grid of the points `cloud[i]` for which `select(i)` holds, i in
-/// [0, n) visited in order, into `grid` (its buffers reused); the core of
+/// [0, n) visited in order (`select` a function of i alone: a pass that gives
+/// up is made again another way), into `grid` (its buffers reused); the core of
 /// voxelize() and voxelize_workspace(). With a `box` that the selected points
 /// lie in, the dense path; otherwise (or when a point falls outside it) one
 /// pass over the points: each point's cell, and its voxel id through the last
@@ -736,17 +755,21 @@ void voxelize_selected(const Cloud& cloud, std::size_t n, Select&& select, float
         [&](unsigned x, unsigned y, unsigned z) {
           s.voxel_keys.push_back(cell_key(static_cast<int>(x) - kHalf, static_cast<int>(y) - kHalf, static_cast<int>(z) - kHalf));
         });
+    const bool scattered = s.sparse.overflowed();
     s.clear_tables();
     if (m == kGaveUp) throw std::invalid_argument("finst::voxelize: a point lies beyond 2^20 voxels from the origin");
-    grid.points.assign(s.point_index.data(), s.point_index.data() + m);
-    const auto order = voxel_order(s);
-    fill_grid(
-        s, order.size(), [&](std::size_t r) { return std::pair<int, Eigen::Vector3i>(order[r].second, cell_of_key(order[r].first)); },
-        m, grid);
-    return;
+    if (!scattered) {
+      grid.points.assign(s.point_index.data(), s.point_index.data() + m);
+      const auto order = voxel_order(s);
+      fill_grid(
+          s, order.size(), [&](std::size_t r) { return std::pair<int, Eigen::Vector3i>(order[r].second, cell_of_key(order[r].first)); },
+          m, grid);
+      return;
+    }
   }
-  // More points than the float counts take: one probe of the hash table of
-  // cells per point that is not in either of the last two voxels.
+  // More points than the float counts take, or points scattered over more
+  // blocks than the table holds: one probe of the hash table of cells per
+  // point that is not in either of the last two voxels.
   const float inv = 1.0f / leaf;
   constexpr float kLimit = 1 << 20;
   constexpr std::uint64_t kNone = ~std::uint64_t{0};
@@ -814,16 +837,11 @@ VoxelGrid voxelize(const Cloud& cloud, const std::vector<int>& indices, float le
   for (std::size_t k = 0; k < indices.size(); ++k)
     if (indices[k] < 0 || static_cast<std::size_t>(indices[k]) >= cloud.size() || (k > 0 && indices[k] <= indices[k - 1]))
       throw std::invalid_argument("finst::voxelize: indices must be ascending, unique and inside the cloud");
-  std::size_t next = 0;
   const std::size_t end = indices.empty() ? 0 : static_cast<std::size_t>(indices.back()) + 1;
+  std::vector<std::uint8_t> chosen(end, 0);  // a function of i alone: a pass may be made twice
+  for (const int i : indices) chosen[static_cast<std::size_t>(i)] = 1;
   VoxelGrid grid;
-  detail::voxelize_selected(
-      cloud, end,
-      [&](std::size_t i) {
-        if (next < indices.size() && static_cast<std::size_t>(indices[next]) == i) return ++next, true;
-        return false;
-      },
-      leaf, scratch, grid);
+  detail::voxelize_selected(cloud, end, [&](std::size_t i) { return chosen[i] != 0; }, leaf, scratch, grid);
   return grid;
 }
 
