@@ -469,19 +469,19 @@ TEST(PcdIo, LzfDecodesEveryCommandAsItsDefinitionSays) {
     const auto in = random_lzf(rng, trial < 100 ? static_cast<std::size_t>(trial) : 1 + rng() % 3000);
     ASSERT_TRUE(lzf_by_definition(in, expected));
     std::vector<std::uint8_t> out(expected.size(), 0xee);
-    ASSERT_TRUE(finst::io::detail::lzf_decompress(in.data(), in.size(), out)) << trial;
+    ASSERT_TRUE(finst::io::detail::lzf_decompress(in.data(), in.size(), out.data(), out.size())) << trial;
     ASSERT_EQ(out, expected) << trial;
     // The wrong output size, and a damaged stream: refused or, where the
     // damage still decodes, decoded exactly as the definition does.
     std::vector<std::uint8_t> other(expected.size() + 1);
-    EXPECT_FALSE(finst::io::detail::lzf_decompress(in.data(), in.size(), other));
+    EXPECT_FALSE(finst::io::detail::lzf_decompress(in.data(), in.size(), other.data(), other.size()));
     if (in.empty()) continue;
     auto damaged = in;
     damaged[rng() % damaged.size()] = static_cast<std::uint8_t>(rng());
     std::vector<std::uint8_t> truth;
     const bool valid = lzf_by_definition(damaged, truth) && truth.size() == expected.size();
     std::vector<std::uint8_t> got(expected.size());
-    ASSERT_EQ(finst::io::detail::lzf_decompress(damaged.data(), damaged.size(), got), valid) << trial;
+    ASSERT_EQ(finst::io::detail::lzf_decompress(damaged.data(), damaged.size(), got.data(), got.size()), valid) << trial;
     if (valid) {
       ASSERT_EQ(got, truth) << trial;
     }

@@ -9,6 +9,8 @@
 // place: the cloud is never copied.
 #pragma once
 
+#include "finst/uninitialized.hpp"
+
 #include <Eigen/Core>
 
 #if defined(__SSE2__)
@@ -140,30 +142,6 @@ class CellTable {
   std::vector<std::size_t> used_;
   int shift_ = 64;
 };
-
-/// An allocator whose resize() leaves new elements of a trivial type
-/// uninitialized: for buffers that are written before they are read, so that
-/// a first frame does not zero (and fault in) memory it then overwrites.
-template <typename T>
-struct UninitializedAllocator : std::allocator<T> {
-  template <typename U>
-  struct rebind {
-    using other = UninitializedAllocator<U>;
-  };
-  UninitializedAllocator() = default;
-  template <typename U>
-  UninitializedAllocator(const UninitializedAllocator<U>&) noexcept {}
-  template <typename U>
-  void construct(U* p) noexcept {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <typename U, typename... Args>
-  void construct(U* p, Args&&... args) {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
-};
-template <typename T>
-using UninitializedVector = std::vector<T, UninitializedAllocator<T>>;
 
 /// A table of ints that are all 0 between uses, taken zeroed from the
 /// allocator (calloc: the system's fresh pages are zero already). Whoever

@@ -257,11 +257,9 @@ bool lzf_checked(const std::uint8_t* ip, const std::uint8_t* const in_end, std::
 
 }  // namespace
 
-bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::vector<std::uint8_t>& out) {
+bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::uint8_t* const base, const std::size_t out_size) {
   const std::uint8_t* ip = in;
   const std::uint8_t* const in_end = in + in_size;
-  std::uint8_t* const base = out.data();
-  const std::size_t out_size = out.size();
   std::uint8_t* op = base;
   // While this much room is left at both ends no command needs a bounds test:
   // one reads at most 33 input bytes (a literal's fixed 32-byte copy from the
@@ -327,7 +325,7 @@ PcdBlob parse_pcd_header(const fs::path& path) {
   return read_header(path, in).blob;
 }
 
-void parse_pcd(const fs::path& path, PcdBlob& out, std::vector<std::uint8_t>& packed) {
+void parse_pcd(const fs::path& path, PcdBlob& out, UninitializedVector<std::uint8_t>& packed) {
   std::error_code ec;
   const std::uint64_t file_size = fs::file_size(path, ec);
   if (ec) fail(path, "cannot read its size: " + ec.message());
@@ -375,8 +373,8 @@ void parse_pcd(const fs::path& path, PcdBlob& out, std::vector<std::uint8_t>& pa
     if (!in && compressed > 0) fail(path, "could not read the compressed point data");
     // binary_compressed stores each field for all points in turn: kept so,
     // the reader takes each value from its field's block.
-    blob.data.resize(uncompressed);  // no fill when the frame before had the size: LZF writes every byte
-    if (!lzf_decompress(packed.data(), packed.size(), blob.data)) fail(path, "corrupt compressed point data");
+    blob.data.resize(uncompressed);  // not filled: LZF writes every byte when it succeeds
+    if (!lzf_decompress(packed.data(), packed.size(), blob.data.data(), blob.data.size())) fail(path, "corrupt compressed point data");
     blob.field_major = true;
     std::uint64_t at = 0;
     for (auto& f : blob.fields) {

@@ -7,12 +7,16 @@
 // first inconsistency as an Error naming the file.
 #pragma once
 
+#include "finst/uninitialized.hpp"
+
 #include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
 
 namespace finst::io::detail {
+
+using finst::detail::UninitializedVector;
 
 struct PcdField {
   std::string name;
@@ -36,7 +40,7 @@ struct PcdBlob {
   std::uint32_t point_step = 0;
   std::string encoding;  ///< ascii, binary, binary_compressed
   bool field_major = false;
-  std::vector<std::uint8_t> data;
+  UninitializedVector<std::uint8_t> data;  ///< every byte written (read, or unpacked) before it is read
 
   const PcdField* field(const std::string& name) const {
     for (const auto& f : fields)
@@ -56,7 +60,7 @@ PcdBlob parse_pcd_header(const std::filesystem::path& path);
 
 /// Parses the whole file into `blob`, reusing the storage of `blob.data` and
 /// of `packed` (the compressed bytes) from the file read before.
-void parse_pcd(const std::filesystem::path& path, PcdBlob& blob, std::vector<std::uint8_t>& packed);
+void parse_pcd(const std::filesystem::path& path, PcdBlob& blob, UninitializedVector<std::uint8_t>& packed);
 
 /// Reads the value at `value` (element `k` of field `f`) as a double.
 double read_value(const std::uint8_t* value, const PcdField& f, std::uint32_t k = 0);
@@ -64,6 +68,6 @@ double read_value(const std::uint8_t* value, const PcdField& f, std::uint32_t k 
 /// LZF decompression (the codec of binary_compressed), bounds-checked.
 /// Returns false on corrupt input or when the output would not be exactly
 /// `out.size()` bytes.
-bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::vector<std::uint8_t>& out);
+bool lzf_decompress(const std::uint8_t* in, std::size_t in_size, std::uint8_t* out, std::size_t out_size);
 
 }  // namespace finst::io::detail

@@ -65,7 +65,7 @@ PcdInfo read_pcd_info(const fs::path& path) { return header_of(path, true); }
 
 struct PcdReader::Buffers {
   detail::PcdBlob blob;
-  std::vector<std::uint8_t> packed;
+  detail::UninitializedVector<std::uint8_t> packed;
 };
 
 PcdReader::PcdReader() : buffers_(std::make_unique<Buffers>()) {}
@@ -77,7 +77,7 @@ namespace {
 
 // Parses `path` into `blob` with read_frame's checks (x y z only when
 // `need_xyz`); its label field, or null.
-const detail::PcdField* parse_checked(const fs::path& path, detail::PcdBlob& blob, std::vector<std::uint8_t>& packed,
+const detail::PcdField* parse_checked(const fs::path& path, detail::PcdBlob& blob, detail::UninitializedVector<std::uint8_t>& packed,
                                       bool need_xyz = true) {
   check_readable_file(path);
   detail::parse_pcd(path, blob, packed);
