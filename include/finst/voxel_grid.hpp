@@ -182,6 +182,8 @@ class BlockedCellTable {
   static constexpr int kShiftX = 4, kShiftY = 2, kShiftZ = 3;
   static constexpr unsigned kMaskX = (1u << kShiftX) - 1, kMaskY = (1u << kShiftY) - 1, kMaskZ = (1u << kShiftZ) - 1;
   static constexpr std::size_t kBlock = std::size_t{1} << (kShiftX + kShiftY + kShiftZ);
+  /// Where cell (x, y, z) lies in its block.
+  static unsigned within_block(unsigned x, unsigned y, unsigned z) { return (x & kMaskX) | (y & kMaskY) << kShiftX | (z & kMaskZ) << (kShiftX + kShiftY); }
   /// Prepares for a box of ex × ey × ez cells.
   void shape(unsigned ex, unsigned ey, unsigned ez) {
     clear();
@@ -205,7 +207,7 @@ class BlockedCellTable {
       last_block_ = b;
       last_entries_ = pool_.data() + static_cast<std::size_t>(t - 1) * kBlock;
     }
-    return last_entries_[(x & kMaskX) | (y & kMaskY) << kShiftX | (z & kMaskZ) << (kShiftX + kShiftY)];
+    return last_entries_[within_block(x, y, z)];
   }
   /// Every entry 0 again.
   void clear() {
@@ -242,8 +244,6 @@ class SparseCellTable {
   static constexpr std::size_t kMaxBlocks = 2048;
   static constexpr int kShiftX = BlockedCellTable::kShiftX, kShiftY = BlockedCellTable::kShiftY,
                        kShiftZ = BlockedCellTable::kShiftZ;
-  static constexpr unsigned kMaskX = BlockedCellTable::kMaskX, kMaskY = BlockedCellTable::kMaskY,
-                            kMaskZ = BlockedCellTable::kMaskZ;
   static constexpr std::size_t kBlock = BlockedCellTable::kBlock;
   /// The entry of cell (x, y, z) (its block taken if new): a reference valid
   /// until the next call.
@@ -261,7 +261,7 @@ class SparseCellTable {
       last_block_ = b;
       last_entries_ = pool_.data() + static_cast<std::size_t>(t) * kBlock;
     }
-    return last_entries_[(x & kMaskX) | (y & kMaskY) << kShiftX | (z & kMaskZ) << (kShiftX + kShiftY)];
+    return last_entries_[BlockedCellTable::within_block(x, y, z)];
   }
   /// Every entry 0 again.
   void clear() {
