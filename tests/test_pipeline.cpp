@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <map>
 #include <set>
 
 namespace {
@@ -191,9 +192,10 @@ pcl::PointCloud<pcl::PointXYZRGBL> uncover_frame(int k, finst::sim::Renderer& re
 
 // The box's track IDs in frames 10–19 (after the board left), and whether
 // every frame gave all of its labelled points one ID.
-std::pair<std::set<std::uint32_t>, bool> uncovered_box_ids(double max_split_growth) {
+std::pair<std::set<std::uint32_t>, bool> uncovered_box_ids(double max_split_growth, double growth_chroma) {
   finst::IndividuatorConfig config;
   config.rectification.max_split_growth = max_split_growth;
+  config.rectification.growth_chroma = growth_chroma;
   finst::Individuator<pcl::PointXYZRGBL> individuator(config);
   finst::sim::Renderer renderer;
   std::set<std::uint32_t> all;
@@ -222,13 +224,63 @@ std::pair<std::set<std::uint32_t>, bool> uncovered_box_ids(double max_split_grow
 TEST(Pipeline, AnUncoveredObjectIsKeptWhole) {
   // The box grew beyond its parent (dKL > max_change_kl) by more than
   // max_split_growth: it is the box seen more, one track.
-  const auto [ids, whole] = uncovered_box_ids(finst::RectificationParams{}.max_split_growth);
+  const double limit = finst::RectificationParams{}.max_split_growth;
+  const auto [ids, whole] = uncovered_box_ids(limit, 0.0);
   EXPECT_TRUE(whole);
   EXPECT_EQ(ids.size(), 1u);
   // Without the growth limit the half-box model explains half of it and the
-  // other half becomes a new object.
-  const auto [ids_off, whole_off] = uncovered_box_ids(1e9);
+  // other half becomes a new object — unless growth is read by colour
+  // (growth_chroma): the uncovered half has the box's colour, more of it.
+  const auto [ids_off, whole_off] = uncovered_box_ids(1e9, 0.0);
   EXPECT_FALSE(whole_off && ids_off.size() == 1);
+  const auto [ids_colour, whole_colour] = uncovered_box_ids(1e9, 20.0);
+  EXPECT_TRUE(whole_colour);
+  EXPECT_EQ(ids_colour.size(), 1u);
+}
+
+// An arm (a skin-coloured capsule, label 2) reaching into view from beyond the
+// workspace, 3 cm further each frame, over a box (label 1) it never touches.
+pcl::PointCloud<pcl::PointXYZRGBL> arm_frame(int k, finst::sim::Renderer& renderer) {
+  finst::sim::Scene scene;
+  scene.primitives.push_back(Primitive::box(V3(-0.15, 0.05, 0.03), Eigen::Matrix3d::Identity(), V3(0.08, 0.06, 0.06), 1, {40, 40, 200}));
+  const V3 tip(0.42 - 0.03 * k, 0.05, 0.12);
+  scene.primitives.push_back(Primitive::capsule(tip, V3(0.9, 0.05, 0.35), 0.035, 2, {224, 172, 135}));
+  return render(scene, 5000 + static_cast<std::uint64_t>(k), renderer);
+}
+
+// The arm's track IDs over the frames, and in how many frames one ID held
+// at least 95 % of its labelled points.
+std::pair<std::set<std::uint32_t>, int> arm_ids(double growth_chroma) {
+  finst::IndividuatorConfig config;
+  config.rectification.growth_chroma = growth_chroma;
+  finst::Individuator<pcl::PointXYZRGBL> individuator(config);
+  finst::sim::Renderer renderer;
+  std::set<std::uint32_t> all;
+  int whole = 0;
+  for (int k = 0; k < 10; ++k) {
+    const auto cloud = arm_frame(k, renderer);
+    const finst::FrameResult r = individuator.process(cloud);
+    std::map<std::uint32_t, std::size_t> count;
+    std::size_t labelled = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if (cloud[i].label == 2 && r.labels[i] != 0) ++count[r.labels[i]], ++labelled;
+    for (const auto& [id, n] : count) all.insert(id);
+    const bool one = std::any_of(count.begin(), count.end(), [&](const auto& c) { return c.second >= 0.95 * labelled; });
+    whole += one;
+  }
+  return {all, whole};
+}
+
+TEST(Pipeline, AnArmEnteringTheViewStaysOneTrackWithGrowthByColour) {
+  // With growth_chroma, what the arm's model does not explain as it reaches
+  // in has its colour: more of it, one track in every frame. Without (the
+  // paper), the growth is split off as new objects.
+  const auto [ids, whole] = arm_ids(20.0);
+  EXPECT_EQ(ids.size(), 1u);
+  EXPECT_EQ(whole, 10);
+  const auto [ids_off, whole_off] = arm_ids(0.0);
+  std::printf("arm entering: %zu tracks with growth by colour, %zu without\n", ids.size(), ids_off.size());
+  EXPECT_GT(ids_off.size(), 1u);
 }
 
 TEST(Pipeline, RectificationMergesAnObjectSplitByOcclusion) {

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <cstddef>
 #include <numeric>
 #include <vector>
@@ -194,6 +196,128 @@ TEST(Workspace, NearBoundaryIsWithinTheMarginOfTheSphereOrTheBoxAndNeverWithoutA
   EXPECT_TRUE(box.near_boundary(Eigen::Vector3f(0.19f, 0, 1), 0.02f));
   EXPECT_TRUE(box.near_boundary(Eigen::Vector3f(0, 0, 0.51f), 0.02f));
   EXPECT_FALSE(box.near_boundary(Eigen::Vector3f(0.17f, 0.17f, 1.47f), 0.02f));
+}
+
+// The cloud of `scene` with colour: part k's points of colour `colours[k]`,
+// each channel scaled by a shade in [0.4, 1] (as light falling at another
+// angle: the chromaticity stays).
+struct ColourPoint {
+  float x, y, z;
+  std::uint8_t r, g, b;
+};
+std::vector<ColourPoint> coloured(const Scene& scene, const std::vector<Eigen::Vector3f>& colours, std::uint64_t seed) {
+  finst::Rng rng(seed);
+  std::vector<ColourPoint> out;
+  for (std::size_t i = 0; i < scene.cloud.size(); ++i) {
+    const Eigen::Vector3f c = colours[static_cast<std::size_t>(scene.label[i])] * static_cast<float>(rng.uniform(0.4, 1.0));
+    const auto u8 = [](float v) { return static_cast<std::uint8_t>(std::lround(v)); };
+    out.push_back(ColourPoint{scene.cloud[i].x, scene.cloud[i].y, scene.cloud[i].z, u8(c.x()), u8(c.y()), u8(c.z())});
+  }
+  return out;
+}
+
+const Eigen::Vector3f kSkin(224, 172, 135), kRed(200, 40, 40);
+
+TEST(ColourSignature, HoldsTheChromaticitiesOfAtLeastItsShareAndIsNearThemWithinTheDistance) {
+  // Chromaticity is (r, g, b) / (r + g + b) · 255: shading does not change it, black has none.
+  EXPECT_TRUE(finst::chromaticity_of_sum(Eigen::Vector4f(200, 100, 0, 1)).isApprox(Eigen::Vector3f(170, 85, 0)));
+  EXPECT_TRUE(finst::chromaticity_of_sum(Eigen::Vector4f(100, 50, 0, 3)).isApprox(Eigen::Vector3f(170, 85, 0)));
+  EXPECT_FALSE(finst::chromaticity_of_sum(Eigen::Vector4f(0, 0, 0, 1)).allFinite());
+  EXPECT_FALSE(finst::chromaticity_of_sum(Eigen::Vector4f::Zero()).allFinite());
+  // 70 points of one colour, 29 of another, 1 of a third: a 2 % share keeps the two.
+  const Eigen::Vector3f one(100, 100, 55), two(20, 200, 35), three(200, 20, 35);
+  std::vector<Eigen::Vector3f> chromas(70, one);
+  chromas.insert(chromas.end(), 29, two);
+  chromas.push_back(three);
+  chromas.push_back(Eigen::Vector3f::Constant(std::nanf("")));  // skipped
+  const auto s = finst::ColourSignature::of(chromas, 0.02);
+  EXPECT_EQ(s.size(), 2u);
+  EXPECT_TRUE(s.near(one, 0.0));
+  EXPECT_TRUE(s.near(two, 0.0));
+  EXPECT_FALSE(s.near(three, 100.0));  // (200, 20) is 180 from (20, 200) and 120 from (100, 100) in (r, g)
+  EXPECT_TRUE(s.near(three, 130.0));
+  // Bins are 8 wide: (100, 100) lies in [96, 104) x [96, 104); (110, 100) is 6 from it.
+  EXPECT_TRUE(s.near(Eigen::Vector3f(110, 100, 45), 6.0));
+  EXPECT_FALSE(s.near(Eigen::Vector3f(110, 100, 45), 5.9));
+  EXPECT_FALSE(s.near(Eigen::Vector3f::Constant(std::nanf("")), 1000.0));
+  EXPECT_FALSE(finst::ColourSignature{}.near(one, 1000.0));
+  EXPECT_TRUE(finst::ColourSignature::of({}, 0.02).empty());
+}
+
+TEST(SplitByFeature, WhatNoModelExplainsIsMoreOfThePartItTouchesWhenOfItsColour) {
+  // The known box and the unknown one touching it, one segment (as above).
+  // With growth_chroma the unknown one, of the known one's colour however
+  // shaded, is more of it (an arm reaching further in); of another colour it
+  // is new — and without colour, or with growth_chroma 0 (the paper), new.
+  const V3 a(0, 0, 1), c(0.10, 0, 0.99);
+  const V3 c_size(0.10, 0.10, 0.06);
+  Scene scene;
+  scene.add(box(a, kSize, 5), 0);
+  scene.add(box(c, c_size, 6), 1);
+  const finst::FrontEndFrame f = frame_of(scene, {{0, 1}});
+  const auto voxel_of_point = f.voxels.voxel_of_points(scene.cloud.size());
+  const auto split = [&](const auto& cloud, double growth_chroma) {
+    finst::FeatureMemory ma;
+    ma.observe_clear(voxel_centroids(box(a, kSize, 7)));
+    finst::RectificationParams params;
+    params.growth_chroma = growth_chroma;
+    std::vector<finst::Individual> out;
+    const auto given = finst::split_by_feature(cloud, f, voxel_of_point, f.segments[0].voxels, f.segments[0].points, {&ma}, params, out);
+    EXPECT_EQ(given, std::vector<bool>{true});
+    return out;
+  };
+  const auto same = split(coloured(scene, {kSkin, kSkin}, 1), 20.0);
+  ASSERT_EQ(same.size(), 1u);
+  EXPECT_GE(of_part(same[0], scene, 0), 0.95 * part_size(scene, 0));
+  EXPECT_GE(of_part(same[0], scene, 1), 0.95 * part_size(scene, 1));
+  for (const auto& out : {split(coloured(scene, {kSkin, kRed}, 2), 20.0), split(coloured(scene, {kSkin, kSkin}, 3), 0.0),
+                          split(scene.cloud, 20.0)}) {
+    ASSERT_EQ(out.size(), 2u);
+    EXPECT_EQ(out[1].rectified, finst::Rectified::none);
+    EXPECT_GE(of_part(out[1], scene, 1), 0.85 * part_size(scene, 1));
+  }
+}
+
+TEST(Rectifier, ABoxOfAnotherColourInAMatchedSegmentIsAnObjectOfItsOwn) {
+  // Frame 1: an arm (a long skin-coloured box), one object. Frame 2: a small
+  // red box nobody saw before touches its end, one segment with it, matched
+  // to the arm alone. The arm's Gaussian barely changes (dKL below
+  // max_change_kl), so by location and shape the arm takes the box in — a box
+  // grasped by a hand becoming the hand. With growth_chroma the red voxels,
+  // of a colour the arm never had, are an object of their own.
+  const V3 arm(0, 0, 1), arm_size(0.30, 0.06, 0.06), small(0.17, 0, 1.0), small_size(0.04, 0.04, 0.04);
+  Scene first, second;
+  first.add(box(arm, arm_size, 11), 0);
+  second.add(box(arm, arm_size, 12), 0);
+  second.add(box(small, small_size, 13, {1, 2, 3, 4}), 1);
+  const auto run = [&](double growth_chroma) {
+    finst::RectificationParams params;
+    params.growth_chroma = growth_chroma;
+    params.join_fragments = false;
+    finst::Rectifier rectifier(params);
+    finst::FrontEndFrame f1 = frame_of(first, {{0}});
+    const auto before = f1.segments[0].gaussian;
+    auto one = rectifier.rectify(coloured(first, {kSkin}, 4), f1);
+    EXPECT_EQ(one.size(), 1u);
+    rectifier.remember(one);
+    finst::FrontEndFrame f2 = frame_of(second, {{0, 1}});
+    EXPECT_LE(finst::kl_divergence(f2.segments[0].gaussian, before), params.max_change_kl);
+    finst::GraphDecision d;
+    auto out = rectifier.rectify(coloured(second, {kSkin, kRed}, 5), f2, &d);
+    EXPECT_EQ(d.clear, 1);  // matched one-to-one with the arm
+    return out;
+  };
+  const auto with = run(20.0);
+  ASSERT_EQ(with.size(), 2u);
+  EXPECT_GE(of_part(with[0], second, 0), 0.95 * part_size(second, 0));
+  EXPECT_GE(of_part(with[0], second, 0), 0.97 * with[0].points.size());
+  EXPECT_EQ(with[1].rectified, finst::Rectified::none);
+  EXPECT_GE(of_part(with[1], second, 1), 0.8 * part_size(second, 1));
+  // The voxels of the contact hold both, their colour a mix of the two: the box's.
+  EXPECT_GE(of_part(with[1], second, 1), 0.85 * with[1].points.size());
+  const auto without = run(0.0);
+  ASSERT_EQ(without.size(), 1u);  // the arm took the box in
+  EXPECT_EQ(of_part(without[0], second, 1), part_size(second, 1));
 }
 
 TEST(SplitByFeature, LeftoverVoxelsJoinTheNearestPartWithinTheTolerance) {

@@ -7,6 +7,7 @@
 // (O*_{k−1} of the paper, with their feature memories).
 #pragma once
 
+#include "finst/colour_signature.hpp"
 #include "finst/gaussian.hpp"
 #include "finst/location_front_end.hpp"
 #include "finst/rectification/feature_memory.hpp"
@@ -38,19 +39,20 @@ struct Individual {
   std::vector<int> points;  ///< input indices, ascending
   Rectified rectified = Rectified::none;
   FeatureMemory memory;     ///< what the next frame knows of it
+  ColourSignature colour;   ///< its points' colours (rectification.growth_chroma only)
 };
 
 /// A segment as a clear individual: its voxels are the memory it leaves.
 inline Individual clear_individual(const FrontEndFrame& f, Segment& s, Rectified how, FeatureMemory memory) {
   memory.observe_clear(f.voxels.centroids_of(s.voxels));
-  return Individual{std::move(s.gaussian), std::move(s.points), how, std::move(memory)};
+  return Individual{std::move(s.gaussian), std::move(s.points), how, std::move(memory), {}};
 }
 
 /// The segments of a frame as they are (location only).
 inline std::vector<Individual> as_individuals(FrontEndFrame& f) {
   std::vector<Individual> out;
   out.reserve(f.segments.size());
-  for (auto& s : f.segments) out.push_back(Individual{std::move(s.gaussian), std::move(s.points), Rectified::none, {}});
+  for (auto& s : f.segments) out.push_back(Individual{std::move(s.gaussian), std::move(s.points), Rectified::none, {}, {}});
   return out;
 }
 
@@ -75,6 +77,7 @@ struct RememberedObject {
   int unseen = 0;          ///< frames since it was last an object of a frame
   bool taken = false;      ///< this frame made an object of it
   std::size_t points = 0;  ///< input points it had then
+  ColourSignature colour;  ///< its points' colours then (rectification.growth_chroma only)
 };
 
 /// The true objects of the last frame, and those of earlier frames not seen
@@ -92,10 +95,10 @@ class ObjectMemory {
   void remember(std::vector<Individual>& individuals, int keep_unobserved) {
     std::vector<RememberedObject> next;
     next.reserve(individuals.size() + objects_.size());
-    for (auto& o : individuals) next.push_back(RememberedObject{o.gaussian, std::move(o.memory), 0, false, o.points.size()});
+    for (auto& o : individuals) next.push_back(RememberedObject{o.gaussian, std::move(o.memory), 0, false, o.points.size(), o.colour});
     for (auto& old : objects_)
       if (!old.taken && old.unseen + 1 <= keep_unobserved)
-        next.push_back(RememberedObject{std::move(old.gaussian), std::move(old.memory), old.unseen + 1, false, old.points});
+        next.push_back(RememberedObject{std::move(old.gaussian), std::move(old.memory), old.unseen + 1, false, old.points, old.colour});
     objects_ = std::move(next);
   }
   void clear() { objects_.clear(); }

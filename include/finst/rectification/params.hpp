@@ -66,6 +66,22 @@ struct RectificationParams {
   /// with it not scored lowers it from 0.85 to 0.73 (seed 3: the one hand
   /// model takes in the box it grasps); off until both readings gain.
   double edge_margin = 0.0;
+  /// Outlier voxels of a split whose colour — chromaticity (r, g, b)/(r+g+b)
+  /// scaled to 0–255, which shading does not change — is within this of a
+  /// part they touch are more of that part (an arm reaching further into
+  /// view, a hand turning its fingers to the camera), not a new object.
+  /// And a candidate matched to one object that holds a cluster (of
+  /// min_new_voxels) of voxels farther than this from every colour the
+  /// object had (ColourSignature) holds something else — a box in the hand —
+  /// which is new. Clouds with colour only. 0: off (the paper: every cluster
+  /// no model explains is new, and a matched candidate is one object).
+  /// Measured (docs/results.md, "Growth by colour"), 20: the hand one track
+  /// instead of four to six; training seeds 1-3 with the hand scored
+  /// unstacking 0.48 -> 0.87, occluding 0.82 -> 0.95, with it not scored no
+  /// scenario lower; but held-out seeds 81-84 with the hand not scored
+  /// unstacking 0.75 -> 0.73 (seed 82: fingers touching a pile the front end
+  /// never saw apart merge into it). Off until both readings gain.
+  double growth_chroma = 0.0;
   int min_new_voxels = 30;  ///< outlier voxels form a new candidate from this many (per cluster) …
   double inside_mahalanobis = 0.0;  ///< … when their mean lies farther than this from every part's Gaussian (0: always)
   void validate() const {
@@ -85,6 +101,8 @@ struct RectificationParams {
       throw std::invalid_argument("finst::RectificationParams: contain_mahalanobis must be finite and >= 0");
     if (!(edge_margin >= 0) || !std::isfinite(edge_margin))
       throw std::invalid_argument("finst::RectificationParams: edge_margin must be finite and >= 0");
+    if (!(growth_chroma >= 0) || !std::isfinite(growth_chroma))
+      throw std::invalid_argument("finst::RectificationParams: growth_chroma must be finite and >= 0");
     if (min_new_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_new_voxels must be >= 1");
   }
 };

@@ -18,6 +18,8 @@
 #include "finst/sensor.hpp"
 
 #include <algorithm>
+#include <optional>
+#include <type_traits>
 #include <vector>
 
 namespace finst {
@@ -81,6 +83,8 @@ class Rectifier {
     }
     for (std::size_t p = 0; p < a.separated.size(); ++p)
       if (!a.separated[p].empty()) merge_separated(f, a, p, out);
+    if (params_.growth_chroma > 0)
+      for (auto& o : out) o.colour = colour_signature_of(cloud, o.points);
     return out;
   }
 
@@ -124,9 +128,14 @@ class Rectifier {
   // it is split by the parent's features, and what the parent does not
   // explain is new. One that grew to many times its parent's points is the
   // parent seen more (uncovered), not split by a model of the sliver it was.
+  //
+  // With growth_chroma, a candidate holding a cluster of voxels (at least
+  // min_new_voxels) of colours its parent did not have holds something else
+  // (a box in the hand): those clusters are new, the rest is the parent.
   template <typename Cloud>
   void matched(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, Segment& s, RememberedObject& parent,
                std::vector<Individual>& out) const {
+    if (params_.growth_chroma > 0 && !parent.colour.empty() && split_off_other_colours(cloud, f, voxel_of_point, s, parent, out)) return;
     if (kl_divergence(s.gaussian, parent.gaussian) > params_.max_change_kl &&
         static_cast<double>(s.points.size()) <= params_.max_split_growth * static_cast<double>(parent.points) &&
         !parent.memory.clear_points.empty()) {
@@ -135,6 +144,72 @@ class Rectifier {
     }
     parent.taken = true;
     out.push_back(clear_individual(f, s, Rectified::none, std::move(parent.memory)));
+  }
+
+  // The per-point colour signature of `points` of `cloud` (empty without colour).
+  template <typename Cloud>
+  static ColourSignature colour_signature_of(const Cloud& cloud, const std::vector<int>& points) {
+    using Point = std::decay_t<decltype(cloud[0])>;
+    if constexpr (!detail::has_rgb_v<Point>) {
+      return {};
+    } else {
+      std::vector<Eigen::Vector3f> chromas;
+      chromas.reserve(points.size());
+      for (const int i : points) {
+        const auto& q = cloud[static_cast<std::size_t>(i)];
+        chromas.push_back(chromaticity_of_sum(Eigen::Vector4f(static_cast<float>(q.r), static_cast<float>(q.g), static_cast<float>(q.b), 1.0f)));
+      }
+      return ColourSignature::of(chromas, kSignatureShare);
+    }
+  }
+  static constexpr double kSignatureShare = 0.02;  // a colour of the signature: at least 2 % of the points
+
+  // Candidate `s` matched to `parent`: its voxels of colours farther than
+  // growth_chroma from every colour of the parent, in clusters of at least
+  // min_new_voxels, are new individuals, the rest is the parent's (split).
+  // False, and nothing appended, when there is no such cluster.
+  template <typename Cloud>
+  bool split_off_other_colours(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, Segment& s,
+                               RememberedObject& parent, std::vector<Individual>& out) const {
+    const std::vector<Eigen::Vector4f> colour = detail::voxel_colour_sums(cloud, voxel_of_point, f.voxels, s.voxels, s.points);
+    if (colour.empty()) return false;
+    std::vector<Eigen::Vector3f> other_pts;
+    std::vector<int> other_voxels;
+    for (std::size_t k = 0; k < s.voxels.size(); ++k) {
+      const Eigen::Vector3f ch = chromaticity_of_sum(colour[k]);
+      if (ch.allFinite() && !parent.colour.near(ch, params_.growth_chroma)) {
+        other_pts.push_back(f.voxels.centroids[static_cast<std::size_t>(s.voxels[k])]);
+        other_voxels.push_back(s.voxels[k]);
+      }
+    }
+    if (other_pts.size() < static_cast<std::size_t>(params_.min_new_voxels)) return false;
+    ClusteringParams cp = f.clustering;
+    cp.min_size = params_.min_new_voxels;
+    const Clusters others = euclidean_clusters(other_pts, cp);
+    if (others.clusters.empty()) return false;
+    // Voxel → part: 0 the parent, 1 + c cluster c.
+    std::vector<int> part_of_voxel(f.voxels.size(), -1);
+    for (const int v : s.voxels) part_of_voxel[static_cast<std::size_t>(v)] = 0;
+    std::vector<std::vector<Eigen::Vector3f>> part_pts(1 + others.clusters.size());
+    for (std::size_t c = 0; c < others.clusters.size(); ++c)
+      for (const int k : others.clusters[c]) part_of_voxel[static_cast<std::size_t>(other_voxels[static_cast<std::size_t>(k)])] = static_cast<int>(1 + c);
+    for (const int v : s.voxels) part_pts[static_cast<std::size_t>(part_of_voxel[static_cast<std::size_t>(v)])].push_back(f.voxels.centroids[static_cast<std::size_t>(v)]);
+    std::vector<std::optional<Gaussian<double, 3>>> g(part_pts.size());
+    for (std::size_t q = 0; q < part_pts.size(); ++q)
+      if (!part_pts[q].empty()) g[q] = detail::voxel_gaussian(part_pts[q], f.voxels.leaf);
+    auto part_points = detail::points_of_parts(cloud, voxel_of_point, s.voxels, s.points, part_of_voxel, g);
+    for (std::size_t q = 0; q < part_pts.size(); ++q) {
+      if (!g[q] || part_points[q].empty()) continue;
+      if (q == 0) {
+        parent.taken = true;
+        out.push_back(Individual{std::move(*g[q]), std::move(part_points[q]), Rectified::split, std::move(parent.memory), {}});
+      } else {
+        FeatureMemory m;
+        m.observe_clear(part_pts[q]);
+        out.push_back(Individual{std::move(*g[q]), std::move(part_points[q]), Rectified::none, std::move(m), {}});
+      }
+    }
+    return true;
   }
 
   // A falsely separated object `p`: one object of all its children, with the
@@ -158,7 +233,7 @@ class Rectifier {
     parent.taken = true;
     if (kl_divergence(whole, parent.gaussian) <= params_.max_change_kl) {
       // The parts of an occluded object are not a clear view of it: its model stays.
-      out.push_back(Individual{std::move(whole), std::move(points), Rectified::merged, std::move(parent.memory)});
+      out.push_back(Individual{std::move(whole), std::move(points), Rectified::merged, std::move(parent.memory), {}});
       return;
     }
     int heir = children.front();

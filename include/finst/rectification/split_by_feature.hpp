@@ -9,6 +9,7 @@
 // densest there.
 #pragma once
 
+#include "finst/colour_signature.hpp"
 #include "finst/euclidean_clustering.hpp"
 #include "finst/location_front_end.hpp"
 #include "finst/rectification/individual.hpp"
@@ -19,6 +20,7 @@
 #include <algorithm>
 #include <limits>
 #include <optional>
+#include <type_traits>
 #include <vector>
 
 namespace finst {
@@ -65,27 +67,94 @@ inline std::size_t attach_leftovers(const VoxelGrid& grid, const std::vector<int
   return joins.size();
 }
 
+/// Per voxel of `voxels`, the sum of its input points' colours (r, g, b) and
+/// their count in w: the points of `points` (a segment's) whose voxel is one
+/// of them. Empty for a cloud without colour.
+template <typename Cloud>
+std::vector<Eigen::Vector4f> voxel_colour_sums(const Cloud& cloud, const std::vector<int>& voxel_of_point, const VoxelGrid& grid,
+                                               const std::vector<int>& voxels, const std::vector<int>& points) {
+  using Point = std::decay_t<decltype(cloud[0])>;
+  if constexpr (!has_rgb_v<Point>) {
+    return {};
+  } else {
+    std::vector<int> at(grid.size(), -1);
+    for (std::size_t k = 0; k < voxels.size(); ++k) at[static_cast<std::size_t>(voxels[k])] = static_cast<int>(k);
+    std::vector<Eigen::Vector4f> sums(voxels.size(), Eigen::Vector4f::Zero());
+    for (const int i : points) {
+      const int v = voxel_of_point[static_cast<std::size_t>(i)];
+      const int k = v >= 0 ? at[static_cast<std::size_t>(v)] : -1;
+      if (k < 0) continue;
+      const auto& q = cloud[static_cast<std::size_t>(i)];
+      sums[static_cast<std::size_t>(k)] += Eigen::Vector4f(static_cast<float>(q.r), static_cast<float>(q.g), static_cast<float>(q.b), 1.0f);
+    }
+    return sums;
+  }
+}
+
+/// Whether the outlier cluster `cluster` (positions in `voxels`) has the
+/// colour of a part it touches (a labelled voxel within the clustering
+/// tolerance): more of that object seen (an arm reaching further in, fingers
+/// turned to the camera), not a new one. `colour`: per voxel of `voxels` its
+/// colour sum (voxel_colour_sums).
+inline bool grows_a_touching_part(const FrontEndFrame& f, const std::vector<int>& voxels, const std::vector<int>& cluster_voxels,
+                                  const std::vector<Eigen::Vector4f>& colour, const std::vector<int>& part_of_voxel, std::size_t parts,
+                                  const VoxelNeighbours& labelled, const std::vector<Eigen::Vector3f>& part_chroma, double max_chroma) {
+  Eigen::Vector4f sum = Eigen::Vector4f::Zero();
+  for (const int k : cluster_voxels) sum += colour[static_cast<std::size_t>(k)];
+  const Eigen::Vector3f chroma = chromaticity_of_sum(sum);
+  if (!chroma.allFinite()) return false;
+  const int reach = cells_within(f.clustering.tolerance, f.voxels.leaf);
+  const float tol2 = f.clustering.tolerance * f.clustering.tolerance;
+  std::vector<char> touched(parts, 0);
+  for (const int k : cluster_voxels) {
+    const int v = voxels[static_cast<std::size_t>(k)];
+    const Eigen::Vector3f& x = f.voxels.centroids[static_cast<std::size_t>(v)];
+    labelled.for_each_neighbour(f.voxels.cells[static_cast<std::size_t>(v)], reach, [&](int u) {
+      if ((f.voxels.centroids[static_cast<std::size_t>(u)] - x).squaredNorm() <= tol2)
+        touched[static_cast<std::size_t>(part_of_voxel[static_cast<std::size_t>(u)])] = 1;
+    });
+  }
+  for (std::size_t q = 0; q < parts; ++q)
+    if (touched[q] && part_chroma[q].allFinite() && (part_chroma[q] - chroma).norm() <= max_chroma) return true;
+  return false;
+}
+
 /// Outlier voxels (label −1 of `voxels`): their clusters at the frame's
 /// clustering tolerance of at least min_new_voxels, whose mean lies outside
-/// every part's Gaussian by inside_mahalanobis, and that do not reach the
+/// every part's Gaussian by inside_mahalanobis, that do not reach the
 /// workspace's boundary (within edge_margin: more of something reaching in
-/// from outside, the arm entering, which joins the part it touches), become
-/// new parts numbered from `parts` in `part_of_voxel`. Returns their voxels'
-/// centroids.
+/// from outside, the arm entering, which joins the part it touches) and are
+/// not of the colour of a part they touch (within growth_chroma, where
+/// `colour` is not empty: more of that part), become new parts numbered from
+/// `parts` in `part_of_voxel`. Returns their voxels' centroids.
 inline std::vector<std::vector<Eigen::Vector3f>> new_parts_of_outliers(
     const FrontEndFrame& f, const std::vector<int>& voxels, const std::vector<Eigen::Vector3f>& pts, const std::vector<int>& label,
     const std::vector<std::optional<Gaussian<double, 3>>>& part_gaussian, const RectificationParams& params,
-    std::vector<int>& part_of_voxel) {
+    const std::vector<Eigen::Vector4f>& colour, std::vector<int>& part_of_voxel) {
   std::vector<Eigen::Vector3f> outlier_pts;
-  std::vector<int> outlier_voxels;
+  std::vector<int> outlier_voxels, outlier_at;  // voxel, position in `voxels`
   for (std::size_t k = 0; k < voxels.size(); ++k)
-    if (label[k] < 0) outlier_pts.push_back(pts[k]), outlier_voxels.push_back(voxels[k]);
+    if (label[k] < 0) outlier_pts.push_back(pts[k]), outlier_voxels.push_back(voxels[k]), outlier_at.push_back(static_cast<int>(k));
   ClusteringParams cp = f.clustering;
   cp.min_size = 1;
   const Clusters outliers = euclidean_clusters(outlier_pts, cp);
   const std::size_t parts = part_gaussian.size();
   std::vector<std::vector<Eigen::Vector3f>> out;
   const double inside2 = params.inside_mahalanobis * params.inside_mahalanobis;
+  // The parts' colours and a neighbour index of their voxels, for the colour test.
+  const bool by_colour = params.growth_chroma > 0 && !colour.empty() && parts > 0;
+  std::vector<Eigen::Vector3f> part_chroma;
+  std::optional<VoxelNeighbours> labelled;
+  if (by_colour) {
+    std::vector<Eigen::Vector4f> sums(parts, Eigen::Vector4f::Zero());
+    for (std::size_t k = 0; k < voxels.size(); ++k)
+      if (label[k] >= 0) sums[static_cast<std::size_t>(label[k])] += colour[k];
+    for (const auto& s : sums) part_chroma.push_back(chromaticity_of_sum(s));
+    labelled.emplace(f.voxels, voxels, [&](std::size_t v) {
+      const int q = part_of_voxel[v];
+      return q >= 0 && q < static_cast<int>(parts);
+    });
+  }
   for (const auto& cluster : outliers.clusters) {
     if (cluster.size() < static_cast<std::size_t>(params.min_new_voxels)) continue;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -100,6 +169,12 @@ inline std::vector<std::vector<Eigen::Vector3f>> new_parts_of_outliers(
         return f.workspace.near_boundary(outlier_pts[static_cast<std::size_t>(k)], margin);
       });
       if (at_edge) continue;
+    }
+    if (by_colour) {
+      std::vector<int> cluster_voxels;  // positions in `voxels`
+      for (const int k : cluster) cluster_voxels.push_back(outlier_at[static_cast<std::size_t>(k)]);
+      if (grows_a_touching_part(f, voxels, cluster_voxels, colour, part_of_voxel, parts, *labelled, part_chroma, params.growth_chroma))
+        continue;
     }
     out.emplace_back();
     for (const int k : cluster) {
@@ -176,7 +251,9 @@ std::vector<bool> split_by_feature(const Cloud& cloud, const FrontEndFrame& f, c
   std::vector<std::optional<Gaussian<double, 3>>> part_gaussian(parts);
   for (std::size_t q = 0; q < parts; ++q)
     if (!part_pts[q].empty()) part_gaussian[q] = detail::voxel_gaussian(part_pts[q], leaf);
-  const auto new_pts = detail::new_parts_of_outliers(f, voxels, pts, label, part_gaussian, params, part_of_voxel);
+  const std::vector<Eigen::Vector4f> colour =
+      params.growth_chroma > 0 ? detail::voxel_colour_sums(cloud, voxel_of_point, f.voxels, voxels, points) : std::vector<Eigen::Vector4f>{};
+  const auto new_pts = detail::new_parts_of_outliers(f, voxels, pts, label, part_gaussian, params, colour, part_of_voxel);
   while (detail::attach_leftovers(f.voxels, voxels, f.clustering.tolerance, part_of_voxel, part_pts, parts) > 0) {
   }
   const std::size_t total = parts + new_pts.size();
@@ -189,12 +266,12 @@ std::vector<bool> split_by_feature(const Cloud& cloud, const FrontEndFrame& f, c
   for (std::size_t q = 0; q < total; ++q) {
     if (!g[q] || part_points[q].empty()) continue;  // occluded here
     if (q < parts) {
-      out.push_back(Individual{std::move(*g[q]), std::move(part_points[q]), Rectified::split, std::move(*memories[q])});
+      out.push_back(Individual{std::move(*g[q]), std::move(part_points[q]), Rectified::split, std::move(*memories[q]), {}});
       given[q] = true;
     } else {
       FeatureMemory m;
       m.observe_clear(new_pts[q - parts]);
-      out.push_back(Individual{std::move(*g[q]), std::move(part_points[q]), Rectified::none, std::move(m)});
+      out.push_back(Individual{std::move(*g[q]), std::move(part_points[q]), Rectified::none, std::move(m), {}});
     }
   }
   return given;
