@@ -148,16 +148,23 @@ TEST(SplitByFeature, WhatNoModelExplainsIsANewCandidateAndAnAbsentObjectIsOcclud
   EXPECT_FALSE(out[1].memory.clear_points.empty());  // learnt from its voxels
 }
 
+// The known box (part 0) at `kKnown` and touching it a larger box nobody has
+// seen (part 1), as in the test above.
+const V3 kKnown(0, 0, 1);
+Scene known_and_unknown_box() {
+  Scene scene;
+  scene.add(box(kKnown, kSize, 5), 0);
+  scene.add(box(V3(0.10, 0, 0.99), V3(0.10, 0.10, 0.06), 6), 1);
+  return scene;
+}
+
 TEST(SplitByFeature, WhatNoModelExplainsAtTheWorkspaceBoundaryIsMoreOfThePartItTouches) {
   // The scene above, cropped by a sphere whose surface passes through the
   // unknown box's far face (x = 0.15): something reaching in from outside, as
   // an arm entering. With edge_margin it joins the known box's part; without
   // (the default, the paper) it is new.
-  const V3 a(0, 0, 1), c(0.10, 0, 0.99);
-  const V3 c_size(0.10, 0.10, 0.06);
-  Scene scene;
-  scene.add(box(a, kSize, 5), 0);
-  scene.add(box(c, c_size, 6), 1);
+  const V3& a = kKnown;
+  const Scene scene = known_and_unknown_box();
   finst::FrontEndFrame f = frame_of(scene, {{0, 1}});
   f.workspace.centre = Eigen::Vector3f(-0.30f, 0, 0.99f);
   f.workspace.radius = 0.45f;
@@ -249,11 +256,8 @@ TEST(SplitByFeature, WhatNoModelExplainsIsMoreOfThePartItTouchesWhenOfItsColour)
   // With growth_chroma the unknown one, of the known one's colour however
   // shaded, is more of it (an arm reaching further in); of another colour it
   // is new — and without colour, or with growth_chroma 0 (the paper), new.
-  const V3 a(0, 0, 1), c(0.10, 0, 0.99);
-  const V3 c_size(0.10, 0.10, 0.06);
-  Scene scene;
-  scene.add(box(a, kSize, 5), 0);
-  scene.add(box(c, c_size, 6), 1);
+  const V3& a = kKnown;
+  const Scene scene = known_and_unknown_box();
   const finst::FrontEndFrame f = frame_of(scene, {{0, 1}});
   const auto voxel_of_point = f.voxels.voxel_of_points(scene.cloud.size());
   const auto split = [&](const auto& cloud, double growth_chroma) {
