@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstddef>
 #include <numeric>
+#include <utility>
 #include <vector>
 
 namespace {
@@ -223,7 +224,7 @@ std::vector<ColourPoint> coloured(const Scene& scene, const std::vector<Eigen::V
   return out;
 }
 
-const Eigen::Vector3f kSkin(224, 172, 135), kRed(200, 40, 40);
+const Eigen::Vector3f kSkin(224, 172, 135), kRed(200, 40, 40), kBlue(40, 40, 200);
 
 TEST(ColourSignature, HoldsTheChromaticitiesOfAtLeastItsShareAndIsNearThemWithinTheDistance) {
   // Chromaticity is (r, g, b) / (r + g + b) · 255: shading does not change it, black has none.
@@ -282,6 +283,26 @@ TEST(SplitByFeature, WhatNoModelExplainsIsMoreOfThePartItTouchesWhenOfItsColour)
   }
 }
 
+// A fresh Rectifier (growth_chroma as given, no fragments) fed `first` as
+// one segment in colours `c1`, then `second` with segments `segments` in
+// colours `c2`: the individuals of the second frame and what the graph decided.
+std::pair<std::vector<finst::Individual>, finst::GraphDecision> second_frame(const Scene& first, const std::vector<Eigen::Vector3f>& c1,
+                                                                            const Scene& second, const std::vector<std::vector<int>>& segments,
+                                                                            const std::vector<Eigen::Vector3f>& c2, double growth_chroma) {
+  finst::RectificationParams params;
+  params.growth_chroma = growth_chroma;
+  params.join_fragments = false;
+  finst::Rectifier rectifier(params);
+  finst::FrontEndFrame f1 = frame_of(first, {{0}});
+  auto one = rectifier.rectify(coloured(first, c1, 4), f1);
+  EXPECT_EQ(one.size(), 1u);
+  rectifier.remember(one);
+  finst::FrontEndFrame f2 = frame_of(second, segments);
+  finst::GraphDecision d;
+  auto out = rectifier.rectify(coloured(second, c2, 5), f2, &d);
+  return {std::move(out), d};
+}
+
 TEST(Rectifier, ABoxOfAnotherColourInAMatchedSegmentIsAnObjectOfItsOwn) {
   // Frame 1: an arm (a long skin-coloured box), one object. Frame 2: a small
   // red box nobody saw before touches its end, one segment with it, matched
@@ -294,34 +315,61 @@ TEST(Rectifier, ABoxOfAnotherColourInAMatchedSegmentIsAnObjectOfItsOwn) {
   first.add(box(arm, arm_size, 11), 0);
   second.add(box(arm, arm_size, 12), 0);
   second.add(box(small, small_size, 13, {1, 2, 3, 4}), 1);
+  // The premise: by location and shape the arm did not change.
+  EXPECT_LE(finst::kl_divergence(frame_of(second, {{0, 1}}).segments[0].gaussian, frame_of(first, {{0}}).segments[0].gaussian),
+            finst::RectificationParams{}.max_change_kl);
   const auto run = [&](double growth_chroma) {
-    finst::RectificationParams params;
-    params.growth_chroma = growth_chroma;
-    params.join_fragments = false;
-    finst::Rectifier rectifier(params);
-    finst::FrontEndFrame f1 = frame_of(first, {{0}});
-    const auto before = f1.segments[0].gaussian;
-    auto one = rectifier.rectify(coloured(first, {kSkin}, 4), f1);
-    EXPECT_EQ(one.size(), 1u);
-    rectifier.remember(one);
-    finst::FrontEndFrame f2 = frame_of(second, {{0, 1}});
-    EXPECT_LE(finst::kl_divergence(f2.segments[0].gaussian, before), params.max_change_kl);
-    finst::GraphDecision d;
-    auto out = rectifier.rectify(coloured(second, {kSkin, kRed}, 5), f2, &d);
+    auto [out, d] = second_frame(first, {kSkin}, second, {{0, 1}}, {kSkin, kRed}, growth_chroma);
     EXPECT_EQ(d.clear, 1);  // matched one-to-one with the arm
     return out;
   };
   const auto with = run(20.0);
   ASSERT_EQ(with.size(), 2u);
-  EXPECT_GE(of_part(with[0], second, 0), 0.95 * part_size(second, 0));
-  EXPECT_GE(of_part(with[0], second, 0), 0.97 * with[0].points.size());
-  EXPECT_EQ(with[1].rectified, finst::Rectified::none);
-  EXPECT_GE(of_part(with[1], second, 1), 0.8 * part_size(second, 1));
+  const auto& arm_object = with[0].rectified == finst::Rectified::split ? with[0] : with[1];
+  const auto& box_object = with[0].rectified == finst::Rectified::split ? with[1] : with[0];
+  EXPECT_EQ(arm_object.rectified, finst::Rectified::split);
+  EXPECT_GE(of_part(arm_object, second, 0), 0.95 * part_size(second, 0));
+  EXPECT_GE(of_part(arm_object, second, 0), 0.97 * arm_object.points.size());
+  EXPECT_EQ(box_object.rectified, finst::Rectified::none);
+  EXPECT_GE(of_part(box_object, second, 1), 0.8 * part_size(second, 1));
   // The voxels of the contact hold both, their colour a mix of the two: the box's.
-  EXPECT_GE(of_part(with[1], second, 1), 0.85 * with[1].points.size());
+  EXPECT_GE(of_part(box_object, second, 1), 0.85 * box_object.points.size());
   const auto without = run(0.0);
   ASSERT_EQ(without.size(), 1u);  // the arm took the box in
   EXPECT_EQ(of_part(without[0], second, 1), part_size(second, 1));
+}
+
+TEST(Rectifier, FingersOfAnotherColourOnAPartOfAnObjectSeenApartAreNotMergedIntoIt) {
+  // Frame 1: a long blue box, one object. Frame 2: it is seen as two
+  // segments (something cut a 3 cm strip out of view), the ambiguity
+  // graph's falsely separated parts of it; on the right one rest skin-coloured
+  // fingers (a small box touching its top), in that segment. Merged back
+  // by location alone, the fingers become the box's; with growth_chroma their
+  // voxels, of no colour the box had, are an object of their own.
+  const V3 size(0.30, 0.06, 0.06), half(0.135, 0.06, 0.06);
+  Scene first, second;
+  first.add(box(V3(0, 0, 1), size, 21), 0);
+  second.add(box(V3(-0.0825, 0, 1), half, 22), 0);
+  second.add(box(V3(0.0825, 0, 1), half, 23), 1);
+  second.add(box(V3(0.09, 0, 0.95), V3(0.06, 0.05, 0.04), 24, {0, 1, 2, 3, 4}), 2);
+  const auto run = [&](double growth_chroma) {
+    auto [out, d] = second_frame(first, {kBlue}, second, {{0}, {1, 2}}, {kBlue, kBlue, kSkin}, growth_chroma);
+    EXPECT_EQ(d.falsely_separated, 1);
+    EXPECT_EQ(d.separated_parts, 2);
+    return out;
+  };
+  const auto with = run(20.0);
+  ASSERT_EQ(with.size(), 2u);
+  const auto& box_object = with[0].rectified == finst::Rectified::merged ? with[0] : with[1];
+  const auto& fingers = with[0].rectified == finst::Rectified::merged ? with[1] : with[0];
+  EXPECT_EQ(box_object.rectified, finst::Rectified::merged);
+  EXPECT_GE(of_part(box_object, second, 0) + of_part(box_object, second, 1), 0.95 * (part_size(second, 0) + part_size(second, 1)));
+  EXPECT_LE(of_part(box_object, second, 2), 0.15 * part_size(second, 2));  // the contact voxels hold both
+  EXPECT_EQ(fingers.rectified, finst::Rectified::none);
+  EXPECT_GE(of_part(fingers, second, 2), 0.85 * part_size(second, 2));
+  const auto without = run(0.0);
+  ASSERT_EQ(without.size(), 1u);
+  EXPECT_EQ(of_part(without[0], second, 2), part_size(second, 2));
 }
 
 TEST(SplitByFeature, LeftoverVoxelsJoinTheNearestPartWithinTheTolerance) {

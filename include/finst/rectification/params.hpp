@@ -70,18 +70,18 @@ struct RectificationParams {
   /// scaled to 0–255, which shading does not change — is within this of a
   /// part they touch are more of that part (an arm reaching further into
   /// view, a hand turning its fingers to the camera), not a new object.
-  /// And a candidate matched to one object that holds a cluster (of
-  /// min_new_voxels) of voxels farther than this from every colour the
-  /// object had (ColourSignature) holds something else — a box in the hand —
-  /// which is new. Clouds with colour only. 0: off (the paper: every cluster
-  /// no model explains is new, and a matched candidate is one object).
-  /// Measured (docs/results.md, "Growth by colour"), 20: the hand one track
-  /// instead of four to six; training seeds 1-3 with the hand scored
-  /// unstacking 0.48 -> 0.87, occluding 0.82 -> 0.95, with it not scored no
-  /// scenario lower; but held-out seeds 81-84 with the hand not scored
-  /// unstacking 0.75 -> 0.73 (seed 82: fingers touching a pile the front end
-  /// never saw apart merge into it). Off until both readings gain.
-  double growth_chroma = 0.0;
+  /// And a candidate matched to one object (or a part of one seen apart)
+  /// that holds a cluster (of min_new_voxels) of voxels farther than this
+  /// from every colour the object had (its ColourSignature, refreshed from
+  /// clear views only) holds something else — a box in the hand, fingers on
+  /// a pile — which is new. Clouds with colour only. 0: off (the paper: every
+  /// cluster no model explains is new, a matched candidate is one object).
+  /// Measured (docs/results.md, "Growth by colour"): the hand one track
+  /// instead of four to six; unstacking with the hand scored 0.48 -> 0.87
+  /// (training seeds 1-3) and 0.43 -> 0.86 (held-out 81-84), not scored
+  /// 0.85 -> 0.87 and 0.75 -> 0.75; occluding scored 0.82 -> 0.95; stacking
+  /// level (held out -0.0006).
+  double growth_chroma = 20.0;
   int min_new_voxels = 30;  ///< outlier voxels form a new candidate from this many (per cluster) …
   double inside_mahalanobis = 0.0;  ///< … when their mean lies farther than this from every part's Gaussian (0: always)
   void validate() const {

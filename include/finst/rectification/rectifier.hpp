@@ -82,9 +82,13 @@ class Rectifier {
       }
     }
     for (std::size_t p = 0; p < a.separated.size(); ++p)
-      if (!a.separated[p].empty()) merge_separated(f, a, p, out);
+      if (!a.separated[p].empty()) merge_separated(cloud, f, voxel_of_point, a, p, out);
+    // An object's colours are refreshed from clear views only: one merged or
+    // split keeps its parent's (the hand's fingers in a pile's segment must
+    // not make skin a colour of the pile).
     if (params_.growth_chroma > 0)
-      for (auto& o : out) o.colour = colour_signature_of(cloud, o.points);
+      for (auto& o : out)
+        if (o.rectified == Rectified::none || o.colour.empty()) o.colour = colour_signature_of(cloud, o.points);
     return out;
   }
 
@@ -118,9 +122,14 @@ class Rectifier {
              const std::vector<RememberedObject*>& owners, std::vector<Individual>& out) const {
     std::vector<FeatureMemory*> memories;
     for (auto* p : owners) memories.push_back(&p->memory);
+    const std::size_t first = out.size();
     const std::vector<bool> given = split_by_feature(cloud, f, voxel_of_point, s.voxels, s.points, memories, params_, out);
+    std::size_t next = first;  // the owners' parts come first, in owner order
     for (std::size_t q = 0; q < owners.size(); ++q)
-      if (given[q]) owners[q]->taken = true;
+      if (given[q]) {
+        owners[q]->taken = true;
+        out[next++].colour = owners[q]->colour;
+      }
   }
 
   // A candidate matched one-to-one with `parent`. One that grew well beyond
@@ -135,7 +144,12 @@ class Rectifier {
   template <typename Cloud>
   void matched(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, Segment& s, RememberedObject& parent,
                std::vector<Individual>& out) const {
-    if (params_.growth_chroma > 0 && !parent.colour.empty() && split_off_other_colours(cloud, f, voxel_of_point, s, parent, out)) return;
+    if (params_.growth_chroma > 0 && !parent.colour.empty() && carve_other_colours(cloud, f, voxel_of_point, s, parent.colour, out)) {
+      if (s.voxels.empty()) return;  // all of it something else: the parent is not here
+      parent.taken = true;
+      out.push_back(Individual{std::move(s.gaussian), std::move(s.points), Rectified::split, std::move(parent.memory), parent.colour});
+      return;
+    }
     if (kl_divergence(s.gaussian, parent.gaussian) > params_.max_change_kl &&
         static_cast<double>(s.points.size()) <= params_.max_split_growth * static_cast<double>(parent.points) &&
         !parent.memory.clear_points.empty()) {
@@ -162,22 +176,23 @@ class Rectifier {
       return ColourSignature::of(chromas, kSignatureShare);
     }
   }
-  static constexpr double kSignatureShare = 0.02;  // a colour of the signature: at least 2 % of the points
+  static constexpr double kSignatureShare = 0.1;  // a colour of the signature: at least 10 % of the points
 
-  // Candidate `s` matched to `parent`: its voxels of colours farther than
-  // growth_chroma from every colour of the parent, in clusters of at least
-  // min_new_voxels, are new individuals, the rest is the parent's (split).
-  // False, and nothing appended, when there is no such cluster.
+  // Segment `s` of an object of colours `colours`: its voxels of colours
+  // farther than growth_chroma from every one of them, in clusters of at
+  // least min_new_voxels, are new individuals appended to `out`; `s` keeps
+  // the rest (its voxels, points and Gaussian; no voxels when nothing is
+  // left). False, and nothing changed, when there is no such cluster.
   template <typename Cloud>
-  bool split_off_other_colours(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, Segment& s,
-                               RememberedObject& parent, std::vector<Individual>& out) const {
+  bool carve_other_colours(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, Segment& s,
+                           const ColourSignature& colours, std::vector<Individual>& out) const {
     const std::vector<Eigen::Vector4f> colour = detail::voxel_colour_sums(cloud, voxel_of_point, f.voxels, s.voxels, s.points);
     if (colour.empty()) return false;
     std::vector<Eigen::Vector3f> other_pts;
     std::vector<int> other_voxels;
     for (std::size_t k = 0; k < s.voxels.size(); ++k) {
       const Eigen::Vector3f ch = chromaticity_of_sum(colour[k]);
-      if (ch.allFinite() && !parent.colour.near(ch, params_.growth_chroma)) {
+      if (ch.allFinite() && !colours.near(ch, params_.growth_chroma)) {
         other_pts.push_back(f.voxels.centroids[static_cast<std::size_t>(s.voxels[k])]);
         other_voxels.push_back(s.voxels[k]);
       }
@@ -187,27 +202,28 @@ class Rectifier {
     cp.min_size = params_.min_new_voxels;
     const Clusters others = euclidean_clusters(other_pts, cp);
     if (others.clusters.empty()) return false;
-    // Voxel → part: 0 the parent, 1 + c cluster c.
+    // Voxel → part: 0 what stays, 1 + c cluster c.
     std::vector<int> part_of_voxel(f.voxels.size(), -1);
     for (const int v : s.voxels) part_of_voxel[static_cast<std::size_t>(v)] = 0;
-    std::vector<std::vector<Eigen::Vector3f>> part_pts(1 + others.clusters.size());
     for (std::size_t c = 0; c < others.clusters.size(); ++c)
       for (const int k : others.clusters[c]) part_of_voxel[static_cast<std::size_t>(other_voxels[static_cast<std::size_t>(k)])] = static_cast<int>(1 + c);
-    for (const int v : s.voxels) part_pts[static_cast<std::size_t>(part_of_voxel[static_cast<std::size_t>(v)])].push_back(f.voxels.centroids[static_cast<std::size_t>(v)]);
-    std::vector<std::optional<Gaussian<double, 3>>> g(part_pts.size());
-    for (std::size_t q = 0; q < part_pts.size(); ++q)
-      if (!part_pts[q].empty()) g[q] = detail::voxel_gaussian(part_pts[q], f.voxels.leaf);
+    std::vector<std::vector<int>> part_voxels(1 + others.clusters.size());
+    for (const int v : s.voxels) part_voxels[static_cast<std::size_t>(part_of_voxel[static_cast<std::size_t>(v)])].push_back(v);
+    std::vector<std::optional<Gaussian<double, 3>>> g(part_voxels.size());
+    for (std::size_t q = 0; q < part_voxels.size(); ++q)
+      if (!part_voxels[q].empty()) g[q] = gaussian_of_voxels(f.voxels, part_voxels[q]);
     auto part_points = detail::points_of_parts(cloud, voxel_of_point, s.voxels, s.points, part_of_voxel, g);
-    for (std::size_t q = 0; q < part_pts.size(); ++q) {
-      if (!g[q] || part_points[q].empty()) continue;
-      if (q == 0) {
-        parent.taken = true;
-        out.push_back(Individual{std::move(*g[q]), std::move(part_points[q]), Rectified::split, std::move(parent.memory), {}});
-      } else {
-        FeatureMemory m;
-        m.observe_clear(part_pts[q]);
-        out.push_back(Individual{std::move(*g[q]), std::move(part_points[q]), Rectified::none, std::move(m), {}});
-      }
+    for (std::size_t q = 1; q < part_voxels.size(); ++q) {
+      if (part_points[q].empty()) continue;
+      FeatureMemory m;
+      m.observe_clear(f.voxels.centroids_of(part_voxels[q]));
+      out.push_back(Individual{std::move(*g[q]), std::move(part_points[q]), Rectified::none, std::move(m), {}});
+    }
+    if (part_voxels[0].empty() || part_points[0].empty()) {
+      s.voxels.clear();
+      s.points.clear();
+    } else {
+      s = Segment{std::move(part_voxels[0]), std::move(part_points[0]), std::move(*g[0])};
     }
     return true;
   }
@@ -217,9 +233,21 @@ class Rectifier {
   // they came from (a pile taken apart, an object lifted off another): then
   // they are individuals, and the child closest to the parent (eq 8) keeps
   // its memory.
-  void merge_separated(FrontEndFrame& f, const Ambiguity& a, std::size_t p, std::vector<Individual>& out) {
+  //
+  // With growth_chroma, the clusters of a child's voxels of colours the
+  // parent did not have are no part of it (fingers touching a pile): new
+  // objects.
+  template <typename Cloud>
+  void merge_separated(const Cloud& cloud, FrontEndFrame& f, const std::vector<int>& voxel_of_point, const Ambiguity& a, std::size_t p,
+                       std::vector<Individual>& out) {
     RememberedObject& parent = memory_.objects()[p];
-    const auto& children = a.separated[p];
+    std::vector<int> children;
+    for (const int c : a.separated[p]) {
+      Segment& s = f.segments[static_cast<std::size_t>(c)];
+      if (params_.growth_chroma > 0 && !parent.colour.empty()) carve_other_colours(cloud, f, voxel_of_point, s, parent.colour, out);
+      if (!s.voxels.empty()) children.push_back(c);
+    }
+    if (children.empty()) return;
     std::vector<int> points;
     std::vector<Eigen::Vector3f> pts;
     for (const int c : children) {
@@ -233,7 +261,7 @@ class Rectifier {
     parent.taken = true;
     if (kl_divergence(whole, parent.gaussian) <= params_.max_change_kl) {
       // The parts of an occluded object are not a clear view of it: its model stays.
-      out.push_back(Individual{std::move(whole), std::move(points), Rectified::merged, std::move(parent.memory), {}});
+      out.push_back(Individual{std::move(whole), std::move(points), Rectified::merged, std::move(parent.memory), parent.colour});
       return;
     }
     int heir = children.front();
