@@ -203,6 +203,13 @@ def test_pmota_is_finst_evals(sequence):
         assert got["mean"] == pytest.approx(want["pmota_mean"], rel=1e-12)
         for key in ("misses", "mismatches", "false_positives", "id_switches"):
             assert got[key] == want[key]
+        # A finst sim truth: both readings in one metrics.json, the other one equal to its own run.
+        other = finst.pmota(truth, result, ignore_hand=not hand)
+        reading = want["hand_scored" if hand else "hand_not_scored"]
+        assert reading["pmota_mean"] == pytest.approx(other["mean"], rel=1e-12)
+        for key in ("misses", "mismatches", "false_positives", "id_switches"):
+            assert reading[key] == other[key]
+        assert want["hand_not_scored" if hand else "hand_scored"]["pmota_mean"] == pytest.approx(want["pmota_mean"], rel=1e-12)
     with pytest.raises(finst.Error):
         finst.pmota(truth, os.path.join(truth, "nothing"))
 

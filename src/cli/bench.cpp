@@ -34,10 +34,15 @@ std::vector<std::string> split_list(const std::string& s) {
   return out;
 }
 
+// The two readings of a scenario's synthetic truth: the hand not scored
+// (background, as the paper, which does not annotate it), and scored as an object.
+constexpr int kReadings = 2;
+constexpr int kHandNotScored = 0, kHandScored = 1;
+
 struct Cell {
-  Series pmota;    // per scored frame, all seeds
-  Series time_ms;  // per frame, all seeds
-  std::size_t id_switches = 0;
+  Series pmota[kReadings];  // per scored frame, all seeds
+  Series time_ms;           // per frame, all seeds
+  std::size_t id_switches[kReadings] = {0, 0};
 };
 
 struct Options {
@@ -46,7 +51,8 @@ struct Options {
   std::string config, json;
   int frames = 300;
   int objects = 3;
-  bool score_hand = false, ceiling = false;
+  bool score_hand = false;  // accepted for old scripts: both readings are always printed
+  bool ceiling = false;
 };
 
 // What the flags ask for, checked.
@@ -126,19 +132,19 @@ void run_seed(const Options& o, const Plan& plan, sim::ScenarioKind kind, std::u
   }
   const sim::Scenario& scenario = *made;
   std::vector<std::unique_ptr<Individuator<pcl::PointXYZRGBL>>> runs;
-  std::vector<eval::PmotaAccumulator> scores;
-  eval::PmotaOptions po;
-  if (!o.score_hand) po.ignore_labels.push_back(scenario.hand_label());
+  eval::PmotaOptions po[kReadings];
+  po[kHandNotScored].ignore_labels.push_back(scenario.hand_label());
+  std::vector<eval::PmotaAccumulator> scores[kReadings];
   for (const auto& column : plan.columns) {
     IndividuatorConfig c = plan.base;
     c.method = column.method;
     c.front_end.segmentation = column.segmentation;
     runs.push_back(std::make_unique<Individuator<pcl::PointXYZRGBL>>(c));
-    scores.emplace_back(po);
+    for (int h = 0; h < kReadings; ++h) scores[h].emplace_back(po[h]);
   }
   LocationFrontEnd front_end(plan.base.front_end, plan.base.sensor);
-  eval::SeenApart seen_apart(po.ignore_labels);
-  eval::PmotaAccumulator ceiling_score(po);
+  eval::SeenApart seen_apart[kReadings] = {eval::SeenApart(po[kHandNotScored].ignore_labels), eval::SeenApart(po[kHandScored].ignore_labels)};
+  eval::PmotaAccumulator ceiling_score[kReadings] = {eval::PmotaAccumulator(po[kHandNotScored]), eval::PmotaAccumulator(po[kHandScored])};
   sim::Renderer renderer;
   pcl::PointCloud<pcl::PointXYZRGBL> cloud;
   std::vector<std::uint32_t> truth;
@@ -152,48 +158,62 @@ void run_seed(const Options& o, const Plan& plan, sim::ScenarioKind kind, std::u
       const FrameResult r = runs[m]->process(cloud);
       const auto t1 = std::chrono::steady_clock::now();
       cells[m].time_ms.values.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-      scores[m].add_frame(truth, r.labels);
+      for (int h = 0; h < kReadings; ++h) scores[h][m].add_frame(truth, r.labels);
     }
-    if (o.ceiling) ceiling_score.add_frame(truth, seen_apart.label(truth, front_end.process(cloud).labels));
+    if (o.ceiling) {
+      const std::vector<std::uint32_t> segments = front_end.process(cloud).labels;
+      for (int h = 0; h < kReadings; ++h) ceiling_score[h].add_frame(truth, seen_apart[h].label(truth, segments));
+    }
     progress.update(k + 1, o.frames);
   }
   progress.finish();
-  for (std::size_t m = 0; m < plan.columns.size(); ++m) {
-    const auto s = scores[m].summary();
-    for (const auto& f : s.per_frame)
-      if (!std::isnan(f.pmota)) cells[m].pmota.values.push_back(f.pmota);
-    cells[m].id_switches += s.totals.id_switches;
+  for (int h = 0; h < kReadings; ++h) {
+    for (std::size_t m = 0; m < plan.columns.size(); ++m) {
+      const auto s = scores[h][m].summary();
+      for (const auto& f : s.per_frame)
+        if (!std::isnan(f.pmota)) cells[m].pmota[h].values.push_back(f.pmota);
+      cells[m].id_switches[h] += s.totals.id_switches;
+    }
+    for (const auto& f : ceiling_score[h].summary().per_frame)
+      if (!std::isnan(f.pmota)) ceiling.pmota[h].values.push_back(f.pmota);
   }
-  for (const auto& f : ceiling_score.summary().per_frame)
-    if (!std::isnan(f.pmota)) ceiling.pmota.values.push_back(f.pmota);
 }
 
 // A scenario's rows: printed, and appended to `out`.
+// (Columns: PMOTA and its std with the hand not scored, then scored.)
 void print_rows(const Options& o, const Plan& plan, sim::ScenarioKind kind, const std::vector<Cell>& cells, const Cell& ceiling,
                 nlohmann::json& out) {
   for (std::size_t m = 0; m < plan.columns.size(); ++m) {
     const Cell& c = cells[m];
-    std::printf("%-11s %-*s %8.4f %7.4f %9.2f %8.2f %8.2f %6zu\n", sim::to_string(kind), plan.name_width(), plan.name(m).c_str(), c.pmota.mean(),
-                c.pmota.stddev(), c.time_ms.mean(), c.time_ms.stddev(), c.time_ms.quantile(0.99), c.id_switches);
+    const Series &a = c.pmota[kHandNotScored], &b = c.pmota[kHandScored];
+    std::printf("%-11s %-*s %8.4f %7.4f %8.4f %7.4f %9.2f %8.2f %8.2f %6zu %6zu\n", sim::to_string(kind), plan.name_width(), plan.name(m).c_str(),
+                a.mean(), a.stddev(), b.mean(), b.stddev(), c.time_ms.mean(), c.time_ms.stddev(), c.time_ms.quantile(0.99),
+                c.id_switches[kHandNotScored], c.id_switches[kHandScored]);
     out.push_back({{"scenario", sim::to_string(kind)},
                    {"method", to_string(plan.columns[m].method)},
                    {"segmentation", to_string(plan.columns[m].segmentation)},
-                   {"pmota_mean", c.pmota.mean()},
-                   {"pmota_std", c.pmota.stddev()},
+                   {"pmota_mean", a.mean()},
+                   {"pmota_std", a.stddev()},
+                   {"pmota_hand_mean", b.mean()},
+                   {"pmota_hand_std", b.stddev()},
                    {"ms_mean", c.time_ms.mean()},
                    {"ms_std", c.time_ms.stddev()},
                    {"ms_p99", c.time_ms.quantile(0.99)},
-                   {"id_switches", c.id_switches},
+                   {"id_switches", c.id_switches[kHandNotScored]},
+                   {"id_switches_hand", c.id_switches[kHandScored]},
                    {"frames", c.time_ms.values.size()}});
   }
   if (o.ceiling) {
-    std::printf("%-11s %-*s %8.4f %7.4f %9s %8s %8s %6s\n", sim::to_string(kind), plan.name_width(), "ceiling", ceiling.pmota.mean(), ceiling.pmota.stddev(),
-                "-", "-", "-", "-");
+    const Series &a = ceiling.pmota[kHandNotScored], &b = ceiling.pmota[kHandScored];
+    std::printf("%-11s %-*s %8.4f %7.4f %8.4f %7.4f %9s %8s %8s %6s %6s\n", sim::to_string(kind), plan.name_width(), "ceiling", a.mean(), a.stddev(),
+                b.mean(), b.stddev(), "-", "-", "-", "-", "-");
     out.push_back({{"scenario", sim::to_string(kind)},
                    {"method", "seen-apart ceiling"},
-                   {"pmota_mean", ceiling.pmota.mean()},
-                   {"pmota_std", ceiling.pmota.stddev()},
-                   {"frames", ceiling.pmota.values.size()}});
+                   {"pmota_mean", a.mean()},
+                   {"pmota_std", a.stddev()},
+                   {"pmota_hand_mean", b.mean()},
+                   {"pmota_hand_std", b.stddev()},
+                   {"frames", a.values.size()}});
   }
   std::fflush(stdout);
 }
@@ -217,7 +237,7 @@ Runner add_bench(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--config", o->config, "Parameters (JSON, as finst run --config); the method is set per column");
   app.add_option("--json", o->json, "Also write the table as JSON to this file");
-  app.add_flag("--score-hand", o->score_hand, "Score the hand as an object (the paper does not annotate it)");
+  app.add_flag("--score-hand", o->score_hand, "Accepted for old scripts: both readings are always printed")->group("");
   app.add_flag(
       "--ceiling", o->ceiling,
       "Also score the seen-apart ceiling: an ideal method that learns each object the first time the front end "
@@ -225,9 +245,10 @@ Runner add_bench(CLI::App& app) {
   return [o]() -> int {
     const Plan plan = plan_of(*o);
     nlohmann::json out = nlohmann::json::array();
-    std::printf("%-11s %-*s %8s %7s %9s %8s %8s %6s  (%zu seeds, %d frames, %d objects each, hand %s)\n", "scenario", plan.name_width(),
-                "method", "PMOTA", "std", "ms/frame", "std", "p99", "IDsw", plan.seeds.size(), o->frames, o->objects,
-                o->score_hand ? "scored" : "not scored");
+    std::printf("%-11s %-*s %8s %7s %8s %7s %9s %8s %8s %6s %6s  (%zu seeds, %d frames, %d objects each; PMOTA, IDsw: hand not scored; "
+                "+hand: scored as an object)\n",
+                "scenario", plan.name_width(), "method", "PMOTA", "std", "+hand", "std", "ms/frame", "std", "p99", "IDsw", "+hand",
+                plan.seeds.size(), o->frames, o->objects);
     for (const auto kind : plan.kinds) {
       std::vector<Cell> cells(plan.columns.size());
       Cell ceiling;
@@ -239,7 +260,7 @@ Runner add_bench(CLI::App& app) {
       f << nlohmann::json{{"seeds", plan.seeds},
                           {"frames", o->frames},
                           {"objects", o->objects},
-                          {"hand_scored", o->score_hand},
+                          {"readings", "pmota_*, id_switches: the hand not scored; pmota_hand_*, id_switches_hand: scored as an object"},
                           {"rows", out}}
                .dump(2)
         << '\n';

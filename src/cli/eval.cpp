@@ -8,7 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
+#include <optional>
 #include <fstream>
 #include <iostream>
 
@@ -41,7 +43,25 @@ Runner add_eval(CLI::App& app) {
     if (o->ignore_hand) options.ignore_labels.push_back(hand_label_of(o->truth));
     options.double_count_mismatches = o->double_count;
     const auto s = score_folders(o->truth, o->result, options);
+    // A finst sim truth has a hand: the other reading too (with it scored, or not).
+    const std::optional<std::uint32_t> hand = sim_hand_label(o->truth);
+    std::optional<eval::PmotaSummary> other;
+    if (hand) {
+      eval::PmotaOptions flipped = options;
+      if (o->ignore_hand) {
+        flipped.ignore_labels.erase(std::find(flipped.ignore_labels.begin(), flipped.ignore_labels.end(), *hand));
+      } else {
+        flipped.ignore_labels.push_back(*hand);
+      }
+      other = score_folders(o->truth, o->result, flipped);
+    }
     const auto num = [](double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); };
+    const auto reading = [&](const eval::PmotaSummary& r) {
+      return nlohmann::json{{"pmota_mean", num(r.pmota_mean)},           {"pmota_std", num(r.pmota_std)},
+                            {"pmota_pooled", num(r.pmota_pooled)},       {"misses", r.totals.misses},
+                            {"false_positives", r.totals.false_positives}, {"mismatches", r.totals.mismatches},
+                            {"id_switches", r.totals.id_switches}};
+    };
     if (!o->json.empty()) {
       nlohmann::json per_frame = nlohmann::json::array();
       for (const auto& f : s.per_frame) per_frame.push_back(num(f.pmota));
@@ -56,6 +76,10 @@ Runner add_eval(CLI::App& app) {
                           {"frames_scored", s.frames_scored},
                           {"truth_points", s.totals.truth_points},
                           {"per_frame_pmota", per_frame}};
+      if (other) {
+        j["hand_scored"] = reading(o->ignore_hand ? *other : s);
+        j["hand_not_scored"] = reading(o->ignore_hand ? s : *other);
+      }
       std::ofstream out(o->json);
       out << j.dump(2) << '\n';
       if (!out) throw io::Error(o->json + ": cannot write");
@@ -81,6 +105,9 @@ Runner add_eval(CLI::App& app) {
                 static_cast<unsigned long long>(s.totals.misses), static_cast<unsigned long long>(s.totals.mismatches),
                 static_cast<unsigned long long>(s.totals.false_positives),
                 static_cast<unsigned long long>(s.totals.id_switches));
+    if (other)
+      std::printf("with the hand %s: PMOTA mean %.4f std %.4f pooled %.4f; ID switches %llu\n", o->ignore_hand ? "scored" : "not scored",
+                  other->pmota_mean, other->pmota_std, other->pmota_pooled, static_cast<unsigned long long>(other->totals.id_switches));
     return 0;
   };
 }

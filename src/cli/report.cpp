@@ -35,6 +35,7 @@ struct RunData {
   fs::path folder;
   std::vector<double> pmota;  // per frame; NaN where the truth has no object
   std::optional<eval::PmotaSummary> score;
+  std::optional<eval::PmotaSummary> other_score;  // the other reading of a finst sim truth (hand scored / not)
   std::vector<std::string> stages;          // timing.csv columns after frame
   std::vector<std::vector<double>> stage_ms;  // [stage][frame]
   std::map<std::size_t, FrameEvents> events;
@@ -170,6 +171,18 @@ std::vector<RunData> load_runs(const ReportOptions& o, const eval::PmotaOptions&
       for (const auto& f : scores[r].per_frame) runs[r].pmota.push_back(f.pmota);
       runs[r].score = std::move(scores[r]);
     }
+    if (const auto hand = sim_hand_label(o.truth)) {  // the other reading
+      eval::PmotaOptions flipped = options;
+      if (o.ignore_hand) {
+        flipped.ignore_labels.erase(std::find(flipped.ignore_labels.begin(), flipped.ignore_labels.end(), *hand));
+      } else {
+        flipped.ignore_labels.push_back(*hand);
+      }
+      Progress again(std::string("finst report: scoring with the hand ") + (o.ignore_hand ? "scored" : "not scored"));
+      auto other = score_folders(o.truth, folders, flipped, [&](int done, int total) { again.update(done, total); });
+      again.finish();
+      for (std::size_t r = 0; r < runs.size(); ++r) runs[r].other_score = std::move(other[r]);
+    }
   }
   // The same method twice: tell the runs apart by folder (counted before any is renamed).
   std::map<std::string, int> uses;
@@ -180,25 +193,35 @@ std::vector<RunData> load_runs(const ReportOptions& o, const eval::PmotaOptions&
 }
 
 // Table I, in the page and on stdout.
-std::string summary_html(const std::vector<RunData>& runs) {
+// `ignore_hand`: the reading of the first PMOTA columns (the other, where
+// the truth has a hand, in the column after them).
+std::string summary_html(const std::vector<RunData>& runs, bool ignore_hand) {
+  const bool both = !runs.empty() && runs.front().other_score.has_value();
+  const std::string other = std::string("hand ") + (ignore_hand ? "scored" : "not scored");
   std::string html;
   html += "<h2>Summary (as the paper's Table I)</h2>\n<table class=\"summary\">\n<tr><th class=\"name\">method</th>"
-          "<th>PMOTA mean</th><th>std</th><th>pooled</th><th>ID switches</th><th>ms/frame mean</th><th>std</th>"
-          "<th>p99</th><th>frames</th><th class=\"name\">folder</th></tr>\n";
-  std::printf("%-24s %8s %7s %8s %5s %9s %7s %7s\n", "method", "PMOTA", "std", "pooled", "IDsw", "ms/frame", "std", "p99");
+          "<th>PMOTA mean" + (both ? std::string(", hand ") + (ignore_hand ? "not scored" : "scored") : std::string()) +
+          "</th><th>std</th><th>pooled</th><th>ID switches</th>" +
+          (both ? "<th>PMOTA mean, " + other + "</th><th>std</th>" : std::string()) +
+          "<th>ms/frame mean</th><th>std</th><th>p99</th><th>frames</th><th class=\"name\">folder</th></tr>\n";
+  std::printf("%-24s %8s %7s %8s %5s %9s %7s %7s%s\n", "method", "PMOTA", "std", "pooled", "IDsw", "ms/frame", "std", "p99",
+              both ? ("  PMOTA, " + other).c_str() : "");
   for (const auto& run : runs) {
     const Series t = total_time(run) ? finite(*total_time(run)) : Series{};
     const double pm = run.score ? run.score->pmota_mean : std::nan("");
     const double ps = run.score ? run.score->pmota_std : std::nan("");
     const double pp = run.score ? run.score->pmota_pooled : std::nan("");
     const std::string idsw = run.score ? std::to_string(run.score->totals.id_switches) : "–";
+    const std::string other_cells =
+        both ? "<td>" + fixed(run.other_score->pmota_mean, 4) + "</td><td>" + fixed(run.other_score->pmota_std, 4) + "</td>" : std::string();
     html += "<tr><td class=\"name\">" + html_escape(run.name) + "</td><td>" + fixed(pm, 4) + "</td><td>" + fixed(ps, 4) +
-            "</td><td>" + fixed(pp, 4) + "</td><td>" + idsw + "</td><td>" + fixed(t.mean(), 2) + "</td><td>" +
+            "</td><td>" + fixed(pp, 4) + "</td><td>" + idsw + "</td>" + other_cells + "<td>" + fixed(t.mean(), 2) + "</td><td>" +
             fixed(t.stddev(), 2) + "</td><td>" + fixed(t.quantile(0.99), 2) + "</td><td>" + std::to_string(run.frames) +
             "</td><td class=\"name\"><code>" + html_escape(run.folder.string()) + "</code></td></tr>\n";
-    std::printf("%-24s %8s %7s %8s %5s %9s %7s %7s\n", run.name.c_str(), fixed(pm, 4, "-").c_str(),
+    std::printf("%-24s %8s %7s %8s %5s %9s %7s %7s%s\n", run.name.c_str(), fixed(pm, 4, "-").c_str(),
                 fixed(ps, 4, "-").c_str(), fixed(pp, 4, "-").c_str(), run.score ? idsw.c_str() : "-",
-                fixed(t.mean(), 2, "-").c_str(), fixed(t.stddev(), 2, "-").c_str(), fixed(t.quantile(0.99), 2, "-").c_str());
+                fixed(t.mean(), 2, "-").c_str(), fixed(t.stddev(), 2, "-").c_str(), fixed(t.quantile(0.99), 2, "-").c_str(),
+                both ? ("  " + fixed(run.other_score->pmota_mean, 4)).c_str() : "");
   }
   html += "</table>\n<p>PMOTA: eq 11 per frame, mean and population std over the frames with truth objects; pooled: "
           "over all points of all frames. Time: the whole <code>process()</code> call per frame, from timing.csv.</p>\n";
@@ -298,7 +321,7 @@ Runner add_report(CLI::App& app) {
     html += truth ? "truth <code>" + html_escape(o->truth) + "</code>" + (o->ignore_hand ? " (hand not scored)" : "")
                   : std::string("no truth given, so no PMOTA");
     html += "; " + std::to_string(runs.size()) + " run(s).</p>\n";
-    html += summary_html(runs);
+    html += summary_html(runs, o->ignore_hand);
     if (truth) html += pmota_html(runs);
     html += timing_html(runs);
     html += frames_html(runs, *o, truth);

@@ -37,6 +37,11 @@ std::uint32_t hand_label_of(const fs::path& truth_dir) {
   }
 }
 
+std::optional<std::uint32_t> sim_hand_label(const fs::path& truth_dir) {
+  if (!fs::exists(truth_dir / "truth.json")) return std::nullopt;
+  return hand_label_of(truth_dir);
+}
+
 std::vector<eval::PmotaSummary> score_folders(const fs::path& truth_dir, const std::vector<fs::path>& result_dirs,
                                               const eval::PmotaOptions& options,
                                               const std::function<void(int, int)>& progress) {

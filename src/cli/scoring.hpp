@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <vector>
 
 namespace finst::cli {
@@ -14,6 +15,10 @@ namespace finst::cli {
 /// The hand's label of a finst sim sequence, from its truth.json; throws
 /// io::Error naming the file when it is absent or has none.
 std::uint32_t hand_label_of(const std::filesystem::path& truth_dir);
+
+/// The same where the truth is a finst sim sequence (it has a truth.json);
+/// none for other truth (real recordings have no hand label).
+std::optional<std::uint32_t> sim_hand_label(const std::filesystem::path& truth_dir);
 
 /// PMOTA (eq 11) of every frame of `result_dir` against `truth_dir`: same
 /// number of frames, same number of points per frame, both with a label
