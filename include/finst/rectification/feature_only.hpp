@@ -19,8 +19,13 @@ namespace finst {
 
 class FeatureOnly {
  public:
-  /// Throws std::invalid_argument for absurd parameters.
-  explicit FeatureOnly(RectificationParams params = {}) : params_(std::move(params)) { params_.validate(); }
+  /// Throws std::invalid_argument for absurd parameters. growth_chroma is
+  /// the proposed method's: the baseline stays the paper's (every cluster no
+  /// model explains is new).
+  explicit FeatureOnly(RectificationParams params = {}) : params_(std::move(params)) {
+    params_.validate();
+    params_.growth_chroma = 0;
+  }
 
   const ObjectMemory& memory() const { return memory_; }
 

@@ -74,8 +74,9 @@ struct RectificationParams {
   /// that holds a cluster (of min_new_voxels) of voxels farther than this
   /// from every colour the object had (its ColourSignature, refreshed from
   /// clear views only) holds something else — a box in the hand, fingers on
-  /// a pile — which is new. Clouds with colour only. 0: off (the paper: every
-  /// cluster no model explains is new, a matched candidate is one object).
+  /// a pile — which is new. Clouds with colour only; the proposed method
+  /// only (the feature-only baseline stays the paper's). 0: off (the paper:
+  /// every cluster no model explains is new, a matched candidate is one object).
   /// Measured (docs/results.md, "Growth by colour"): the hand one track
   /// instead of four to six; unstacking with the hand scored 0.48 -> 0.87
   /// (training seeds 1-3) and 0.43 -> 0.86 (held-out 81-84), not scored
