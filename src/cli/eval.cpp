@@ -8,11 +8,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include <algorithm>
 #include <cstdio>
-#include <optional>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <vector>
 
 namespace finst::cli {
 namespace fs = std::filesystem;
@@ -42,19 +42,13 @@ Runner add_eval(CLI::App& app) {
     options.ignore_labels = o->ignore;
     if (o->ignore_hand) options.ignore_labels.push_back(hand_label_of(o->truth));
     options.double_count_mismatches = o->double_count;
-    const auto s = score_folders(o->truth, o->result, options);
-    // A finst sim truth has a hand: the other reading too (with it scored, or not).
-    const std::optional<std::uint32_t> hand = sim_hand_label(o->truth);
+    // A finst sim truth has a hand: the other reading too (with it scored, or not), in the same pass.
+    std::vector<eval::PmotaOptions> readings{options};
+    if (const auto hand = sim_hand_label(o->truth)) readings.push_back(other_reading(options, *hand, o->ignore_hand));
+    auto scored = score_folders(o->truth, std::vector<fs::path>{o->result}, readings);
+    const eval::PmotaSummary s = std::move(scored[0][0]);
     std::optional<eval::PmotaSummary> other;
-    if (hand) {
-      eval::PmotaOptions flipped = options;
-      if (o->ignore_hand) {
-        flipped.ignore_labels.erase(std::find(flipped.ignore_labels.begin(), flipped.ignore_labels.end(), *hand));
-      } else {
-        flipped.ignore_labels.push_back(*hand);
-      }
-      other = score_folders(o->truth, o->result, flipped);
-    }
+    if (scored.size() > 1) other = std::move(scored[1][0]);
     const auto num = [](double v) { return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v); };
     const auto reading = [&](const eval::PmotaSummary& r) {
       return nlohmann::json{{"pmota_mean", num(r.pmota_mean)},           {"pmota_std", num(r.pmota_std)},

@@ -164,24 +164,16 @@ std::vector<RunData> load_runs(const ReportOptions& o, const eval::PmotaOptions&
   if (truth) {
     std::vector<fs::path> folders;
     for (const auto& run : runs) folders.push_back(run.folder);
+    // A finst sim truth has a hand: the other reading too, in the same pass.
+    std::vector<eval::PmotaOptions> readings{options};
+    if (const auto hand = sim_hand_label(o.truth)) readings.push_back(other_reading(options, *hand, o.ignore_hand));
     Progress progress("finst report: scoring");
-    auto scores = score_folders(o.truth, folders, options, [&](int done, int total) { progress.update(done, total); });
+    auto scores = score_folders(o.truth, folders, readings, [&](int done, int total) { progress.update(done, total); });
     progress.finish();
     for (std::size_t r = 0; r < runs.size(); ++r) {
-      for (const auto& f : scores[r].per_frame) runs[r].pmota.push_back(f.pmota);
-      runs[r].score = std::move(scores[r]);
-    }
-    if (const auto hand = sim_hand_label(o.truth)) {  // the other reading
-      eval::PmotaOptions flipped = options;
-      if (o.ignore_hand) {
-        flipped.ignore_labels.erase(std::find(flipped.ignore_labels.begin(), flipped.ignore_labels.end(), *hand));
-      } else {
-        flipped.ignore_labels.push_back(*hand);
-      }
-      Progress again(std::string("finst report: scoring with the hand ") + (o.ignore_hand ? "scored" : "not scored"));
-      auto other = score_folders(o.truth, folders, flipped, [&](int done, int total) { again.update(done, total); });
-      again.finish();
-      for (std::size_t r = 0; r < runs.size(); ++r) runs[r].other_score = std::move(other[r]);
+      for (const auto& f : scores[0][r].per_frame) runs[r].pmota.push_back(f.pmota);
+      runs[r].score = std::move(scores[0][r]);
+      if (scores.size() > 1) runs[r].other_score = std::move(scores[1][r]);
     }
   }
   // The same method twice: tell the runs apart by folder (counted before any is renamed).
@@ -197,10 +189,11 @@ std::vector<RunData> load_runs(const ReportOptions& o, const eval::PmotaOptions&
 // the truth has a hand, in the column after them).
 std::string summary_html(const std::vector<RunData>& runs, bool ignore_hand) {
   const bool both = !runs.empty() && runs.front().other_score.has_value();
+  const std::string reading = std::string("hand ") + (ignore_hand ? "not scored" : "scored");
   const std::string other = std::string("hand ") + (ignore_hand ? "scored" : "not scored");
   std::string html;
   html += "<h2>Summary (as the paper's Table I)</h2>\n<table class=\"summary\">\n<tr><th class=\"name\">method</th>"
-          "<th>PMOTA mean" + (both ? std::string(", hand ") + (ignore_hand ? "not scored" : "scored") : std::string()) +
+          "<th>PMOTA mean" + (both ? ", " + reading : std::string()) +
           "</th><th>std</th><th>pooled</th><th>ID switches</th>" +
           (both ? "<th>PMOTA mean, " + other + "</th><th>std</th>" : std::string()) +
           "<th>ms/frame mean</th><th>std</th><th>p99</th><th>frames</th><th class=\"name\">folder</th></tr>\n";

@@ -42,9 +42,21 @@ std::optional<std::uint32_t> sim_hand_label(const fs::path& truth_dir) {
   return hand_label_of(truth_dir);
 }
 
-std::vector<eval::PmotaSummary> score_folders(const fs::path& truth_dir, const std::vector<fs::path>& result_dirs,
-                                              const eval::PmotaOptions& options,
-                                              const std::function<void(int, int)>& progress) {
+eval::PmotaOptions other_reading(const eval::PmotaOptions& options, std::uint32_t hand, bool hand_ignored) {
+  eval::PmotaOptions other = options;
+  auto& ignored = other.ignore_labels;
+  if (hand_ignored) {
+    const auto at = std::find(ignored.begin(), ignored.end(), hand);
+    if (at != ignored.end()) ignored.erase(at);
+  } else {
+    ignored.push_back(hand);
+  }
+  return other;
+}
+
+std::vector<std::vector<eval::PmotaSummary>> score_folders(const fs::path& truth_dir, const std::vector<fs::path>& result_dirs,
+                                                           const std::vector<eval::PmotaOptions>& readings,
+                                                           const std::function<void(int, int)>& progress) {
   const io::PcdSequence truth(truth_dir);
   std::vector<io::PcdSequence> results;
   for (const auto& dir : result_dirs) {
@@ -53,7 +65,8 @@ std::vector<eval::PmotaSummary> score_folders(const fs::path& truth_dir, const s
       throw io::Error(dir.string() + ": " + std::to_string(results.back().size()) + " frames, but the truth " +
                       truth_dir.string() + " has " + std::to_string(truth.size()));
   }
-  std::vector<eval::PmotaAccumulator> acc(results.size(), eval::PmotaAccumulator(options));
+  std::vector<std::vector<eval::PmotaAccumulator>> acc;  // [reading][result]
+  for (const auto& options : readings) acc.emplace_back(results.size(), eval::PmotaAccumulator(options));
   // Reading is most of the time: the frames of a block are read on every
   // core, each thread with its own reader, then scored in order. An error is
   // the one of the earliest frame, as when reading one frame after another.
@@ -91,19 +104,22 @@ std::vector<eval::PmotaSummary> score_folders(const fs::path& truth_dir, const s
         if (g.size() != h.size())
           throw io::Error(results[r].path(i).string() + ": " + std::to_string(h.size()) + " points, but its truth " +
                           truth.path(i).string() + " has " + std::to_string(g.size()));
-        acc[r].add_frame(g, h);
+        for (auto& reading : acc) reading[r].add_frame(g, h);
       }
       if (progress) progress(static_cast<int>(i + 1), static_cast<int>(truth.size()));
     }
   }
-  std::vector<eval::PmotaSummary> out;
-  for (const auto& a : acc) out.push_back(a.summary());
+  std::vector<std::vector<eval::PmotaSummary>> out;
+  for (const auto& reading : acc) {
+    out.emplace_back();
+    for (const auto& a : reading) out.back().push_back(a.summary());
+  }
   return out;
 }
 
 eval::PmotaSummary score_folders(const fs::path& truth_dir, const fs::path& result_dir,
                                  const eval::PmotaOptions& options) {
-  return score_folders(truth_dir, std::vector<fs::path>{result_dir}, options).front();
+  return score_folders(truth_dir, std::vector<fs::path>{result_dir}, std::vector<eval::PmotaOptions>{options}).front().front();
 }
 
 }  // namespace finst::cli

@@ -26,11 +26,17 @@ std::optional<std::uint32_t> sim_hand_label(const std::filesystem::path& truth_d
 eval::PmotaSummary score_folders(const std::filesystem::path& truth_dir, const std::filesystem::path& result_dir,
                                  const eval::PmotaOptions& options);
 
-/// The same for several result folders in one pass over the truth (each
-/// truth frame read once); `progress(done, total)` after every frame.
-std::vector<eval::PmotaSummary> score_folders(const std::filesystem::path& truth_dir,
-                                              const std::vector<std::filesystem::path>& result_dirs,
-                                              const eval::PmotaOptions& options,
-                                              const std::function<void(int, int)>& progress = {});
+/// The same for several result folders and several readings (option sets)
+/// in one pass, every frame read once: [reading][result]; `progress(done,
+/// total)` after every frame.
+std::vector<std::vector<eval::PmotaSummary>> score_folders(const std::filesystem::path& truth_dir,
+                                                           const std::vector<std::filesystem::path>& result_dirs,
+                                                           const std::vector<eval::PmotaOptions>& readings,
+                                                           const std::function<void(int, int)>& progress = {});
+
+/// The other reading of `options` for a truth whose hand is label `hand`:
+/// the hand scored where `hand_ignored` (its label taken out of the ignored
+/// ones), not scored otherwise.
+eval::PmotaOptions other_reading(const eval::PmotaOptions& options, std::uint32_t hand, bool hand_ignored);
 
 }  // namespace finst::cli

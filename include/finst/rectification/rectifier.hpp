@@ -169,10 +169,7 @@ class Rectifier {
     } else {
       std::vector<Eigen::Vector3f> chromas;
       chromas.reserve(points.size());
-      for (const int i : points) {
-        const auto& q = cloud[static_cast<std::size_t>(i)];
-        chromas.push_back(chromaticity_of_sum(Eigen::Vector4f(static_cast<float>(q.r), static_cast<float>(q.g), static_cast<float>(q.b), 1.0f)));
-      }
+      for (const int i : points) chromas.push_back(chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)])));
       return ColourSignature::of(chromas, kSignatureShare);
     }
   }

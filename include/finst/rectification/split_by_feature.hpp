@@ -67,6 +67,12 @@ inline std::size_t attach_leftovers(const VoxelGrid& grid, const std::vector<int
   return joins.size();
 }
 
+/// A point's colour (r, g, b) with a count of 1, to be summed.
+template <typename P>
+Eigen::Vector4f colour_of(const P& q) {
+  return Eigen::Vector4f(static_cast<float>(q.r), static_cast<float>(q.g), static_cast<float>(q.b), 1.0f);
+}
+
 /// Per voxel of `voxels`, the sum of its input points' colours (r, g, b) and
 /// their count in w: the points of `points` (a segment's) whose voxel is one
 /// of them. Empty for a cloud without colour.
@@ -84,8 +90,7 @@ std::vector<Eigen::Vector4f> voxel_colour_sums(const Cloud& cloud, const std::ve
       const int v = voxel_of_point[static_cast<std::size_t>(i)];
       const int k = v >= 0 ? at[static_cast<std::size_t>(v)] : -1;
       if (k < 0) continue;
-      const auto& q = cloud[static_cast<std::size_t>(i)];
-      sums[static_cast<std::size_t>(k)] += Eigen::Vector4f(static_cast<float>(q.r), static_cast<float>(q.g), static_cast<float>(q.b), 1.0f);
+      sums[static_cast<std::size_t>(k)] += colour_of(cloud[static_cast<std::size_t>(i)]);
     }
     return sums;
   }
@@ -141,11 +146,12 @@ inline std::vector<std::vector<Eigen::Vector3f>> new_parts_of_outliers(
   const std::size_t parts = part_gaussian.size();
   std::vector<std::vector<Eigen::Vector3f>> out;
   const double inside2 = params.inside_mahalanobis * params.inside_mahalanobis;
-  // The parts' colours and a neighbour index of their voxels, for the colour test.
+  // The parts' colours and a neighbour index of their voxels, for the colour
+  // test: made when a cluster first comes to it (most splits have none).
   const bool by_colour = params.growth_chroma > 0 && !colour.empty() && parts > 0;
   std::vector<Eigen::Vector3f> part_chroma;
   std::optional<VoxelNeighbours> labelled;
-  if (by_colour) {
+  const auto prepare_colour_test = [&] {
     std::vector<Eigen::Vector4f> sums(parts, Eigen::Vector4f::Zero());
     for (std::size_t k = 0; k < voxels.size(); ++k)
       if (label[k] >= 0) sums[static_cast<std::size_t>(label[k])] += colour[k];
@@ -154,7 +160,7 @@ inline std::vector<std::vector<Eigen::Vector3f>> new_parts_of_outliers(
       const int q = part_of_voxel[v];
       return q >= 0 && q < static_cast<int>(parts);
     });
-  }
+  };
   for (const auto& cluster : outliers.clusters) {
     if (cluster.size() < static_cast<std::size_t>(params.min_new_voxels)) continue;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
@@ -171,6 +177,7 @@ inline std::vector<std::vector<Eigen::Vector3f>> new_parts_of_outliers(
       if (at_edge) continue;
     }
     if (by_colour) {
+      if (!labelled) prepare_colour_test();
       std::vector<int> cluster_voxels;  // positions in `voxels`
       for (const int k : cluster) cluster_voxels.push_back(outlier_at[static_cast<std::size_t>(k)]);
       if (grows_a_touching_part(f, voxels, cluster_voxels, colour, part_of_voxel, parts, *labelled, part_chroma, params.growth_chroma))
