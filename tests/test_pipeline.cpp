@@ -283,6 +283,91 @@ TEST(Pipeline, AnArmEnteringTheViewStaysOneTrackWithGrowthByColour) {
   EXPECT_GT(ids_off.size(), 1u);
 }
 
+// Per frame of a run over `frame(k, renderer)`, per truth label: the track
+// IDs holding at least 20 % of its labelled points.
+using IdsPerFrame = std::vector<std::map<std::uint32_t, std::set<std::uint32_t>>>;
+template <typename Frame>
+IdsPerFrame ids_per_frame(const finst::IndividuatorConfig& config, Frame&& frame, int frames) {
+  finst::Individuator<pcl::PointXYZRGBL> individuator(config);
+  finst::sim::Renderer renderer;
+  IdsPerFrame out;
+  for (int k = 0; k < frames; ++k) {
+    const auto cloud = frame(k, renderer);
+    const finst::FrameResult r = individuator.process(cloud);
+    std::map<std::uint32_t, std::map<std::uint32_t, std::size_t>> count;
+    std::map<std::uint32_t, std::size_t> labelled;
+    for (std::size_t i = 0; i < cloud.size(); ++i) ++labelled[cloud[i].label], ++count[cloud[i].label][r.labels[i]];
+    auto& ids = out.emplace_back();
+    for (const auto& [label, of] : count)
+      for (const auto& [id, n] : of)
+        if (label != 0 && id != 0 && n >= 0.2 * static_cast<double>(labelled[label])) ids[label].insert(id);
+  }
+  return out;
+}
+// The IDs of `label` over frames [from, to).
+std::set<std::uint32_t> ids_of(const IdsPerFrame& run, std::uint32_t label, int from, int to) {
+  std::set<std::uint32_t> all;
+  for (int k = from; k < to; ++k) {
+    const auto it = run[static_cast<std::size_t>(k)].find(label);
+    if (it != run[static_cast<std::size_t>(k)].end()) all.insert(it->second.begin(), it->second.end());
+  }
+  return all;
+}
+
+// A box (label 1) and, from frame 10 to 69, a board (label 2) standing in
+// front of it that hides all of it from the camera: 60 frames (2 s) unseen.
+pcl::PointCloud<pcl::PointXYZRGBL> hidden_frame(int k, finst::sim::Renderer& renderer) {
+  finst::sim::Scene scene;
+  scene.primitives.push_back(Primitive::box(V3(0.0, 0.05, 0.03), Eigen::Matrix3d::Identity(), V3(0.10, 0.08, 0.06), 1, {200, 40, 40}));
+  if (k >= 10 && k < 70)
+    scene.primitives.push_back(Primitive::box(V3(0.0, -0.03, 0.175), Eigen::Matrix3d::Identity(), V3(0.26, 0.015, 0.35), 2, {40, 200, 40}));
+  return render(scene, 6000 + static_cast<std::uint64_t>(k), renderer);
+}
+
+TEST(Pipeline, ABoxHiddenForTwoSecondsComesBackWithItsId) {
+  {  // the board does hide the box
+    finst::sim::Renderer renderer;
+    for (const int k : {10, 40, 69}) EXPECT_EQ(finst::sim::analyse_frame(hidden_frame(k, renderer)).visible[1], 0u) << "frame " << k;
+  }
+  finst::IndividuatorConfig config;
+  ASSERT_GE(config.rectification.recall_frames, 60);
+  const auto run = ids_per_frame(config, hidden_frame, 80);
+  const auto before = ids_of(run, 1, 0, 10);
+  ASSERT_EQ(before.size(), 1u);
+  EXPECT_EQ(ids_of(run, 1, 70, 80), before);
+  // Without recall (the paper) it is a new object.
+  config.rectification.recall_frames = 0;
+  const auto after_off = ids_of(ids_per_frame(config, hidden_frame, 80), 1, 70, 80);
+  ASSERT_EQ(after_off.size(), 1u);
+  EXPECT_NE(after_off, before);
+}
+
+// A box (label 1, blue) and a cupped hand (label 2, skin: a hollow-looking
+// box over it) that slides in from the right over frames 10–19, covers the
+// box whole for frames 20–39 and slides away over frames 40–49.
+pcl::PointCloud<pcl::PointXYZRGBL> cupped_frame(int k, finst::sim::Renderer& renderer) {
+  finst::sim::Scene scene;
+  scene.primitives.push_back(Primitive::box(V3(0.0, 0.05, 0.03), Eigen::Matrix3d::Identity(), V3(0.06, 0.06, 0.06), 1, {40, 40, 200}));
+  const double x = k < 10 ? 0.30 : k < 20 ? 0.30 - 0.03 * (k - 9) : k < 40 ? 0.0 : std::min(0.30, 0.03 * (k - 39));
+  scene.primitives.push_back(Primitive::box(V3(x, 0.05, 0.05), Eigen::Matrix3d::Identity(), V3(0.12, 0.12, 0.10), 2, {224, 172, 135}));
+  return render(scene, 7000 + static_cast<std::uint64_t>(k), renderer);
+}
+
+TEST(Pipeline, ABoxTakenIntoTheHandsSegmentUnseenComesOutWithItsId) {
+  {  // the hand does hide the box
+    finst::sim::Renderer renderer;
+    for (const int k : {20, 30, 39}) EXPECT_EQ(finst::sim::analyse_frame(cupped_frame(k, renderer)).visible[1], 0u) << "frame " << k;
+  }
+  finst::IndividuatorConfig config;
+  const auto run = ids_per_frame(config, cupped_frame, 60);
+  const auto before = ids_of(run, 1, 0, 10);
+  ASSERT_EQ(before.size(), 1u);
+  EXPECT_EQ(ids_of(run, 1, 50, 60), before);
+  EXPECT_EQ(ids_of(run, 2, 0, 60).size(), 1u);
+  config.rectification.recall_frames = 0;
+  EXPECT_NE(ids_of(ids_per_frame(config, cupped_frame, 60), 1, 50, 60), before);
+}
+
 TEST(Pipeline, RectificationMergesAnObjectSplitByOcclusion) {
   const auto [split_l, whole_l] = box_kept_whole(finst::Method::location_only);
   const auto [split_p, whole_p] = box_kept_whole(finst::Method::proposed);

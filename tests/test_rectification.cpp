@@ -466,3 +466,39 @@ TEST(Fragments, AFragmentItsSegmentHidesDoesNotJoin) {
 }
 
 }  // namespace
+
+// The full view an object is remembered with: a view holding at least
+// kFullViewShare of the full view's points replaces it, a smaller one (the
+// hand over the object) does not; the unseen are kept for `keep` frames.
+TEST(ObjectMemory, KeepsTheFullViewThroughPartialViewsAndForgetsAfterKeepFrames) {
+  const auto individual = [](std::size_t points, double spread, const finst::ObjectMemory& from) {
+    finst::Individual o{finst::Gaussian<double, 3>(Eigen::Vector3d::Zero(), spread * Eigen::Matrix3d::Identity()),
+                        std::vector<int>(points, 0), finst::Rectified::none, {}, {}};
+    if (!from.empty()) finst::continue_object(o, from.objects().front());
+    return o;
+  };
+  finst::ObjectMemory memory;
+  std::vector<finst::Individual> frame{individual(100, 1.0, memory)};
+  memory.remember(frame, 2);
+  ASSERT_EQ(memory.objects().front().full.points, 100u);
+  const std::size_t partial = static_cast<std::size_t>(finst::kFullViewShare * 100) - 1;
+  frame = {individual(partial, 0.5, memory)};
+  memory.remember(frame, 2);
+  EXPECT_EQ(memory.objects().front().points, partial);
+  EXPECT_EQ(memory.objects().front().full.points, 100u);
+  EXPECT_DOUBLE_EQ(memory.objects().front().full.gaussian.covariance()(0, 0), 1.0);
+  frame = {individual(partial + 1, 0.7, memory)};
+  memory.remember(frame, 2);
+  EXPECT_EQ(memory.objects().front().full.points, partial + 1);
+  EXPECT_DOUBLE_EQ(memory.objects().front().full.gaussian.covariance()(0, 0), 0.7);
+  // Unseen: kept for two frames, aging, then forgotten.
+  frame.clear();
+  memory.remember(frame, 2);
+  memory.remember(frame, 2);
+  ASSERT_EQ(memory.objects().size(), 1u);
+  EXPECT_EQ(memory.objects().front().unseen, 2);
+  EXPECT_EQ(memory.seen_within(1), 0u);
+  EXPECT_EQ(memory.seen_within(2), 1u);
+  memory.remember(frame, 2);
+  EXPECT_TRUE(memory.empty());
+}

@@ -196,6 +196,8 @@ TEST(Reliability, AbsurdParametersAreClearErrors) {
   expect_refused([](auto& c) { c.rectification.gmm.max_components = 0; }, "max_components");
   expect_refused([](auto& c) { c.rectification.gsf.max_hypotheses = 0; }, "max_hypotheses");
   expect_refused([](auto& c) { c.rectification.keep_unobserved = -1; }, "keep_unobserved");
+  expect_refused([](auto& c) { c.rectification.recall_frames = -1; }, "recall_frames");
+  expect_refused([](auto& c) { c.rectification.recall_frames = 1000000; }, "recall_frames");
 }
 
 // A point beyond the voxel keys' range inside an explicit, absurdly large
@@ -304,7 +306,10 @@ TEST(Reliability, TenThousandFramesHoldBoundedState) {
   // Never more than five objects in view (and a few segments of them).
   const std::size_t in_view = 5 + 3, window = static_cast<std::size_t>(config.tracker.window);
   EXPECT_LE(most.window_observations, window * in_view);
-  EXPECT_LE(most.remembered_objects, in_view);
+  // … and, for recall, the objects that left in the last recall_frames
+  // frames: one per lane (a lane's next object comes kLife + kGap frames on).
+  ASSERT_GT(finst::testing::LongRunStream::kLife + finst::testing::LongRunStream::kGap, config.rectification.recall_frames);
+  EXPECT_LE(most.remembered_objects, in_view + 3);
   EXPECT_LE(most.model_components, in_view * static_cast<std::size_t>(config.rectification.gmm.max_components));
   EXPECT_LE(most.pose_hypotheses, in_view * static_cast<std::size_t>(config.rectification.gsf.max_hypotheses));
   // Every object that came after a gap longer than the window is a new track.

@@ -21,6 +21,7 @@
 #include <memory>
 #include <stdexcept>
 #include <type_traits>
+#include <unordered_map>
 #include <vector>
 
 namespace finst {
@@ -112,6 +113,7 @@ class Individuator {
     rectifier_.reset();
     feature_only_.reset();
     tracker_.reset();
+    alias_.clear();
   }
 
  private:
@@ -131,6 +133,43 @@ class Individuator {
     out.reserve(individuals.size());
     for (const auto& o : individuals) out.push_back(o.gaussian);
     return out;
+  }
+
+  // The IDs the tracker gave, as reported: a new track of an individual that
+  // continues a remembered object (recalled after the tracker's window) is
+  // that object's ID, unless another object of the frame holds it. Every
+  // individual learns its ID for the memory.
+  void identify(std::vector<Individual>& individuals, typename Imft<double>::Assignment& assignment) {
+    std::unordered_map<std::uint32_t, std::uint32_t> live;
+    const auto reported = [&](std::uint32_t track) {
+      const auto it = alias_.find(track);
+      return it == alias_.end() ? track : it->second;
+    };
+    std::vector<std::uint32_t> ids(individuals.size());
+    for (std::size_t k = 0; k < individuals.size(); ++k) ids[k] = reported(assignment.ids[k]);
+    for (std::size_t k = 0; k < individuals.size(); ++k) {
+      const std::uint32_t want = individuals[k].id;
+      if (assignment.kinds[k] != LinkKind::new_track || want == 0 || want == ids[k]) continue;
+      if (std::find(ids.begin(), ids.end(), want) != ids.end()) continue;
+      live[assignment.ids[k]] = want;
+      ids[k] = want;
+    }
+    // The aliases of tracks still alive stay; an ended track's is dropped.
+    for (std::size_t k = 0; k < individuals.size(); ++k) {
+      const auto it = alias_.find(assignment.ids[k]);
+      if (it != alias_.end()) live.emplace(it->first, it->second);
+      assignment.ids[k] = individuals[k].id = ids[k];
+    }
+    for (auto& track : assignment.unseen) {
+      const auto it = alias_.find(track);
+      if (it != alias_.end()) live.emplace(it->first, it->second);
+      track = reported(track);
+    }
+    auto& unseen = assignment.unseen;
+    unseen.erase(std::remove_if(unseen.begin(), unseen.end(), [&](std::uint32_t id) { return std::find(ids.begin(), ids.end(), id) != ids.end(); }),
+                 unseen.end());
+    std::sort(unseen.begin(), unseen.end());
+    alias_ = std::move(live);
   }
 
   // Every input point the ID of its object; the objects largest first.
@@ -158,6 +197,7 @@ class Individuator {
   Rectifier rectifier_;
   FeatureOnly feature_only_;
   Imft<double> tracker_;
+  std::unordered_map<std::uint32_t, std::uint32_t> alias_;  // tracker's track ID → reported ID (recalled objects)
 };
 
 // Defined outside the class, so not inline: an `extern template` of it (as in
@@ -177,7 +217,8 @@ FrameResult Individuator<PointT>::process(const Cloud& cloud) {
     FrameResult r;
     std::vector<Individual> individuals = individuate(cloud, f, r.graph);
     const auto t2 = detail::Clock::now();
-    const auto assignment = tracker_.update(gaussians_of(individuals));
+    auto assignment = tracker_.update(gaussians_of(individuals));
+    identify(individuals, assignment);
     if (config_.method == Method::proposed) rectifier_.remember(individuals);
     if (config_.method == Method::feature_only) feature_only_.remember(individuals);
     label(cloud.size(), individuals, assignment, r);

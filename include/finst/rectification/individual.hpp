@@ -13,6 +13,8 @@
 #include "finst/rectification/feature_memory.hpp"
 
 #include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <vector>
 
 namespace finst {
@@ -33,6 +35,12 @@ inline const char* to_string(Rectified r) {
   return "?";
 }
 
+/// A view of an object: its Gaussian and how many input points it had.
+struct ObjectView {
+  Gaussian<double, 3> gaussian;
+  std::size_t points = 0;
+};
+
 /// An object of this frame before its track ID is known.
 struct Individual {
   Gaussian<double, 3> gaussian;
@@ -40,6 +48,11 @@ struct Individual {
   Rectified rectified = Rectified::none;
   FeatureMemory memory;     ///< what the next frame knows of it
   ColourSignature colour;   ///< its points' colours (rectification.growth_chroma only)
+  /// The ID of the remembered object it continues (0: none known). The
+  /// Individuator gives an object recalled from memory this ID back.
+  std::uint32_t id = 0;
+  bool born = true;         ///< it continues no remembered object
+  std::optional<ObjectView> full = std::nullopt;  ///< the fullest recent view of the object it continues (none: this one)
 };
 
 /// A segment as a clear individual: its voxels are the memory it leaves.
@@ -78,27 +91,52 @@ struct RememberedObject {
   bool taken = false;      ///< this frame made an object of it
   std::size_t points = 0;  ///< input points it had then
   ColourSignature colour;  ///< its points' colours then (rectification.growth_chroma only)
+  std::uint32_t id = 0;    ///< its track ID (0: not known)
+  ObjectView full;         ///< its fullest recent view: refreshed by views of at least kFullViewShare of it
 };
 
+/// An object's view replaces its full view when it holds at least this share
+/// of the full view's points (a view losing more is a partial one: the hand
+/// over it, a box set on it).
+inline constexpr double kFullViewShare = 0.5;
+
+/// Individual `o` continues remembered object `parent`: its ID and full view.
+inline void continue_object(Individual& o, const RememberedObject& parent) {
+  o.id = parent.id;
+  o.born = false;
+  o.full = parent.full;
+}
+
 /// The true objects of the last frame, and those of earlier frames not seen
-/// for at most `keep_unobserved` frames (an object hidden under the hand must
-/// still be known when the hand's segment swallows it).
+/// for at most `keep` frames, newest first (unseen ascending).
 class ObjectMemory {
  public:
   std::vector<RememberedObject>& objects() { return objects_; }
   const std::vector<RememberedObject>& objects() const { return objects_; }
   bool empty() const { return objects_.empty(); }
+  /// How many of the objects (a prefix) were unseen for at most `frames` frames.
+  std::size_t seen_within(int frames) const {
+    std::size_t n = 0;
+    while (n < objects_.size() && objects_[n].unseen <= frames) ++n;
+    return n;
+  }
 
   /// The frame is done: its individuals are the objects now (their feature
   /// memories are moved out, their Gaussians and point counts copied); the
   /// remembered objects no individual came from age by one frame.
-  void remember(std::vector<Individual>& individuals, int keep_unobserved) {
+  void remember(std::vector<Individual>& individuals, int keep) {
     std::vector<RememberedObject> next;
     next.reserve(individuals.size() + objects_.size());
-    for (auto& o : individuals) next.push_back(RememberedObject{o.gaussian, std::move(o.memory), 0, false, o.points.size(), o.colour});
+    for (auto& o : individuals) {
+      const ObjectView view{o.gaussian, o.points.size()};
+      const bool partial = o.full && static_cast<double>(view.points) < kFullViewShare * static_cast<double>(o.full->points);
+      next.push_back(RememberedObject{o.gaussian, std::move(o.memory), 0, false, o.points.size(), o.colour, o.id, partial ? *o.full : view});
+    }
     for (auto& old : objects_)
-      if (!old.taken && old.unseen + 1 <= keep_unobserved)
-        next.push_back(RememberedObject{std::move(old.gaussian), std::move(old.memory), old.unseen + 1, false, old.points, old.colour});
+      if (!old.taken && old.unseen + 1 <= keep) {
+        next.push_back(std::move(old));
+        next.back().unseen += 1;
+      }
     objects_ = std::move(next);
   }
   void clear() { objects_.clear(); }

@@ -27,6 +27,14 @@ struct RectificationParams {
   /// frame's. Measured on stacking: 30 lifts seed 4 from 0.13 to 0.85 but
   /// costs 0.15-0.17 on seeds 2 and 3 (docs/results.md, Table I).
   int keep_unobserved = 0;
+  /// Objects not seen are remembered for this many frames beyond those
+  /// (default 2 s at 30 Hz) with their fullest recent view, ID and colours:
+  /// a candidate that would be a new object is first recalled as one of them
+  /// when it lies within the gate (graph.alpha) of the remembered view and,
+  /// with colour, mostly has its colours — a box hidden under a board, or in
+  /// the hand, that comes out again keeps its ID. They are never parents in
+  /// the graph (they split or merge nothing). 0: off (the paper).
+  int recall_frames = 60;
   int min_part_voxels = 5;   ///< an object given fewer voxels of the segment is occluded there
   /// An object "does not change substantially" between frames (constraint 1)
   /// while dKL(now ‖ before) is at most this. Falsely separated parts whose
@@ -92,6 +100,8 @@ struct RectificationParams {
     gsf.validate();
     if (keep_unobserved < 0 || keep_unobserved > 100000)
       throw std::invalid_argument("finst::RectificationParams: keep_unobserved must be in [0, 100000]");
+    if (recall_frames < 0 || recall_frames > 100000)
+      throw std::invalid_argument("finst::RectificationParams: recall_frames must be in [0, 100000]");
     if (min_part_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_part_voxels must be >= 1");
     if (!(max_change_kl >= 0)) throw std::invalid_argument("finst::RectificationParams: max_change_kl must be >= 0");
     if (!(max_split_growth >= 1) || std::isnan(max_split_growth))

@@ -61,8 +61,11 @@ class Rectifier {
   std::vector<Individual> rectify(const Cloud& cloud, FrontEndFrame& f, GraphDecision* decision = nullptr) {
     auto& previous = memory_.objects();
     const std::size_t segments = f.segments.size();
+    // The graph's parents: the objects of the last keep_unobserved + 1 frames
+    // (a prefix); the older ones can only be recalled (below).
+    const std::size_t parents = memory_.seen_within(params_.keep_unobserved);
     std::vector<Gaussian<double, 3>> before;
-    for (const auto& p : previous) before.push_back(p.gaussian);
+    for (std::size_t p = 0; p < parents; ++p) before.push_back(previous[p].gaussian);
     const Ambiguity a = ambiguity(f, before);
     if (decision) *decision = decision_of(a, before.size(), segments);
     const std::vector<int> voxel_of_point = f.voxels.voxel_of_points(cloud.size());
@@ -89,11 +92,16 @@ class Rectifier {
     if (params_.growth_chroma > 0)
       for (auto& o : out)
         if (o.rectified == Rectified::none || o.colour.empty()) o.colour = colour_signature_of(cloud, o.points);
+    if (params_.recall_frames > 0)
+      for (auto& o : out)
+        if (o.born) recall(cloud, o);
     return out;
   }
 
   /// The frame is done: its individuals are the true objects the next frame is tested against.
-  void remember(std::vector<Individual>& individuals) { memory_.remember(individuals, params_.keep_unobserved); }
+  void remember(std::vector<Individual>& individuals) {
+    memory_.remember(individuals, std::max(params_.keep_unobserved, params_.recall_frames));
+  }
   /// Forgets every object: a new sequence.
   void reset() { memory_.clear(); }
 
@@ -128,6 +136,7 @@ class Rectifier {
     for (std::size_t q = 0; q < owners.size(); ++q)
       if (given[q]) {
         owners[q]->taken = true;
+        continue_object(out[next], *owners[q]);
         out[next++].colour = owners[q]->colour;
       }
   }
@@ -148,6 +157,7 @@ class Rectifier {
       if (s.voxels.empty()) return;  // all of it something else: the parent is not here
       parent.taken = true;
       out.push_back(Individual{std::move(s.gaussian), std::move(s.points), Rectified::split, std::move(parent.memory), parent.colour});
+      continue_object(out.back(), parent);
       return;
     }
     if (kl_divergence(s.gaussian, parent.gaussian) > params_.max_change_kl &&
@@ -158,20 +168,24 @@ class Rectifier {
     }
     parent.taken = true;
     out.push_back(clear_individual(f, s, Rectified::none, std::move(parent.memory)));
+    continue_object(out.back(), parent);
   }
 
+  // The chromaticities of `points` of `cloud` (none without colour).
+  template <typename Cloud>
+  static std::vector<Eigen::Vector3f> chromas_of(const Cloud& cloud, const std::vector<int>& points) {
+    using Point = std::decay_t<decltype(cloud[0])>;
+    std::vector<Eigen::Vector3f> chromas;
+    if constexpr (detail::has_rgb_v<Point>) {
+      chromas.reserve(points.size());
+      for (const int i : points) chromas.push_back(chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)])));
+    }
+    return chromas;
+  }
   // The per-point colour signature of `points` of `cloud` (empty without colour).
   template <typename Cloud>
   static ColourSignature colour_signature_of(const Cloud& cloud, const std::vector<int>& points) {
-    using Point = std::decay_t<decltype(cloud[0])>;
-    if constexpr (!detail::has_rgb_v<Point>) {
-      return {};
-    } else {
-      std::vector<Eigen::Vector3f> chromas;
-      chromas.reserve(points.size());
-      for (const int i : points) chromas.push_back(chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)])));
-      return ColourSignature::of(chromas, kSignatureShare);
-    }
+    return ColourSignature::of(chromas_of(cloud, points), kSignatureShare);
   }
   static constexpr double kSignatureShare = 0.1;  // a colour of the signature: at least 10 % of the points
 
@@ -259,14 +273,54 @@ class Rectifier {
     if (kl_divergence(whole, parent.gaussian) <= params_.max_change_kl) {
       // The parts of an occluded object are not a clear view of it: its model stays.
       out.push_back(Individual{std::move(whole), std::move(points), Rectified::merged, std::move(parent.memory), parent.colour});
+      continue_object(out.back(), parent);
       return;
     }
     int heir = children.front();
     for (const int c : children)
       if (a.arcs.down(static_cast<Eigen::Index>(p), c) < a.arcs.down(static_cast<Eigen::Index>(p), heir)) heir = c;
-    for (const int c : children)
+    for (const int c : children) {
       out.push_back(clear_individual(f, f.segments[static_cast<std::size_t>(c)], Rectified::none,
                                      c == heir ? std::move(parent.memory) : FeatureMemory{}));
+      if (c == heir) continue_object(out.back(), parent);
+    }
+  }
+
+  // A born individual `o` that is a remembered object no individual of this
+  // frame continues (one the graph left unobserved, or one older than its
+  // parents): within the gate of its full view and, where both have colours,
+  // with at least half of its points of the object's colours; of several,
+  // the one its Gaussian is closest to (eq 8). `o` then continues it: its ID,
+  // and its models where `o` is a partial view of it.
+  template <typename Cloud>
+  void recall(const Cloud& cloud, Individual& o) {
+    auto& objects = memory_.objects();
+    const bool colours = params_.growth_chroma > 0;
+    std::vector<Eigen::Vector3f> chromas;
+    if (colours) chromas = chromas_of(cloud, o.points);
+    int best = -1;
+    double best_cost = 0;
+    for (std::size_t r = 0; r < objects.size(); ++r) {
+      const RememberedObject& m = objects[r];
+      if (m.taken) continue;
+      if (double(mean_gate(m.full.gaussian, o.gaussian)) > params_.graph.alpha) continue;
+      if (colours && !m.colour.empty() && !chromas.empty()) {
+        std::size_t near = 0, known = 0;
+        for (const auto& c : chromas)
+          if (c.allFinite()) ++known, near += m.colour.near(c, params_.growth_chroma);
+        if (known > 0 && 2 * near < known) continue;
+      }
+      const double cost = kl_divergence(o.gaussian, m.full.gaussian);
+      if (best < 0 || cost < best_cost) best = static_cast<int>(r), best_cost = cost;
+    }
+    if (best < 0) return;
+    RememberedObject& m = objects[static_cast<std::size_t>(best)];
+    m.taken = true;
+    continue_object(o, m);
+    if (static_cast<double>(o.points.size()) < kFullViewShare * static_cast<double>(m.full.points)) {
+      o.memory = std::move(m.memory);  // a partial view: the models of the fuller one stay
+      o.colour = m.colour;
+    }
   }
 
   RectificationParams params_;
