@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <vector>
@@ -129,7 +130,9 @@ struct Segmented {
   std::vector<int> voxel_object;  // per voxel: the object of all its points, −1 at a contact (see segment)
 };
 
-// `colour_of[o]`: the colour of object o's points (none: shape alone).
+// `colour_of[o]`: the colour of object o's points (none: shape alone). With
+// params.colour.mixed_chroma, a voxel whose points' chromaticities spread by
+// more is NaN, as the front end marks it.
 Segmented segment(const Scene& s, const finst::ConvexParams& params = {}, const std::vector<V3>& colour_of = {}) {
   Segmented out;
   std::vector<int> all(s.points.size());
@@ -146,6 +149,21 @@ Segmented segment(const Scene& s, const finst::ConvexParams& params = {}, const 
       colours[static_cast<std::size_t>(out.grid.voxel_of[k])] +=
           colour_of[static_cast<std::size_t>(s.object[static_cast<std::size_t>(out.grid.points[k])])] /
           static_cast<float>(out.grid.counts[static_cast<std::size_t>(out.grid.voxel_of[k])]);
+    if (params.colour.mixed_chroma > 0) {
+      std::vector<V3> chroma(out.grid.size(), V3::Zero());
+      std::vector<float> chroma2(out.grid.size(), 0.0f);
+      for (std::size_t k = 0; k < out.grid.points.size(); ++k) {
+        const auto v = static_cast<std::size_t>(out.grid.voxel_of[k]);
+        const V3 c = colour_of[static_cast<std::size_t>(s.object[static_cast<std::size_t>(out.grid.points[k])])];
+        const V3 h = c * (255.0f / c.sum());
+        chroma[v] += h, chroma2[v] += h.squaredNorm();
+      }
+      for (std::size_t v = 0; v < out.grid.size(); ++v) {
+        const float n = static_cast<float>(out.grid.counts[v]);
+        if (chroma2[v] / n - (chroma[v] / n).squaredNorm() > params.colour.mixed_chroma * params.colour.mixed_chroma)
+          colours[v] = V3::Constant(std::numeric_limits<float>::quiet_NaN());
+      }
+    }
   }
   out.regions = finst::convex_regions(out.grid, voxels, normals, clusters.clusters, params, 2, colours);
   std::vector<std::map<int, int>> votes(out.grid.size());
@@ -268,6 +286,28 @@ TEST(ConvexRegions, ColourEdgesCutOnlyAlongACrease) {
   // A board printed in two colours, no crease anywhere: one region.
   Scene board = boxes({{V3(-0.10f, 0, 0), V3(0, 0.20f, 0.02f)}, {V3(0, 0, 0), V3(0.10f, 0.20f, 0.02f)}});
   const auto r = segment(board, {}, {V3(200, 40, 40), V3(40, 40, 200)});
+  ASSERT_EQ(r.regions.size(), 1u);
+  EXPECT_EQ(r.regions[0].size(), r.grid.size());
+}
+
+TEST(ConvexRegions, MixedVoxelsDoNotBridgeAColourEdgeAlongACrease) {
+  // A box on a wider one, their fronts one plane (y = 0), 3 cm of the lower
+  // top beside it on either side: concave creases up the upper box's sides,
+  // a colour edge alone across the front. The voxels on the front's colour
+  // edge hold points of both colours; their blended means are within
+  // edge_chroma of either side and bridge the edge.
+  const Scene s = boxes({{V3(-0.08f, 0, 0), V3(0.08f, 0.12f, 0.065f)}, {V3(-0.05f, 0, 0.065f), V3(0.05f, 0.12f, 0.125f)}});
+  const std::vector<V3> colours{V3(200, 120, 40), V3(165, 155, 40)};  // chromaticities 35 apart (edge_chroma 30)
+  finst::ConvexParams mixed;
+  mixed.colour.mixed_chroma = 10;
+  const auto off = segment(s, {}, colours);
+  EXPECT_EQ(off.regions.size(), 1u);
+  // Left out until the regions are made, they no longer do: two objects.
+  expect_objects(segment(s, mixed, colours), 2);
+  // A board printed in two colours, its colour edge all mixed voxels and no
+  // crease along it: one region still.
+  const Scene board = boxes({{V3(-0.10f, 0, 0), V3(0, 0.20f, 0.02f)}, {V3(0, 0, 0), V3(0.10f, 0.20f, 0.02f)}});
+  const auto r = segment(board, mixed, colours);
   ASSERT_EQ(r.regions.size(), 1u);
   EXPECT_EQ(r.regions[0].size(), r.grid.size());
 }

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <initializer_list>
 #include <map>
 #include <set>
 
@@ -324,22 +325,28 @@ pcl::PointCloud<pcl::PointXYZRGBL> hidden_frame(int k, finst::sim::Renderer& ren
   return render(scene, 6000 + static_cast<std::uint64_t>(k), renderer);
 }
 
-TEST(Pipeline, ABoxHiddenForTwoSecondsComesBackWithItsId) {
-  {  // the board does hide the box
-    finst::sim::Renderer renderer;
-    for (const int k : {10, 40, 69}) EXPECT_EQ(finst::sim::analyse_frame(hidden_frame(k, renderer)).visible[1], 0u) << "frame " << k;
-  }
+// The box (label 1) of `frame` shows no point in frames `hidden`; a default
+// run gives it one ID over frames 0–9 and the same one over [back, frames),
+// a run without recall (the paper) another one there. Returns the default run.
+template <typename Frame>
+IdsPerFrame expect_back_with_its_id(Frame&& frame, std::initializer_list<int> hidden, int back, int frames) {
+  finst::sim::Renderer renderer;
+  for (const int k : hidden) EXPECT_EQ(finst::sim::analyse_frame(frame(k, renderer)).visible[1], 0u) << "frame " << k;
   finst::IndividuatorConfig config;
-  ASSERT_GE(config.rectification.recall_frames, 60);
-  const auto run = ids_per_frame(config, hidden_frame, 80);
+  const auto run = ids_per_frame(config, frame, frames);
   const auto before = ids_of(run, 1, 0, 10);
-  ASSERT_EQ(before.size(), 1u);
-  EXPECT_EQ(ids_of(run, 1, 70, 80), before);
-  // Without recall (the paper) it is a new object.
+  EXPECT_EQ(before.size(), 1u);
+  EXPECT_EQ(ids_of(run, 1, back, frames), before);
   config.rectification.recall_frames = 0;
-  const auto after_off = ids_of(ids_per_frame(config, hidden_frame, 80), 1, 70, 80);
-  ASSERT_EQ(after_off.size(), 1u);
+  const auto after_off = ids_of(ids_per_frame(config, frame, frames), 1, back, frames);
+  EXPECT_EQ(after_off.size(), 1u);
   EXPECT_NE(after_off, before);
+  return run;
+}
+
+TEST(Pipeline, ABoxHiddenForTwoSecondsComesBackWithItsId) {
+  ASSERT_GE(finst::RectificationParams{}.recall_frames, 60);
+  expect_back_with_its_id(hidden_frame, {10, 40, 69}, 70, 80);
 }
 
 // A box (label 1, blue) and a cupped hand (label 2, skin: a hollow-looking
@@ -354,18 +361,8 @@ pcl::PointCloud<pcl::PointXYZRGBL> cupped_frame(int k, finst::sim::Renderer& ren
 }
 
 TEST(Pipeline, ABoxTakenIntoTheHandsSegmentUnseenComesOutWithItsId) {
-  {  // the hand does hide the box
-    finst::sim::Renderer renderer;
-    for (const int k : {20, 30, 39}) EXPECT_EQ(finst::sim::analyse_frame(cupped_frame(k, renderer)).visible[1], 0u) << "frame " << k;
-  }
-  finst::IndividuatorConfig config;
-  const auto run = ids_per_frame(config, cupped_frame, 60);
-  const auto before = ids_of(run, 1, 0, 10);
-  ASSERT_EQ(before.size(), 1u);
-  EXPECT_EQ(ids_of(run, 1, 50, 60), before);
-  EXPECT_EQ(ids_of(run, 2, 0, 60).size(), 1u);
-  config.rectification.recall_frames = 0;
-  EXPECT_NE(ids_of(ids_per_frame(config, cupped_frame, 60), 1, 50, 60), before);
+  const auto run = expect_back_with_its_id(cupped_frame, {20, 30, 39}, 50, 60);
+  EXPECT_EQ(ids_of(run, 2, 0, 60).size(), 1u);  // and the hand is one track throughout
 }
 
 TEST(Pipeline, RectificationMergesAnObjectSplitByOcclusion) {

@@ -42,7 +42,15 @@ struct ColourJoin {
   /// [0–255] ... or whose chromaticities (r, g, b)/(r+g+b)·255 differ by
   /// more: a change of hue at any brightness. 0: no hue edges.
   float edge_chroma = 30.0f;
+  /// [0–255] a voxel whose points' chromaticities spread (root mean square
+  /// distance from their mean) by more than this straddles a colour boundary
+  /// (two boxes of different colours stacked face-flush): it joins no
+  /// neighbour until the regions are made, then the region it touches most —
+  /// its blended colour no longer bridges the colour edge. 0: off.
+  float mixed_chroma = 0.0f;
   void validate() const {
+    if (!(mixed_chroma >= 0) || !std::isfinite(mixed_chroma))
+      throw std::invalid_argument("finst::ColourJoin: mixed_chroma must be finite and >= 0");
     if (!(max_rgb >= 0) || !std::isfinite(max_rgb)) throw std::invalid_argument("finst::ColourJoin: max_rgb must be finite and >= 0");
     if (!(max_chroma >= 0) || !std::isfinite(max_chroma))
       throw std::invalid_argument("finst::ColourJoin: max_chroma must be finite and >= 0");
@@ -172,6 +180,52 @@ inline int find_root(std::vector<int>& parent, int i) {
   }
   return i;
 }
+
+/// The voxels flagged `mixed` (each its own root in `parent`, in no list of
+/// `members`) join, wave by wave, the region (root) their placed neighbours
+/// (`neighbours(k, 1, visit)`) most belong to (ties: the larger region); a
+/// group that touches no region is a region of its own.
+template <typename Neighbours>
+void place_mixed(std::vector<char> mixed, std::vector<int>& parent, std::vector<std::vector<int>>& members, Neighbours&& neighbours) {
+  std::vector<int> waiting;
+  for (std::size_t k = 0; k < mixed.size(); ++k)
+    if (mixed[k]) waiting.push_back(static_cast<int>(k));
+  std::vector<std::pair<int, int>> contacts, placed;
+  while (!waiting.empty()) {
+    placed.clear();
+    for (const int k : waiting) {
+      contacts.clear();
+      neighbours(static_cast<std::size_t>(k), 1, [&](std::size_t j) {
+        if (mixed[j]) return;
+        const int o = find_root(parent, static_cast<int>(j));
+        auto it = std::find_if(contacts.begin(), contacts.end(), [&](const auto& c) { return c.first == o; });
+        if (it == contacts.end()) contacts.emplace_back(o, 1);
+        else ++it->second;
+      });
+      if (contacts.empty()) continue;
+      const auto best = std::max_element(contacts.begin(), contacts.end(), [&](const auto& a, const auto& b) {
+        if (a.second != b.second) return a.second < b.second;
+        return members[static_cast<std::size_t>(a.first)].size() < members[static_cast<std::size_t>(b.first)].size();
+      });
+      placed.emplace_back(k, best->first);
+    }
+    if (placed.empty()) break;
+    for (const auto& [k, root] : placed) {  // after the wave: its order does not matter
+      mixed[static_cast<std::size_t>(k)] = 0;
+      parent[static_cast<std::size_t>(k)] = root;
+      members[static_cast<std::size_t>(root)].push_back(k);
+    }
+    waiting.erase(std::remove_if(waiting.begin(), waiting.end(), [&](int k) { return !mixed[static_cast<std::size_t>(k)]; }), waiting.end());
+  }
+  // Groups touching no region: regions of their own (connected among themselves).
+  for (const int k : waiting)
+    neighbours(static_cast<std::size_t>(k), 1, [&](std::size_t j) {
+      if (!mixed[j]) return;
+      const int a = find_root(parent, k), b = find_root(parent, static_cast<int>(j));
+      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+    });
+  for (const int k : waiting) members[static_cast<std::size_t>(find_root(parent, k))].push_back(k);
+}
 }  // namespace detail
 
 /// The convex regions of `clusters` (lists of positions into `voxels`, voxels
@@ -181,7 +235,11 @@ inline int find_root(std::vector<int>& parent, int i) {
 /// cluster are in no region. Neighbours are the 26 cells around a voxel; a
 /// region below `min_region` joins the region of its cluster it touches most
 /// (over the cube of `reach` cells when it touches none at one cell), until
-/// every region is large enough or alone in its cluster.
+/// every region is large enough or alone in its cluster. With `colours`
+/// (mean RGB per voxel), a NaN colour marks a voxel of mixed colours
+/// (ColourJoin::mixed_chroma): it is left out until the regions are made,
+/// then joins the region of its cluster it touches most (in waves, so a
+/// band of them follows the regions on either side).
 inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const std::vector<int>& voxels,
                                                     const std::vector<Eigen::Vector3f>& normals,
                                                     const std::vector<std::vector<int>>& clusters,
@@ -203,11 +261,22 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
   std::optional<VoxelNeighbours> own;
   if (!index) index = &own.emplace(grid, voxels, [&](std::size_t v) { return position[v] >= 0; });
   const detail::ConnectionTest test(params);
-  const auto neighbours = [&](std::size_t k, int r, auto&& visit) {
+  // Voxels of mixed colours: in no region until the end.
+  std::vector<char> mixed(n, 0);
+  std::size_t mixed_count = 0;
+  if (colour_edges)
+    for (std::size_t k = 0; k < n; ++k)
+      if (cluster_of[k] >= 0 && !colours[k].allFinite()) mixed[k] = 1, ++mixed_count;
+  const auto any_neighbours = [&](std::size_t k, int r, auto&& visit) {
     index->for_each_neighbour(grid.cells[static_cast<std::size_t>(voxels[k])], r, [&](int u) {
       const int j = position[static_cast<std::size_t>(u)];
       if (j >= 0 && j != static_cast<int>(k) && cluster_of[static_cast<std::size_t>(j)] == cluster_of[k])
         visit(static_cast<std::size_t>(j));
+    });
+  };
+  const auto neighbours = [&](std::size_t k, int r, auto&& visit) {
+    any_neighbours(k, r, [&](std::size_t j) {
+      if (!mixed[j]) visit(j);
     });
   };
   // Regions: connected components over the convex connections.
@@ -220,7 +289,7 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
   };
   std::vector<Cut> cuts;
   for (std::size_t k = 0; k < n; ++k) {
-    if (cluster_of[k] < 0) continue;
+    if (cluster_of[k] < 0 || mixed[k]) continue;
     const Eigen::Vector3f& p = grid.centroids[static_cast<std::size_t>(voxels[k])];
     neighbours(k, 1, [&](std::size_t j) {
       if (j < k) return;
@@ -260,16 +329,59 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
     }
   }
+  // Two regions that only a band of mixed voxels parts are cut apart there
+  // only where the band runs along a crease as well (min_crease_share of
+  // its voxels meet one of the two across a concave connection or a step):
+  // a print on a face is one surface, two boxes stacked face-flush are not.
+  if (mixed_count > 0) {
+    struct Band {
+      int a, b;
+      int connections, creases;  // of the band voxel with either region
+    };
+    std::vector<Band> band;
+    struct Touch {
+      int root, connections, creases;
+    };
+    std::vector<Touch> touching;
+    for (std::size_t m = 0; m < n; ++m) {
+      if (!mixed[m]) continue;
+      touching.clear();
+      const Eigen::Vector3f& p = grid.centroids[static_cast<std::size_t>(voxels[m])];
+      neighbours(m, 1, [&](std::size_t j) {
+        const int r = detail::find_root(parent, static_cast<int>(j));
+        const bool crease = test(p, normals[m], grid.centroids[static_cast<std::size_t>(voxels[j])], normals[j]) != Connection::joined;
+        auto it = std::find_if(touching.begin(), touching.end(), [&](const Touch& t) { return t.root == r; });
+        if (it == touching.end()) touching.push_back({r, 1, crease ? 1 : 0});
+        else ++it->connections, it->creases += crease;
+      });
+      for (std::size_t x = 0; x < touching.size(); ++x)
+        for (std::size_t y = x + 1; y < touching.size(); ++y) {
+          const auto [a, b] = std::minmax(touching[x].root, touching[y].root);
+          band.push_back({a, b, touching[x].connections + touching[y].connections, touching[x].creases + touching[y].creases});
+        }
+    }
+    std::sort(band.begin(), band.end(), [](const Band& x, const Band& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+    for (std::size_t i = 0; i < band.size();) {
+      std::size_t e = i;
+      double connections = 0, creases = 0;
+      for (; e < band.size() && band[e].a == band[i].a && band[e].b == band[i].b; ++e) connections += band[e].connections, creases += band[e].creases;
+      if (creases < static_cast<double>(params.min_crease_share) * connections) {
+        const int a = detail::find_root(parent, band[i].a), b = detail::find_root(parent, band[i].b);
+        if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+      }
+      i = e;
+    }
+  }
   // Members of every root.
   std::vector<std::vector<int>> members(n);
   for (std::size_t k = 0; k < n; ++k)
-    if (cluster_of[k] >= 0) members[static_cast<std::size_t>(detail::find_root(parent, static_cast<int>(k)))].push_back(static_cast<int>(k));
+    if (cluster_of[k] >= 0 && !mixed[k]) members[static_cast<std::size_t>(detail::find_root(parent, static_cast<int>(k)))].push_back(static_cast<int>(k));
   // Small regions, and thin ones (a crease: most of their voxels border
   // another region), join the neighbour they touch most, smallest first.
   std::vector<int> border(n, 0);  // per root: its voxels next to another region
   if (params.max_border_share < 1)
     for (std::size_t k = 0; k < n; ++k) {
-      if (cluster_of[k] < 0) continue;
+      if (cluster_of[k] < 0 || mixed[k]) continue;
       const int a = detail::find_root(parent, static_cast<int>(k));
       bool at_border = false;
       neighbours(k, 1, [&](std::size_t j) { at_border = at_border || detail::find_root(parent, static_cast<int>(j)) != a; });
@@ -314,6 +426,7 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
     members[static_cast<std::size_t>(r)].clear();
     border[static_cast<std::size_t>(into)] += border[static_cast<std::size_t>(r)];  // a bound: some of them are inside now
   }
+  if (mixed_count > 0) detail::place_mixed(mixed, parent, members, any_neighbours);
   return detail::sorted_regions(members);
 }
 

@@ -19,6 +19,7 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <limits>
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -202,11 +203,19 @@ class LocationFrontEnd {
         // Per object voxel: the sum of its points' colours and their count,
         // summed in the pass that reads the points for the normals.
         const std::size_t n = f.object_voxels.size();
-        std::vector<Eigen::Vector3f> sum(n, Eigen::Vector3f::Zero()), mean;
-        std::vector<float> count(n, 0.0f);
+        std::vector<Eigen::Vector3f> sum(n, Eigen::Vector3f::Zero()), mean, chroma;
+        std::vector<float> count(n, 0.0f), chroma2;
+        const bool spread = p.colour.mixed_chroma > 0;  // the chromaticities' spread too
+        if (spread) chroma.assign(n, Eigen::Vector3f::Zero()), chroma2.assign(n, 0.0f);
         const auto add_colour = [&](std::size_t k, const Point& q) {
-          sum[k] += Eigen::Vector3f(q.r, q.g, q.b);
+          const Eigen::Vector3f c(q.r, q.g, q.b);
+          sum[k] += c;
           count[k] += 1;
+          if (spread) {
+            const Eigen::Vector3f h = detail::chromaticity(c);
+            chroma[k] += h;
+            chroma2[k] += h.squaredNorm();
+          }
         };
         const auto normals = normals_with(add_colour);
         if (!p.normals.from_points) {  // the colours need a pass of their own
@@ -217,8 +226,15 @@ class LocationFrontEnd {
             if (at >= 0) add_colour(static_cast<std::size_t>(at), cloud[static_cast<std::size_t>(f.voxels.points[k])]);
           }
         }
-        if (p.colour.edge_rgb > 0 || p.colour.edge_chroma > 0)  // colour edges of either kind
-          for (std::size_t k = 0; k < n; ++k) mean.push_back(sum[k] / std::max(1.0f, count[k]));
+        if (p.colour.edge_rgb > 0 || p.colour.edge_chroma > 0) {  // colour edges of either kind
+          const float limit = p.colour.mixed_chroma * p.colour.mixed_chroma;
+          for (std::size_t k = 0; k < n; ++k) {
+            const float m = std::max(1.0f, count[k]);
+            // A voxel of mixed colours: NaN (convex_regions places it last).
+            const bool mixed = spread && chroma2[k] / m - (chroma[k] / m).squaredNorm() > limit;
+            mean.push_back(mixed ? Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()) : Eigen::Vector3f(sum[k] / m));
+          }
+        }
         auto regions = convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, mean, &index);
         std::vector<int> cluster_of(n, -1);
         for (std::size_t c = 0; c < clusters.size(); ++c)

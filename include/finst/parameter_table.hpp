@@ -51,7 +51,7 @@ void for_each_field(S& s, Visit&& v) {
     v("colour", s.colour);
   } else if constexpr (std::is_same_v<T, ColourJoin>) {
     v("enabled", s.enabled), v("max_rgb", s.max_rgb), v("max_chroma", s.max_chroma), v("min_contacts", s.min_contacts);
-    v("edge_rgb", s.edge_rgb), v("edge_chroma", s.edge_chroma);
+    v("edge_rgb", s.edge_rgb), v("edge_chroma", s.edge_chroma), v("mixed_chroma", s.mixed_chroma);
   } else if constexpr (std::is_same_v<T, NormalParams>) {
     v("from_points", s.from_points), v("passes", s.passes), v("own_points", s.own_points), v("min_planarity", s.min_planarity);
   } else if constexpr (std::is_same_v<T, BandRecovery>) {

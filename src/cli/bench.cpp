@@ -50,7 +50,7 @@ struct Options {
   std::string segmentations;  // empty: the config's
   std::string config, json;
   int frames = 300;
-  int objects = 3;
+  std::string objects = "3";
   bool score_hand = false;  // accepted for old scripts: both readings are always printed
   bool ceiling = false;
 };
@@ -59,6 +59,7 @@ struct Options {
 struct Plan {
   std::vector<sim::ScenarioKind> kinds;
   std::vector<std::uint64_t> seeds;
+  std::vector<int> objects;  ///< objects on the table: one table block per count
   /// One column per method and front end: every method with the first
   /// segmentation, then with the next.
   struct Column {
@@ -103,8 +104,21 @@ Plan plan_of(const Options& o) {
       throw io::Error("--seeds: '" + s + "' is not a non-negative integer");
     }
   }
+  for (const auto& s : split_list(o.objects)) {
+    int v = 0;
+    try {
+      std::size_t used = 0;
+      v = std::stoi(s, &used);
+      if (used != s.size()) throw std::invalid_argument(s);
+    } catch (const std::exception&) {
+      throw io::Error("--objects: '" + s + "' is not an integer");
+    }
+    if (v < 2 || v > 8) throw io::Error("--objects: " + s + " is not in [2, 8]");
+    if (std::find(p.objects.begin(), p.objects.end(), v) == p.objects.end()) p.objects.push_back(v);
+  }
   const std::vector<Method> methods = parsed_list(o.methods, &parse_method, "--methods");
-  if (p.kinds.empty() || p.seeds.empty() || methods.empty()) throw io::Error("--scenarios, --seeds and --methods must not be empty");
+  if (p.kinds.empty() || p.seeds.empty() || methods.empty() || p.objects.empty())
+    throw io::Error("--scenarios, --seeds, --methods and --objects must not be empty");
   if (!o.config.empty()) p.base = read_config_file(o.config);
   std::vector<Segmentation> segmentations = parsed_list(o.segmentations, &parse_segmentation, "--segmentation");
   if (segmentations.empty()) segmentations.push_back(p.base.front_end.segmentation);
@@ -117,18 +131,23 @@ Plan plan_of(const Options& o) {
 
 // One scenario and seed rendered in memory, every method run on every frame
 // (and the seen-apart ceiling scored, when asked); their scores and times
-// appended to `cells` (per method) and `ceiling`.
-void run_seed(const Options& o, const Plan& plan, sim::ScenarioKind kind, std::uint64_t seed, std::vector<Cell>& cells, Cell& ceiling) {
+// appended to `cells` (per method) and `ceiling`. False, and nothing run,
+// when the seed cannot place that many objects.
+bool run_seed(const Options& o, const Plan& plan, sim::ScenarioKind kind, int objects, std::uint64_t seed, std::vector<Cell>& cells,
+              Cell& ceiling) {
   sim::ScenarioConfig sc;
   sc.kind = kind;
   sc.seed = seed;
   sc.frames = o.frames;
-  sc.objects = o.objects;
+  sc.objects = objects;
+  if (objects < sim::min_objects(kind))
+    throw io::Error("--objects: the " + std::string(sim::to_string(kind)) + " scenario needs at least " + std::to_string(sim::min_objects(kind)) +
+                    " objects");
   std::unique_ptr<const sim::Scenario> made;
   try {
     made = std::make_unique<const sim::Scenario>(sc);
-  } catch (const std::invalid_argument& e) {
-    throw io::Error(std::string("--objects: ") + e.what());
+  } catch (const std::invalid_argument&) {
+    return false;  // this seed's layout has no room for them
   }
   const sim::Scenario& scenario = *made;
   std::vector<std::unique_ptr<Individuator<pcl::PointXYZRGBL>>> runs;
@@ -177,19 +196,25 @@ void run_seed(const Options& o, const Plan& plan, sim::ScenarioKind kind, std::u
     for (const auto& f : ceiling_score[h].summary().per_frame)
       if (!std::isnan(f.pmota)) ceiling.pmota[h].values.push_back(f.pmota);
   }
+  return true;
 }
 
 // A scenario's rows: printed, and appended to `out`.
 // (Columns: PMOTA and its std with the hand not scored, then scored.)
-void print_rows(const Options& o, const Plan& plan, sim::ScenarioKind kind, const std::vector<Cell>& cells, const Cell& ceiling,
-                nlohmann::json& out) {
+void print_rows(const Options& o, const Plan& plan, sim::ScenarioKind kind, int objects, const std::vector<std::uint64_t>& seeds,
+                const std::vector<Cell>& cells, const Cell& ceiling, nlohmann::json& out) {
+  // With several object counts the scenario cell names the count: "stacking/4".
+  std::string scenario = sim::to_string(kind);
+  if (plan.objects.size() > 1) scenario += "/" + std::to_string(objects);
   for (std::size_t m = 0; m < plan.columns.size(); ++m) {
     const Cell& c = cells[m];
     const Series &a = c.pmota[kHandNotScored], &b = c.pmota[kHandScored];
-    std::printf("%-11s %-*s %8.4f %7.4f %8.4f %7.4f %9.2f %8.2f %8.2f %6zu %6zu\n", sim::to_string(kind), plan.name_width(), plan.name(m).c_str(),
+    std::printf("%-12s %-*s %8.4f %7.4f %8.4f %7.4f %9.2f %8.2f %8.2f %6zu %6zu\n", scenario.c_str(), plan.name_width(), plan.name(m).c_str(),
                 a.mean(), a.stddev(), b.mean(), b.stddev(), c.time_ms.mean(), c.time_ms.stddev(), c.time_ms.quantile(0.99),
                 c.id_switches[kHandNotScored], c.id_switches[kHandScored]);
     out.push_back({{"scenario", sim::to_string(kind)},
+                   {"objects", objects},
+                   {"seeds", seeds},
                    {"method", to_string(plan.columns[m].method)},
                    {"segmentation", to_string(plan.columns[m].segmentation)},
                    {"pmota_mean", a.mean()},
@@ -205,9 +230,11 @@ void print_rows(const Options& o, const Plan& plan, sim::ScenarioKind kind, cons
   }
   if (o.ceiling) {
     const Series &a = ceiling.pmota[kHandNotScored], &b = ceiling.pmota[kHandScored];
-    std::printf("%-11s %-*s %8.4f %7.4f %8.4f %7.4f %9s %8s %8s %6s %6s\n", sim::to_string(kind), plan.name_width(), "ceiling", a.mean(), a.stddev(),
+    std::printf("%-12s %-*s %8.4f %7.4f %8.4f %7.4f %9s %8s %8s %6s %6s\n", scenario.c_str(), plan.name_width(), "ceiling", a.mean(), a.stddev(),
                 b.mean(), b.stddev(), "-", "-", "-", "-", "-");
     out.push_back({{"scenario", sim::to_string(kind)},
+                   {"objects", objects},
+                   {"seeds", seeds},
                    {"method", "seen-apart ceiling"},
                    {"pmota_mean", a.mean()},
                    {"pmota_std", a.stddev()},
@@ -232,8 +259,9 @@ Runner add_bench(CLI::App& app) {
                  "each method runs with each")
       ->capture_default_str();
   app.add_option("--frames", o->frames, "Frames per sequence (>= 30)")->capture_default_str();
-  app.add_option("--objects", o->objects, "Objects on the table (a scenario variation; unstacking needs >= 3)")
-      ->check(CLI::Range(2, 8))
+  app.add_option("--objects", o->objects,
+                 "Comma-separated counts of objects on the table, 2-8 (scenario variations, one block of rows each; "
+                 "unstacking needs >= 3 and skips smaller counts of a list)")
       ->capture_default_str();
   app.add_option("--config", o->config, "Parameters (JSON, as finst run --config); the method is set per column");
   app.add_option("--json", o->json, "Also write the table as JSON to this file");
@@ -245,21 +273,41 @@ Runner add_bench(CLI::App& app) {
   return [o]() -> int {
     const Plan plan = plan_of(*o);
     nlohmann::json out = nlohmann::json::array();
-    std::printf("%-11s %-*s %8s %7s %8s %7s %9s %8s %8s %6s %6s  (%zu seeds, %d frames, %d objects each; PMOTA, IDsw: hand not scored; "
+    std::string counts;
+    for (const int n : plan.objects) counts += (counts.empty() ? "" : ",") + std::to_string(n);
+    std::printf("%-12s %-*s %8s %7s %8s %7s %9s %8s %8s %6s %6s  (%zu seeds, %d frames, %s objects each; PMOTA, IDsw: hand not scored; "
                 "+hand: scored as an object)\n",
                 "scenario", plan.name_width(), "method", "PMOTA", "std", "+hand", "std", "ms/frame", "std", "p99", "IDsw", "+hand",
-                plan.seeds.size(), o->frames, o->objects);
-    for (const auto kind : plan.kinds) {
-      std::vector<Cell> cells(plan.columns.size());
-      Cell ceiling;
-      for (const auto seed : plan.seeds) run_seed(*o, plan, kind, seed, cells, ceiling);
-      print_rows(*o, plan, kind, cells, ceiling, out);
-    }
+                plan.seeds.size(), o->frames, counts.c_str());
+    for (const int objects : plan.objects)
+      for (const auto kind : plan.kinds) {
+        // In a list, a count the scenario cannot have is skipped; alone, it is an error (run_seed).
+        if (plan.objects.size() > 1 && objects < sim::min_objects(kind)) {
+          std::printf("%-12s (skipped: %s needs at least %d objects)\n", (std::string(sim::to_string(kind)) + "/" + std::to_string(objects)).c_str(),
+                      sim::to_string(kind), sim::min_objects(kind));
+          continue;
+        }
+        std::vector<Cell> cells(plan.columns.size());
+        Cell ceiling;
+        std::vector<std::uint64_t> ran;
+        const std::string block = std::string(sim::to_string(kind)) + "/" + std::to_string(objects);
+        for (const auto seed : plan.seeds) {
+          if (run_seed(*o, plan, kind, objects, seed, cells, ceiling)) {
+            ran.push_back(seed);
+          } else {  // one seed without room is left out of its block, and said so
+            std::printf("%-12s (seed %llu skipped: no room on its table for %d objects)\n", block.c_str(),
+                        static_cast<unsigned long long>(seed), objects);
+          }
+        }
+        if (ran.empty())
+          throw io::Error("--objects: no seed of " + block + " can place " + std::to_string(objects) + " objects on the table; use other seeds or fewer objects");
+        print_rows(*o, plan, kind, objects, ran, cells, ceiling, out);
+      }
     if (!o->json.empty()) {
       std::ofstream f(o->json);
       f << nlohmann::json{{"seeds", plan.seeds},
                           {"frames", o->frames},
-                          {"objects", o->objects},
+                          {"objects", plan.objects},
                           {"readings", "pmota_*, id_switches: the hand not scored; pmota_hand_*, id_switches_hand: scored as an object"},
                           {"rows", out}}
                .dump(2)

@@ -317,10 +317,9 @@ Scenario::Scenario(const ScenarioConfig& config) : config_(config) {
     throw std::invalid_argument("finst::sim::Scenario: frames must be in [30, 100000]");
   if (!(config.frame_rate > 0) || !std::isfinite(config.frame_rate))
     throw std::invalid_argument("finst::sim::Scenario: frame_rate must be > 0");
-  const int min_objects = config.kind == ScenarioKind::stacking ? 2 : (config.kind == ScenarioKind::unstacking ? 3 : 2);
-  if (config.objects < min_objects || config.objects > 8)
+  if (config.objects < min_objects(config.kind) || config.objects > 8)
     throw std::invalid_argument(std::string("finst::sim::Scenario: the ") + to_string(config.kind) + " scenario needs " +
-                                std::to_string(min_objects) + " to 8 objects");
+                                std::to_string(min_objects(config.kind)) + " to 8 objects");
   camera_ = Camera::looking_at(Eigen::Vector3d(0, -0.5, 0.9), Eigen::Vector3d(0, 0.05, 0));
   Rng rng(config.seed * 0x2545f4914f6cdd1dull + static_cast<std::uint64_t>(config.kind) + 1);
   Script script{config, rng, static_cast<double>(config.frames - 1), objects_, initial_, drift_, keys_, carries_, camera_, {}};

@@ -172,9 +172,12 @@ check "bench prints Table I" 0 "proposed" -- "$finst" bench --scenarios apart --
 if [ "$build" != sanitized ]; then
   check "bench --ceiling: objects never in contact are all known at once" 0 "ceiling  *1\.0000" -- "$finst" bench --scenarios apart --seeds 7 --frames 30 --methods location --ceiling
   check "bench --objects: a scenario variation" 0 "4 objects" -- "$finst" bench --scenarios apart --seeds 7 --frames 30 --methods location --objects 4
+  check "bench --objects list: a block per count" 0 "apart/4 " -- "$finst" bench --scenarios apart --seeds 7 --frames 30 --methods location --objects 2,4
 fi
+check "bench --objects list: unstacking skips two" 0 "unstacking/2 (skipped" -- "$finst" bench --scenarios unstacking --seeds 7 --frames 30 --methods location --objects 2,3
 check "bench refuses a bad seed list" 1 "--seeds" -- "$finst" bench --seeds 1,x --frames 30
 check "bench refuses unstacking two objects" 1 "--objects" -- "$finst" bench --scenarios unstacking --seeds 7 --frames 30 --objects 2
+check "bench refuses an object count out of range" 1 "--objects" -- "$finst" bench --scenarios apart --seeds 7 --frames 30 --objects 3,9
 check "bench refuses too few frames" 1 "" -- "$finst" bench --scenarios apart --seeds 1 --frames 3
 
 echo "$passes passed, $failures failed"

@@ -304,12 +304,7 @@ class Rectifier {
       const RememberedObject& m = objects[r];
       if (m.taken) continue;
       if (double(mean_gate(m.full.gaussian, o.gaussian)) > params_.graph.alpha) continue;
-      if (colours && !m.colour.empty() && !chromas.empty()) {
-        std::size_t near = 0, known = 0;
-        for (const auto& c : chromas)
-          if (c.allFinite()) ++known, near += m.colour.near(c, params_.growth_chroma);
-        if (known > 0 && 2 * near < known) continue;
-      }
+      if (colours && !m.colour.empty() && !mostly_of(chromas, m.colour)) continue;
       const double cost = kl_divergence(o.gaussian, m.full.gaussian);
       if (best < 0 || cost < best_cost) best = static_cast<int>(r), best_cost = cost;
     }
@@ -321,6 +316,14 @@ class Rectifier {
       o.memory = std::move(m.memory);  // a partial view: the models of the fuller one stay
       o.colour = m.colour;
     }
+  }
+
+  // Whether at least half of `chromas` (of those with a colour; true for none) are near `colours`.
+  bool mostly_of(const std::vector<Eigen::Vector3f>& chromas, const ColourSignature& colours) const {
+    std::size_t near = 0, known = 0;
+    for (const auto& c : chromas)
+      if (c.allFinite()) ++known, near += colours.near(c, params_.growth_chroma);
+    return 2 * near >= known;
   }
 
   RectificationParams params_;

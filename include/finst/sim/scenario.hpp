@@ -26,6 +26,9 @@ enum class ScenarioKind { stacking, unstacking, occluding, apart };
 ScenarioKind parse_scenario_kind(const std::string& name);
 const char* to_string(ScenarioKind kind);
 
+/// The fewest objects a scenario can have: unstacking takes a pile of three apart.
+inline int min_objects(ScenarioKind kind) { return kind == ScenarioKind::unstacking ? 3 : 2; }
+
 struct ScenarioConfig {
   ScenarioKind kind = ScenarioKind::stacking;
   std::uint64_t seed = 1;
