@@ -365,6 +365,62 @@ TEST(Pipeline, ABoxTakenIntoTheHandsSegmentUnseenComesOutWithItsId) {
   EXPECT_EQ(ids_of(run, 2, 0, 60).size(), 1u);  // and the hand is one track throughout
 }
 
+// A long box (label 1, blue) behind a board (label 2, green) that hides all
+// of it but its right end in frames 0–9; from frame 10 the board is a pole
+// 2.5 cm wide: the box shows whole but for the pole's shadow, in two pieces,
+// the left one far from the Gaussian of the end seen before.
+pcl::PointCloud<pcl::PointXYZRGBL> pole_frame(int k, finst::sim::Renderer& renderer) {
+  finst::sim::Scene scene;
+  scene.primitives.push_back(Primitive::box(V3(0.0, 0.05, 0.03), Eigen::Matrix3d::Identity(), V3(0.30, 0.06, 0.06), 1, {40, 40, 200}));
+  const double left = k < 10 ? -0.19 : -0.0125, right = k < 10 ? 0.08 : 0.0125;
+  scene.primitives.push_back(Primitive::box(V3(0.5 * (left + right), -0.03, 0.175), Eigen::Matrix3d::Identity(),
+                                            V3(right - left, 0.015, 0.35), 2, {40, 200, 40}));
+  return render(scene, 8000 + static_cast<std::uint64_t>(k), renderer);
+}
+
+TEST(Pipeline, APartOfABoxUncoveredBeyondAGapJoinsIt) {
+  finst::sim::Renderer renderer;
+  for (const int k : {10, 19}) EXPECT_EQ(finst::sim::analyse_frame(pole_frame(k, renderer)).pieces[1], 2) << "frame " << k;
+  finst::IndividuatorConfig config;
+  config.rectification.piece_distance = 0.04;  // two gaps of clustering.tolerance (off by default: docs/results.md)
+  const auto run = ids_per_frame(config, pole_frame, 20);
+  const auto before = ids_of(run, 1, 0, 10);
+  EXPECT_EQ(before.size(), 1u);
+  EXPECT_EQ(ids_of(run, 1, 10, 20), before);  // both pieces, one ID
+  config.rectification.piece_distance = 0;  // the paper: the uncovered piece is a new object
+  EXPECT_GT(ids_of(ids_per_frame(config, pole_frame, 20), 1, 10, 20).size(), 1u);
+}
+
+// Two boxes of one colour stacked flush (one box to any front end: label 1
+// below, 2 on it); from frame 10 the top one rises 5 mm a frame, on its own.
+pcl::PointCloud<pcl::PointXYZRGBL> lifted_frame(int k, finst::sim::Renderer& renderer) {
+  finst::sim::Scene scene;
+  scene.primitives.push_back(Primitive::box(V3(0.0, 0.05, 0.025), Eigen::Matrix3d::Identity(), V3(0.10, 0.08, 0.05), 1, {200, 120, 40}));
+  const double lift = 0.005 * std::max(0, k - 9);
+  scene.primitives.push_back(Primitive::box(V3(0.0, 0.05, 0.07 + lift), Eigen::Matrix3d::Identity(), V3(0.10, 0.08, 0.04), 2, {200, 120, 40}));
+  return render(scene, 9000 + static_cast<std::uint64_t>(k), renderer);
+}
+
+TEST(Pipeline, ABoxLiftedSlowlyOffAPileSeenAsOneIsTwoOnceApart) {
+  finst::sim::Renderer renderer;
+  EXPECT_EQ(finst::sim::analyse_frame(lifted_frame(0, renderer)).contacts.size(), 1u);
+  EXPECT_TRUE(finst::sim::analyse_frame(lifted_frame(45, renderer)).contacts.empty());
+  finst::IndividuatorConfig config;
+  const auto run = ids_per_frame(config, lifted_frame, 50);
+  const auto pile = ids_of(run, 1, 0, 10);
+  EXPECT_EQ(pile.size(), 1u);
+  EXPECT_EQ(ids_of(run, 2, 0, 10), pile);  // one object while it looks like one
+  const auto below = ids_of(run, 1, 45, 50), above = ids_of(run, 2, 45, 50);
+  EXPECT_EQ(below.size(), 1u);
+  EXPECT_EQ(above.size(), 1u);
+  EXPECT_NE(below, above);  // apart by 18 cm: two
+  // Without the spread test the union of the two changes little from frame
+  // to frame (dKL below max_change_kl): the pile's parts stay one object.
+  config.rectification.max_fragment_spread = 0;
+  const auto off = ids_per_frame(config, lifted_frame, 50);
+  EXPECT_EQ(ids_of(off, 1, 45, 50), ids_of(off, 2, 45, 50));
+}
+
 TEST(Pipeline, RectificationMergesAnObjectSplitByOcclusion) {
   const auto [split_l, whole_l] = box_kept_whole(finst::Method::location_only);
   const auto [split_p, whole_p] = box_kept_whole(finst::Method::proposed);

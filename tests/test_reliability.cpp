@@ -198,6 +198,10 @@ TEST(Reliability, AbsurdParametersAreClearErrors) {
   expect_refused([](auto& c) { c.rectification.keep_unobserved = -1; }, "keep_unobserved");
   expect_refused([](auto& c) { c.rectification.recall_frames = -1; }, "recall_frames");
   expect_refused([](auto& c) { c.rectification.recall_frames = 1000000; }, "recall_frames");
+  expect_refused([](auto& c) { c.rectification.max_fragment_spread = 0.5; }, "max_fragment_spread");
+  expect_refused([](auto& c) { c.rectification.max_fragment_spread = std::numeric_limits<double>::infinity(); }, "max_fragment_spread");
+  expect_refused([](auto& c) { c.rectification.piece_distance = -0.01; }, "piece_distance");
+  expect_refused([](auto& c) { c.rectification.piece_distance = std::numeric_limits<double>::quiet_NaN(); }, "piece_distance");
 }
 
 // A point beyond the voxel keys' range inside an explicit, absurdly large

@@ -48,6 +48,31 @@ struct RectificationParams {
   /// … unless it holds more than this many times the parent's input points:
   /// then it is the parent uncovered (the hand lifted off it), kept whole.
   double max_split_growth = 1.5;
+  /// Falsely separated parts whose union spreads farther than the object did
+  /// in its last clear view — a standard deviation along its widest axis
+  /// more than this many times the clear view's — are not one object's
+  /// pieces (the pieces an occluder leaves of an object span at most √3 of
+  /// it, and that only when it hides most of it): they are individuals even
+  /// while their union changes slowly (a box lifted off a pile, frame by
+  /// frame). 0: off.
+  double max_fragment_spread = 1.5;
+  /// Falsely separated parts that touch — one Euclidean cluster, a voxel of
+  /// each within clustering.tolerance of the other — are one object even
+  /// when their union changed by more than max_change_kl: the pieces a shape
+  /// cue (the convex front end) cut one moving object into, a hand at its
+  /// fingers. Parts a gap parts are individuals as before. Off (measured:
+  /// held-out unstacking 0.7615 / 0.8370 → 0.7511 / 0.8440, hand not scored /
+  /// scored, docs/results.md): the paper.
+  bool join_touching_parts = false;
+  /// [m] With growth_chroma: a candidate that would be born a new object
+  /// (and is not recalled) of whose points at least half are of the colours
+  /// of an object that continues a remembered one, and whose voxels lie
+  /// within this distance of that object's — directly or through other
+  /// objects of the frame — is a piece of it that the front end cut off: it
+  /// joins it (fingertips beyond a gap of lost depth at the hand's edge, the
+  /// part of a box a sweeping hand uncovers). Default two voxel-grid gaps of
+  /// clustering.tolerance; 0: off, it is a new object (the paper).
+  double piece_distance = 0;
   /// A previous object the ambiguity graph leaves unobserved, whose Gaussian
   /// holds at least min_part_voxels voxels of a matched or merged candidate
   /// within this Mahalanobis distance, is taken to be in that candidate (it
@@ -103,6 +128,10 @@ struct RectificationParams {
     if (recall_frames < 0 || recall_frames > 100000)
       throw std::invalid_argument("finst::RectificationParams: recall_frames must be in [0, 100000]");
     if (min_part_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_part_voxels must be >= 1");
+    if (!(max_fragment_spread == 0 || (max_fragment_spread >= 1 && std::isfinite(max_fragment_spread))))
+      throw std::invalid_argument("finst::RectificationParams: max_fragment_spread must be 0 (off) or finite and >= 1");
+    if (!(piece_distance >= 0 && piece_distance <= 1))
+      throw std::invalid_argument("finst::RectificationParams: piece_distance must be in [0, 1] m");
     if (!(max_change_kl >= 0)) throw std::invalid_argument("finst::RectificationParams: max_change_kl must be >= 0");
     if (!(max_split_growth >= 1) || std::isnan(max_split_growth))
       throw std::invalid_argument("finst::RectificationParams: max_split_growth must be >= 1");

@@ -17,7 +17,10 @@
 #include "finst/rectification/split_by_feature.hpp"
 #include "finst/sensor.hpp"
 
+#include <Eigen/Eigenvalues>
+
 #include <algorithm>
+#include <iterator>
 #include <optional>
 #include <type_traits>
 #include <vector>
@@ -42,6 +45,33 @@ inline GraphDecision decision_of(const Ambiguity& a, std::size_t previous, std::
   }
   return d;
 }
+
+namespace detail {
+/// Whether the point sets `parts` form one connected group, two of them
+/// joined where a point of one lies within `tolerance` of a point of the
+/// other (they would be one Euclidean cluster). Brute force over pairs.
+inline bool connected(const std::vector<std::vector<Eigen::Vector3f>>& parts, float tolerance) {
+  if (parts.size() < 2) return true;
+  const float t2 = tolerance * tolerance;
+  const auto touch = [t2](const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::Vector3f>& b) {
+    for (const auto& p : a)
+      for (const auto& q : b)
+        if ((p - q).squaredNorm() <= t2) return true;
+    return false;
+  };
+  std::vector<char> reached(parts.size(), 0);
+  std::vector<std::size_t> wave{0};
+  reached[0] = 1;
+  std::size_t n = 1;
+  while (!wave.empty()) {
+    const std::size_t a = wave.back();
+    wave.pop_back();
+    for (std::size_t b = 0; b < parts.size(); ++b)
+      if (!reached[b] && touch(parts[a], parts[b])) reached[b] = 1, ++n, wave.push_back(b);
+  }
+  return n == parts.size();
+}
+}  // namespace detail
 
 class Rectifier {
  public:
@@ -95,6 +125,7 @@ class Rectifier {
     if (params_.recall_frames > 0)
       for (auto& o : out)
         if (o.born) recall(cloud, o);
+    if (params_.piece_distance > 0 && params_.growth_chroma > 0 && parents > 0) join_born_pieces(cloud, f, voxel_of_point, out);
     return out;
   }
 
@@ -241,9 +272,13 @@ class Rectifier {
 
   // A falsely separated object `p`: one object of all its children, with the
   // parent's memory — unless the parts together are no longer the object
-  // they came from (a pile taken apart, an object lifted off another): then
-  // they are individuals, and the child closest to the parent (eq 8) keeps
-  // its memory.
+  // they came from (a pile taken apart, an object lifted off another: their
+  // union changed by more than max_change_kl, or spreads beyond the object's
+  // last clear view by more than max_fragment_spread): then they are
+  // individuals, and the child closest to the parent (eq 8) keeps its memory.
+  // Parts that touch (join_touching_parts) are one object even when their
+  // union changed: the pieces a shape cue cut a moving object into (a hand at
+  // its fingers).
   //
   // With growth_chroma, the clusters of a child's voxels of colours the
   // parent did not have are no part of it (fingers touching a pile): new
@@ -261,16 +296,19 @@ class Rectifier {
     if (children.empty()) return;
     std::vector<int> points;
     std::vector<Eigen::Vector3f> pts;
+    std::vector<std::vector<Eigen::Vector3f>> parts;
     for (const int c : children) {
       const auto& s = f.segments[static_cast<std::size_t>(c)];
       points.insert(points.end(), s.points.begin(), s.points.end());
-      const auto cp = f.voxels.centroids_of(s.voxels);
-      pts.insert(pts.end(), cp.begin(), cp.end());
+      parts.push_back(f.voxels.centroids_of(s.voxels));
+      pts.insert(pts.end(), parts.back().begin(), parts.back().end());
     }
     std::sort(points.begin(), points.end());
     Gaussian<double, 3> whole = detail::voxel_gaussian(pts, f.voxels.leaf);
     parent.taken = true;
-    if (kl_divergence(whole, parent.gaussian) <= params_.max_change_kl) {
+    const bool same = kl_divergence(whole, parent.gaussian) <= params_.max_change_kl ||
+                      (params_.join_touching_parts && detail::connected(parts, f.clustering.tolerance));
+    if (same && !spreads_beyond(whole, parent.memory, f.voxels.leaf)) {
       // The parts of an occluded object are not a clear view of it: its model stays.
       out.push_back(Individual{std::move(whole), std::move(points), Rectified::merged, std::move(parent.memory), parent.colour});
       continue_object(out.back(), parent);
@@ -284,6 +322,17 @@ class Rectifier {
                                      c == heir ? std::move(parent.memory) : FeatureMemory{}));
       if (c == heir) continue_object(out.back(), parent);
     }
+  }
+
+  // Whether `whole` spreads along its widest axis by more than
+  // max_fragment_spread standard deviations of the object's last clear view
+  // along its own widest axis (rotation does not count).
+  bool spreads_beyond(const Gaussian<double, 3>& whole, const FeatureMemory& memory, float leaf) const {
+    if (!(params_.max_fragment_spread > 0) || memory.clear_points.size() < 2) return false;
+    const auto widest = [](const Eigen::Matrix3d& c) { return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(c, Eigen::EigenvaluesOnly).eigenvalues()(2); };
+    const double clear = widest(detail::voxel_gaussian(memory.clear_points, leaf).covariance());
+    const double s = params_.max_fragment_spread;
+    return widest(whole.covariance()) > s * s * clear;
   }
 
   // A born individual `o` that is a remembered object no individual of this
@@ -316,6 +365,75 @@ class Rectifier {
       o.memory = std::move(m.memory);  // a partial view: the models of the fuller one stay
       o.colour = m.colour;
     }
+  }
+
+  // A born individual — no remembered object continues in it — of whose
+  // points at least half are of the colours of an individual that continues
+  // a remembered one — those it had and those of its points now (a box cut
+  // off a pile is not of the colours of the rest of it) —, and which lies within piece_distance of it (voxel to
+  // voxel), directly or through other individuals of this frame, is a piece of that one the front end cut off (a finger the convex
+  // front end cut from the hand, beyond the box the hand holds; the part of a
+  // box a sweeping hand uncovers): it joins it — of several, the one fewest
+  // touches away, then the one it has most voxels near.
+  template <typename Cloud>
+  void join_born_pieces(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, std::vector<Individual>& out) const {
+    if (std::none_of(out.begin(), out.end(), [](const Individual& o) { return o.born; })) return;
+    const std::size_t n = out.size();
+    std::vector<std::vector<Eigen::Vector3f>> at(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      std::vector<int> v;
+      for (const int i : out[k].points)
+        if (const int x = voxel_of_point[static_cast<std::size_t>(i)]; x >= 0) v.push_back(x);
+      std::sort(v.begin(), v.end());
+      v.erase(std::unique(v.begin(), v.end()), v.end());
+      at[k] = f.voxels.centroids_of(v);
+    }
+    const float t2 = static_cast<float>(params_.piece_distance * params_.piece_distance);
+    // contacts(a, b): voxels of a within piece_distance of a voxel of b.
+    std::vector<std::size_t> contacts(n * n, 0);
+    for (std::size_t a = 0; a < n; ++a)
+      for (std::size_t b = 0; b < n; ++b)
+        if (a != b)
+          for (const auto& p : at[a])
+            contacts[a * n + b] += std::any_of(at[b].begin(), at[b].end(), [&](const Eigen::Vector3f& x) { return (p - x).squaredNorm() <= t2; });
+    std::vector<char> gone(n, 0);
+    std::vector<ColourSignature> now(n);  // the colours of an individual's points of this frame
+    for (std::size_t b = 0; b < n; ++b) {
+      if (!out[b].born) continue;
+      const std::vector<Eigen::Vector3f> chromas = chromas_of(cloud, out[b].points);
+      // Hops from b over touching individuals (breadth first).
+      std::vector<int> hops(n, -1);
+      std::vector<std::size_t> wave{b};
+      hops[b] = 0;
+      for (std::size_t w = 0; w < wave.size(); ++w)
+        for (std::size_t q = 0; q < n; ++q)
+          if (hops[q] < 0 && !gone[q] && contacts[wave[w] * n + q] > 0) hops[q] = hops[wave[w]] + 1, wave.push_back(q);
+      std::size_t best = n;
+      for (std::size_t q = 0; q < n; ++q) {
+        if (hops[q] <= 0 || out[q].born || out[q].colour.empty() || !mostly_of(chromas, out[q].colour)) continue;
+        if (now[q].empty()) now[q] = colour_signature_of(cloud, out[q].points);
+        if (!mostly_of(chromas, now[q])) continue;
+        if (best == n || hops[q] < hops[best] || (hops[q] == hops[best] && contacts[b * n + q] > contacts[b * n + best])) best = q;
+      }
+      if (best == n) continue;
+      Individual& into = out[best];
+      std::vector<int> points;
+      points.reserve(into.points.size() + out[b].points.size());
+      std::merge(into.points.begin(), into.points.end(), out[b].points.begin(), out[b].points.end(), std::back_inserter(points));
+      into.points = std::move(points);
+      at[best].insert(at[best].end(), at[b].begin(), at[b].end());
+      into.gaussian = detail::voxel_gaussian(at[best], f.voxels.leaf);
+      into.rectified = Rectified::merged;
+      for (std::size_t q = 0; q < n; ++q) contacts[best * n + q] += contacts[b * n + q], contacts[q * n + best] += contacts[q * n + b];
+      gone[b] = 1;
+    }
+    std::size_t k = 0;
+    for (std::size_t q = 0; q < n; ++q)
+      if (!gone[q]) {
+        if (k != q) out[k] = std::move(out[q]);
+        ++k;
+      }
+    out.erase(out.begin() + static_cast<std::ptrdiff_t>(k), out.end());
   }
 
   // Whether at least half of `chromas` (of those with a colour; true for none) are near `colours`.
