@@ -47,17 +47,27 @@ inline GraphDecision decision_of(const Ambiguity& a, std::size_t previous, std::
 }
 
 namespace detail {
+/// How many points of `a` lie within `distance` of a point of `b`; with
+/// `first`, 1 at the first one. Brute force, |a| · |b| steps.
+inline std::size_t points_near(const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::Vector3f>& b, float distance,
+                               bool first = false) {
+  const float d2 = distance * distance;
+  std::size_t near = 0;
+  for (const auto& p : a)
+    if (std::any_of(b.begin(), b.end(), [&](const Eigen::Vector3f& q) { return (p - q).squaredNorm() <= d2; })) {
+      ++near;
+      if (first) break;
+    }
+  return near;
+}
+
 /// Whether the point sets `parts` form one connected group, two of them
 /// joined where a point of one lies within `tolerance` of a point of the
 /// other (they would be one Euclidean cluster). Brute force over pairs.
 inline bool connected(const std::vector<std::vector<Eigen::Vector3f>>& parts, float tolerance) {
   if (parts.size() < 2) return true;
-  const float t2 = tolerance * tolerance;
-  const auto touch = [t2](const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::Vector3f>& b) {
-    for (const auto& p : a)
-      for (const auto& q : b)
-        if ((p - q).squaredNorm() <= t2) return true;
-    return false;
+  const auto touch = [tolerance](const std::vector<Eigen::Vector3f>& a, const std::vector<Eigen::Vector3f>& b) {
+    return points_near(a, b, tolerance, true) > 0;
   };
   std::vector<char> reached(parts.size(), 0);
   std::vector<std::size_t> wave{0};
@@ -369,12 +379,14 @@ class Rectifier {
 
   // A born individual — no remembered object continues in it — of whose
   // points at least half are of the colours of an individual that continues
-  // a remembered one — those it had and those of its points now (a box cut
-  // off a pile is not of the colours of the rest of it) —, and which lies within piece_distance of it (voxel to
-  // voxel), directly or through other individuals of this frame, is a piece of that one the front end cut off (a finger the convex
-  // front end cut from the hand, beyond the box the hand holds; the part of a
-  // box a sweeping hand uncovers): it joins it — of several, the one fewest
-  // touches away, then the one it has most voxels near.
+  // a remembered one (those it had and those of its points now: a box cut
+  // off a pile is not of the colours of the rest of it), and which lies
+  // within piece_distance of it (voxel to voxel), directly or through other
+  // individuals of this frame, is a piece of that one the front end cut off
+  // (a finger the convex front end cut from the hand, beyond the box the
+  // hand holds; the part of a box a sweeping hand uncovers): it joins it —
+  // of several, the one fewest touches away, then the one it has most
+  // voxels near. A joined piece is left with no points, then dropped.
   template <typename Cloud>
   void join_born_pieces(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, std::vector<Individual>& out) const {
     if (std::none_of(out.begin(), out.end(), [](const Individual& o) { return o.born; })) return;
@@ -388,15 +400,11 @@ class Rectifier {
       v.erase(std::unique(v.begin(), v.end()), v.end());
       at[k] = f.voxels.centroids_of(v);
     }
-    const float t2 = static_cast<float>(params_.piece_distance * params_.piece_distance);
     // contacts(a, b): voxels of a within piece_distance of a voxel of b.
     std::vector<std::size_t> contacts(n * n, 0);
     for (std::size_t a = 0; a < n; ++a)
       for (std::size_t b = 0; b < n; ++b)
-        if (a != b)
-          for (const auto& p : at[a])
-            contacts[a * n + b] += std::any_of(at[b].begin(), at[b].end(), [&](const Eigen::Vector3f& x) { return (p - x).squaredNorm() <= t2; });
-    std::vector<char> gone(n, 0);
+        if (a != b) contacts[a * n + b] = detail::points_near(at[a], at[b], static_cast<float>(params_.piece_distance));
     std::vector<ColourSignature> now(n);  // the colours of an individual's points of this frame
     for (std::size_t b = 0; b < n; ++b) {
       if (!out[b].born) continue;
@@ -407,7 +415,7 @@ class Rectifier {
       hops[b] = 0;
       for (std::size_t w = 0; w < wave.size(); ++w)
         for (std::size_t q = 0; q < n; ++q)
-          if (hops[q] < 0 && !gone[q] && contacts[wave[w] * n + q] > 0) hops[q] = hops[wave[w]] + 1, wave.push_back(q);
+          if (hops[q] < 0 && !out[q].points.empty() && contacts[wave[w] * n + q] > 0) hops[q] = hops[wave[w]] + 1, wave.push_back(q);
       std::size_t best = n;
       for (std::size_t q = 0; q < n; ++q) {
         if (hops[q] <= 0 || out[q].born || out[q].colour.empty() || !mostly_of(chromas, out[q].colour)) continue;
@@ -425,15 +433,9 @@ class Rectifier {
       into.gaussian = detail::voxel_gaussian(at[best], f.voxels.leaf);
       into.rectified = Rectified::merged;
       for (std::size_t q = 0; q < n; ++q) contacts[best * n + q] += contacts[b * n + q], contacts[q * n + best] += contacts[q * n + b];
-      gone[b] = 1;
+      out[b].points.clear();
     }
-    std::size_t k = 0;
-    for (std::size_t q = 0; q < n; ++q)
-      if (!gone[q]) {
-        if (k != q) out[k] = std::move(out[q]);
-        ++k;
-      }
-    out.erase(out.begin() + static_cast<std::ptrdiff_t>(k), out.end());
+    out.erase(std::remove_if(out.begin(), out.end(), [](const Individual& o) { return o.points.empty(); }), out.end());
   }
 
   // Whether at least half of `chromas` (of those with a colour; true for none) are near `colours`.
