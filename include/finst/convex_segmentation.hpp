@@ -181,6 +181,25 @@ inline int find_root(std::vector<int>& parent, int i) {
   return i;
 }
 
+/// Joins the sets of `x` and `y` (the smaller root becomes the parent).
+inline void unite(std::vector<int>& parent, int x, int y) {
+  const int a = find_root(parent, x), b = find_root(parent, y);
+  if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+}
+
+/// Sorts `items` (each with region roots `a` ≤ `b`) by their pair of regions
+/// and calls `run(first, last)` once for each pair's run of items.
+template <typename Item, typename Run>
+void for_each_region_pair(std::vector<Item>& items, Run&& run) {
+  std::sort(items.begin(), items.end(), [](const Item& x, const Item& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
+  for (auto i = items.begin(); i != items.end();) {
+    auto e = i;
+    while (e != items.end() && e->a == i->a && e->b == i->b) ++e;
+    run(i, e);
+    i = e;
+  }
+}
+
 /// The voxels flagged `mixed` (each its own root in `parent`, in no list of
 /// `members`) join, wave by wave, the region (root) their placed neighbours
 /// (`neighbours(k, 1, visit)`) most belong to (ties: the larger region); a
@@ -221,8 +240,7 @@ void place_mixed(std::vector<char> mixed, std::vector<int>& parent, std::vector<
   for (const int k : waiting)
     neighbours(static_cast<std::size_t>(k), 1, [&](std::size_t j) {
       if (!mixed[j]) return;
-      const int a = find_root(parent, k), b = find_root(parent, static_cast<int>(j));
-      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+      unite(parent, k, static_cast<int>(j));
     });
   for (const int k : waiting) members[static_cast<std::size_t>(find_root(parent, k))].push_back(k);
 }
@@ -297,8 +315,7 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       const bool colour = !colour_edges || ((colours[k] - colours[j]).norm() < edge_rgb &&
                                             (detail::chromaticity(colours[k]) - detail::chromaticity(colours[j])).norm() < edge_chroma);
       if (shape == Connection::joined && colour) {
-        const int a = detail::find_root(parent, static_cast<int>(k)), b = detail::find_root(parent, static_cast<int>(j));
-        if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
+        detail::unite(parent, static_cast<int>(k), static_cast<int>(j));
       } else if (params.crease_deg > 0 || colour_edges) {
         const bool concave = shape != Connection::joined;
         cuts.push_back({static_cast<int>(k), static_cast<int>(j), concave ? detail::angle_deg(normals[k], normals[j]) : 0.0f, concave});
@@ -311,23 +328,17 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       c.a = detail::find_root(parent, c.a), c.b = detail::find_root(parent, c.b);
       if (c.a > c.b) std::swap(c.a, c.b);
     }
-    std::sort(cuts.begin(), cuts.end(), [](const Cut& x, const Cut& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
-    std::vector<std::pair<int, int>> joins;
-    for (std::size_t i = 0; i < cuts.size();) {
-      std::size_t e = i, concave = 0;
+    detail::for_each_region_pair(cuts, [&](auto first, auto last) {
+      std::size_t concave = 0;
       double sum = 0;
-      for (; e < cuts.size() && cuts[e].a == cuts[i].a && cuts[e].b == cuts[i].b; ++e)
-        if (cuts[e].concave) sum += static_cast<double>(cuts[e].beta), ++concave;
+      for (auto c = first; c != last; ++c)
+        if (c->concave) sum += static_cast<double>(c->beta), ++concave;
       // A boundary mostly of colour edges (few creases along it) cuts nothing.
-      if (cuts[i].a != cuts[i].b && (static_cast<double>(concave) < static_cast<double>(params.min_crease_share) * static_cast<double>(e - i) ||
-                                     sum < static_cast<double>(params.crease_deg) * static_cast<double>(concave)))
-        joins.emplace_back(cuts[i].a, cuts[i].b);
-      i = e;
-    }
-    for (const auto& [x, y] : joins) {
-      const int a = detail::find_root(parent, x), b = detail::find_root(parent, y);
-      if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-    }
+      const auto all = static_cast<double>(last - first);
+      if (first->a != first->b && (static_cast<double>(concave) < static_cast<double>(params.min_crease_share) * all ||
+                                   sum < static_cast<double>(params.crease_deg) * static_cast<double>(concave)))
+        detail::unite(parent, first->a, first->b);
+    });
   }
   // Two regions that only a band of mixed voxels parts are cut apart there
   // only where the band runs along a crease as well (min_crease_share of
@@ -360,17 +371,11 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
           band.push_back({a, b, touching[x].connections + touching[y].connections, touching[x].creases + touching[y].creases});
         }
     }
-    std::sort(band.begin(), band.end(), [](const Band& x, const Band& y) { return x.a != y.a ? x.a < y.a : x.b < y.b; });
-    for (std::size_t i = 0; i < band.size();) {
-      std::size_t e = i;
+    detail::for_each_region_pair(band, [&](auto first, auto last) {
       double connections = 0, creases = 0;
-      for (; e < band.size() && band[e].a == band[i].a && band[e].b == band[i].b; ++e) connections += band[e].connections, creases += band[e].creases;
-      if (creases < static_cast<double>(params.min_crease_share) * connections) {
-        const int a = detail::find_root(parent, band[i].a), b = detail::find_root(parent, band[i].b);
-        if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
-      }
-      i = e;
-    }
+      for (auto b = first; b != last; ++b) connections += b->connections, creases += b->creases;
+      if (creases < static_cast<double>(params.min_crease_share) * connections) detail::unite(parent, first->a, first->b);
+    });
   }
   // Members of every root.
   std::vector<std::vector<int>> members(n);
@@ -474,8 +479,7 @@ inline std::vector<std::vector<int>> join_regions_by_colour(const VoxelGrid& gri
     const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>(b);
     if (e - i >= params.min_contacts && (colour[ua] - colour[ub]).norm() < params.max_rgb &&
         (detail::chromaticity(colour[ua]) - detail::chromaticity(colour[ub])).norm() < params.max_chroma) {
-      const int ra = detail::find_root(parent, a), rb = detail::find_root(parent, b);
-      if (ra != rb) parent[static_cast<std::size_t>(std::max(ra, rb))] = std::min(ra, rb);
+      detail::unite(parent, a, b);
     }
     i = e;
   }
