@@ -17,7 +17,7 @@ option(FINST_BUILD_BENCHMARKS "Build the finst benchmarks (Google Benchmark)" ${
 option(FINST_BUILD_EXAMPLES "Build the finst examples" ${FINST_TOP_LEVEL})
 option(FINST_SANITIZE "Build finst, its tests and tools with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(FINST_WERROR "Treat compiler warnings as errors in finst's own targets" OFF)
-option(FINST_FUZZ "Build the libFuzzer targets in tests/fuzz (Clang; instruments the whole tree)" OFF)
+option(FINST_FUZZ "Build the libFuzzer targets in tests/fuzz (Clang; ASan + UBSan on the whole tree)" OFF)
 # The Python module: on when pybind11 is installed (pybind11-dev), except under the sanitizers
 # (an instrumented module needs an instrumented interpreter). Built against Debian's python3
 # unless Python_EXECUTABLE says otherwise.
@@ -54,7 +54,7 @@ include(CMakePackageConfigHelpers)
 # Header-mostly: the templated modules live in include/finst/; src/ holds what
 # need not be a template (PCD sequence I/O, the scene renderer) and the
 # pipeline compiled once for PCL's common point types (finst/pcl/individuator.hpp).
-add_library(finst STATIC
+set(FINST_SOURCES
   src/io/pcd_parser.cpp
   src/io/pcd_sequence.cpp
   src/io/output_folder.cpp
@@ -64,6 +64,7 @@ add_library(finst STATIC
   src/sim/render.cpp
   src/sim/scenario.cpp
   src/sim/simulate.cpp)
+add_library(finst STATIC ${FINST_SOURCES})
 add_library(finst::finst ALIAS finst)
 set_target_properties(finst PROPERTIES POSITION_INDEPENDENT_CODE ON EXPORT_NAME finst)
 target_compile_features(finst PUBLIC cxx_std_17)

@@ -21,8 +21,10 @@ if(FINST_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "FINST_FUZZ needs Clang (libFuzzer): configure with CC=clang CXX=clang++")
   endif()
-  # Coverage for libFuzzer and both sanitizers on everything built in this
-  # tree; the fuzz targets add the libFuzzer driver at link time.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # Both sanitizers on everything built in this tree. libFuzzer's coverage
+  # (-fsanitize=fuzzer-no-link) only on the fuzz targets and their own copy of
+  # the code they fuzz (tests/fuzz): on the whole tree it made the tests run
+  # about twice as long.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

@@ -101,33 +101,41 @@ pcl::PointCloud<pcl::PointXYZRGBL> contact_frame(int k, finst::sim::Renderer& re
   return render(scene, 2000 + static_cast<std::uint64_t>(k), renderer);
 }
 
-double contact_pmota(finst::Method method, int* two_objects_in_contact,
-                     finst::Segmentation segmentation = finst::Segmentation::euclidean) {
-  finst::IndividuatorConfig config;
-  config.method = method;
-  config.front_end.segmentation = segmentation;
-  finst::Individuator<pcl::PointXYZRGBL> individuator(config);
-  finst::eval::PmotaAccumulator acc;
+// Per method, over the 40 contact frames (each rendered once for all of
+// them): PMOTA, and in how many frames from 18 on there are two objects.
+std::vector<std::pair<double, int>> contact_runs(const std::vector<finst::Method>& methods,
+                                                 finst::Segmentation segmentation = finst::Segmentation::euclidean) {
+  std::vector<finst::Individuator<pcl::PointXYZRGBL>> individuators;
+  for (const finst::Method method : methods) {
+    finst::IndividuatorConfig config;
+    config.method = method;
+    config.front_end.segmentation = segmentation;
+    individuators.emplace_back(config);
+  }
+  std::vector<finst::eval::PmotaAccumulator> acc(methods.size());
+  std::vector<std::pair<double, int>> out(methods.size(), {0.0, 0});
   finst::sim::Renderer renderer;
-  *two_objects_in_contact = 0;
   for (int k = 0; k < 40; ++k) {
     const auto cloud = contact_frame(k, renderer);
     std::vector<std::uint32_t> truth(cloud.size());
     for (std::size_t i = 0; i < cloud.size(); ++i) truth[i] = cloud[i].label;
-    const finst::FrameResult r = individuator.process(cloud);
-    if (k >= 18 && r.objects.size() == 2) ++*two_objects_in_contact;
-    acc.add_frame(truth, r.labels);
+    for (std::size_t m = 0; m < methods.size(); ++m) {
+      const finst::FrameResult r = individuators[m].process(cloud);
+      if (k >= 18 && r.objects.size() == 2) ++out[m].second;
+      acc[m].add_frame(truth, r.labels);
+    }
   }
-  return acc.summary().pmota_mean;
+  for (std::size_t m = 0; m < methods.size(); ++m) out[m].first = acc[m].summary().pmota_mean;
+  return out;
 }
 
 // With the Euclidean front end (the paper's), which merges the two boxes
 // while they touch: rectification must split them.
 TEST(Pipeline, RectificationSplitsTouchingBoxes) {
-  int location_two = 0, proposed_two = 0, feature_two = 0;
-  const double location = contact_pmota(finst::Method::location_only, &location_two);
-  const double proposed = contact_pmota(finst::Method::proposed, &proposed_two);
-  const double feature = contact_pmota(finst::Method::feature_only, &feature_two);
+  const auto runs = contact_runs({finst::Method::location_only, finst::Method::proposed, finst::Method::feature_only});
+  const auto [location, location_two] = runs[0];
+  const auto [proposed, proposed_two] = runs[1];
+  const auto [feature, feature_two] = runs[2];
   std::printf("contact PMOTA: location %.3f (two objects in %d/22 contact frames), proposed %.3f (%d/22), feature %.3f (%d/22)\n",
               location, location_two, proposed, proposed_two, feature, feature_two);
   // Measured: location 0.789, 3/24 from frame 16; proposed 0.984, 24/24; feature 0.955, 24/24.
@@ -141,12 +149,12 @@ TEST(Pipeline, RectificationSplitsTouchingBoxes) {
 // The convex front end (the pipeline's default) sees the same two touching
 // boxes apart by itself: location-only keeps two objects through the contact.
 TEST(Pipeline, ConvexFrontEndSeesTouchingBoxesApart) {
-  int two = 0;
-  const double location = contact_pmota(finst::Method::location_only, &two, finst::Segmentation::convex);
+  const auto runs = contact_runs({finst::Method::location_only, finst::Method::proposed}, finst::Segmentation::convex);
+  const auto [location, two] = runs[0];
   EXPECT_GE(two, 20);
   EXPECT_GT(location, 0.95);
-  int proposed_two = 0;
-  EXPECT_GT(contact_pmota(finst::Method::proposed, &proposed_two, finst::Segmentation::convex), 0.95);
+  const auto [proposed, proposed_two] = runs[1];
+  EXPECT_GT(proposed, 0.95);
   EXPECT_GE(proposed_two, 20);
 }
 
@@ -285,23 +293,26 @@ TEST(Pipeline, AnArmEnteringTheViewStaysOneTrackWithGrowthByColour) {
 }
 
 // Per frame of a run over `frame(k, renderer)`, per truth label: the track
-// IDs holding at least 20 % of its labelled points.
+// IDs holding at least 20 % of its labelled points. One run per config, side
+// by side: each frame is rendered once for all of them.
 using IdsPerFrame = std::vector<std::map<std::uint32_t, std::set<std::uint32_t>>>;
 template <typename Frame>
-IdsPerFrame ids_per_frame(const finst::IndividuatorConfig& config, Frame&& frame, int frames) {
-  finst::Individuator<pcl::PointXYZRGBL> individuator(config);
+std::vector<IdsPerFrame> ids_per_frame(const std::vector<finst::IndividuatorConfig>& configs, Frame&& frame, int frames) {
+  std::vector<finst::Individuator<pcl::PointXYZRGBL>> individuators(configs.begin(), configs.end());
   finst::sim::Renderer renderer;
-  IdsPerFrame out;
+  std::vector<IdsPerFrame> out(configs.size());
   for (int k = 0; k < frames; ++k) {
     const auto cloud = frame(k, renderer);
-    const finst::FrameResult r = individuator.process(cloud);
-    std::map<std::uint32_t, std::map<std::uint32_t, std::size_t>> count;
-    std::map<std::uint32_t, std::size_t> labelled;
-    for (std::size_t i = 0; i < cloud.size(); ++i) ++labelled[cloud[i].label], ++count[cloud[i].label][r.labels[i]];
-    auto& ids = out.emplace_back();
-    for (const auto& [label, of] : count)
-      for (const auto& [id, n] : of)
-        if (label != 0 && id != 0 && n >= 0.2 * static_cast<double>(labelled[label])) ids[label].insert(id);
+    for (std::size_t c = 0; c < configs.size(); ++c) {
+      const finst::FrameResult r = individuators[c].process(cloud);
+      std::map<std::uint32_t, std::map<std::uint32_t, std::size_t>> count;
+      std::map<std::uint32_t, std::size_t> labelled;
+      for (std::size_t i = 0; i < cloud.size(); ++i) ++labelled[cloud[i].label], ++count[cloud[i].label][r.labels[i]];
+      auto& ids = out[c].emplace_back();
+      for (const auto& [label, of] : count)
+        for (const auto& [id, n] : of)
+          if (label != 0 && id != 0 && n >= 0.2 * static_cast<double>(labelled[label])) ids[label].insert(id);
+    }
   }
   return out;
 }
@@ -332,13 +343,14 @@ template <typename Frame>
 IdsPerFrame expect_back_with_its_id(Frame&& frame, std::initializer_list<int> hidden, int back, int frames) {
   finst::sim::Renderer renderer;
   for (const int k : hidden) EXPECT_EQ(finst::sim::analyse_frame(frame(k, renderer)).visible[1], 0u) << "frame " << k;
-  finst::IndividuatorConfig config;
-  const auto run = ids_per_frame(config, frame, frames);
+  finst::IndividuatorConfig config, off;
+  off.rectification.recall_frames = 0;
+  const auto runs = ids_per_frame({config, off}, frame, frames);
+  const auto& run = runs[0];
   const auto before = ids_of(run, 1, 0, 10);
   EXPECT_EQ(before.size(), 1u);
   EXPECT_EQ(ids_of(run, 1, back, frames), before);
-  config.rectification.recall_frames = 0;
-  const auto after_off = ids_of(ids_per_frame(config, frame, frames), 1, back, frames);
+  const auto after_off = ids_of(runs[1], 1, back, frames);
   EXPECT_EQ(after_off.size(), 1u);
   EXPECT_NE(after_off, before);
   return run;
@@ -381,14 +393,14 @@ pcl::PointCloud<pcl::PointXYZRGBL> pole_frame(int k, finst::sim::Renderer& rende
 TEST(Pipeline, APartOfABoxUncoveredBeyondAGapJoinsIt) {
   finst::sim::Renderer renderer;
   for (const int k : {10, 19}) EXPECT_EQ(finst::sim::analyse_frame(pole_frame(k, renderer)).pieces[1], 2) << "frame " << k;
-  finst::IndividuatorConfig config;
+  finst::IndividuatorConfig config, off;
   config.rectification.piece_distance = 0.04;  // two gaps of clustering.tolerance (off by default: docs/results.md)
-  const auto run = ids_per_frame(config, pole_frame, 20);
-  const auto before = ids_of(run, 1, 0, 10);
+  off.rectification.piece_distance = 0;        // the paper: the uncovered piece is a new object
+  const auto runs = ids_per_frame({config, off}, pole_frame, 20);
+  const auto before = ids_of(runs[0], 1, 0, 10);
   EXPECT_EQ(before.size(), 1u);
-  EXPECT_EQ(ids_of(run, 1, 10, 20), before);  // both pieces, one ID
-  config.rectification.piece_distance = 0;  // the paper: the uncovered piece is a new object
-  EXPECT_GT(ids_of(ids_per_frame(config, pole_frame, 20), 1, 10, 20).size(), 1u);
+  EXPECT_EQ(ids_of(runs[0], 1, 10, 20), before);  // both pieces, one ID
+  EXPECT_GT(ids_of(runs[1], 1, 10, 20).size(), 1u);
 }
 
 // Two boxes of one colour stacked flush (one box to any front end: label 1
@@ -405,8 +417,12 @@ TEST(Pipeline, ABoxLiftedSlowlyOffAPileSeenAsOneIsTwoOnceApart) {
   finst::sim::Renderer renderer;
   EXPECT_EQ(finst::sim::analyse_frame(lifted_frame(0, renderer)).contacts.size(), 1u);
   EXPECT_TRUE(finst::sim::analyse_frame(lifted_frame(45, renderer)).contacts.empty());
-  finst::IndividuatorConfig config;
-  const auto run = ids_per_frame(config, lifted_frame, 50);
+  finst::IndividuatorConfig config, off;
+  // Without the spread test the union of the two changes little from frame
+  // to frame (dKL below max_change_kl): the pile's parts stay one object.
+  off.rectification.max_fragment_spread = 0;
+  const auto runs = ids_per_frame({config, off}, lifted_frame, 50);
+  const auto& run = runs[0];
   const auto pile = ids_of(run, 1, 0, 10);
   EXPECT_EQ(pile.size(), 1u);
   EXPECT_EQ(ids_of(run, 2, 0, 10), pile);  // one object while it looks like one
@@ -414,11 +430,7 @@ TEST(Pipeline, ABoxLiftedSlowlyOffAPileSeenAsOneIsTwoOnceApart) {
   EXPECT_EQ(below.size(), 1u);
   EXPECT_EQ(above.size(), 1u);
   EXPECT_NE(below, above);  // apart by 18 cm: two
-  // Without the spread test the union of the two changes little from frame
-  // to frame (dKL below max_change_kl): the pile's parts stay one object.
-  config.rectification.max_fragment_spread = 0;
-  const auto off = ids_per_frame(config, lifted_frame, 50);
-  EXPECT_EQ(ids_of(off, 1, 45, 50), ids_of(off, 2, 45, 50));
+  EXPECT_EQ(ids_of(runs[1], 1, 45, 50), ids_of(runs[1], 2, 45, 50));
 }
 
 TEST(Pipeline, RectificationMergesAnObjectSplitByOcclusion) {
