@@ -59,8 +59,7 @@ set(FINST_SOURCES
   src/io/pcd_sequence.cpp
   src/io/output_folder.cpp
   src/io/sequence_info.cpp
-  src/pipeline/individuator_xyz.cpp
-  src/pipeline/individuator_rgba.cpp
+  src/pipeline/individuator.cpp
   src/sim/render.cpp
   src/sim/scenario.cpp
   src/sim/simulate.cpp)

@@ -8,7 +8,7 @@
 # the tests there run with ASan + UBSan alone. finst_fuzzed comes first at
 # link time, so the fuzzed code is the instrumented copy; finst::finst brings
 # the include folders and dependencies.
-list(FILTER FINST_SOURCES INCLUDE REGEX "pcd_parser|pcd_sequence|output_folder|sequence_info|individuator_xyz|render")
+list(FILTER FINST_SOURCES INCLUDE REGEX "pcd_parser|pcd_sequence|output_folder|sequence_info|pipeline/individuator|render")
 list(TRANSFORM FINST_SOURCES PREPEND "${PROJECT_SOURCE_DIR}/")
 add_library(finst_fuzzed STATIC ${FINST_SOURCES})
 target_link_libraries(finst_fuzzed PUBLIC finst::finst)
