@@ -17,6 +17,7 @@ option(FINST_BUILD_BENCHMARKS "Build the finst benchmarks (Google Benchmark)" ${
 option(FINST_BUILD_EXAMPLES "Build the finst examples" ${FINST_TOP_LEVEL})
 option(FINST_SANITIZE "Build finst, its tests and tools with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
 option(FINST_WERROR "Treat compiler warnings as errors in finst's own targets" OFF)
+option(FINST_UNITY_BUILD "Compile finst's multi-file targets in batches of sources (cmake/FinstUnity.cmake)" ON)
 option(FINST_FUZZ "Build the libFuzzer targets in tests/fuzz (Clang; ASan + UBSan on the whole tree)" OFF)
 # The Python module: on when pybind11 is installed (pybind11-dev), except under the sanitizers
 # (an instrumented module needs an instrumented interpreter). Built against Debian's python3
@@ -46,6 +47,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(FinstDependencies)   # Eigen3, PCL components: FINST_PCL_COMPONENTS / FINST_PCL_TARGETS
 include(FinstWarnings)       # finst_target_warnings(), FINST_SANITIZE flags
+include(FinstUnity)          # finst_unity(): batches of sources, one translation unit each
 
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
@@ -78,6 +80,7 @@ target_link_libraries(finst PUBLIC Eigen3::Eigen ${FINST_PCL_TARGETS})
 target_include_directories(finst SYSTEM PRIVATE
   $<TARGET_PROPERTY:nlohmann_json::nlohmann_json,INTERFACE_INCLUDE_DIRECTORIES>)
 finst_target_warnings(finst)
+finst_unity(finst 8 SKIP src/pipeline/individuator.cpp)
 
 configure_file(cmake/version.hpp.in "${CMAKE_CURRENT_BINARY_DIR}/include/finst/version.hpp" @ONLY)
 
@@ -140,6 +143,7 @@ target_include_directories(finst_cli_core PUBLIC "${PROJECT_SOURCE_DIR}/src/cli"
 target_link_libraries(finst_cli_core PUBLIC finst::finst CLI11::CLI11 PNG::PNG nlohmann_json::nlohmann_json Threads::Threads)
 set_target_properties(finst_cli_core PROPERTIES POSITION_INDEPENDENT_CODE ON)  # linked into the Python module too
 finst_target_warnings(finst_cli_core)
+finst_unity(finst_cli_core 4)
 add_executable(finst_cli src/cli/main.cpp)
 set_target_properties(finst_cli PROPERTIES OUTPUT_NAME finst)
 target_link_libraries(finst_cli PRIVATE finst_cli_core)

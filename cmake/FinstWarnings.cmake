@@ -8,23 +8,24 @@ function(finst_target_warnings target)
   endif()
 endfunction()
 
-if(FINST_SANITIZE)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-    message(FATAL_ERROR "FINST_SANITIZE needs GCC or Clang")
-  endif()
-  # Applied to everything built in this tree (library users, tests, tools).
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+if(FINST_SANITIZE AND NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  message(FATAL_ERROR "FINST_SANITIZE needs GCC or Clang")
 endif()
-
-if(FINST_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "FINST_FUZZ needs Clang (libFuzzer): configure with CC=clang CXX=clang++")
-  endif()
-  # Both sanitizers on everything built in this tree. libFuzzer's coverage
-  # (-fsanitize=fuzzer-no-link) only on the fuzz targets and their own copy of
-  # the code they fuzz (tests/fuzz): on the whole tree it made the tests run
-  # about twice as long.
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+if(FINST_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "FINST_FUZZ needs Clang (libFuzzer): configure with CC=clang CXX=clang++")
+endif()
+if(FINST_SANITIZE OR FINST_FUZZ)
+  # ASan + UBSan on everything built in this tree (library users, tests, tools).
+  # Two of UBSan's checks are left out: object-size (an access beyond an object
+  # whose size the compiler knows; ASan checks every access against the real
+  # bounds) and pointer-overflow (pointer arithmetic that wraps around the
+  # address space). On the inlined Eigen code of the renderer and the stages
+  # they made the sanitized tests ~1.8x slower (docs/performance.md).
+  # libFuzzer's coverage (-fsanitize=fuzzer-no-link) only on the fuzz targets
+  # and their own copy of the code they fuzz (tests/fuzz): on the whole tree it
+  # made the tests run about twice as long.
+  set(FINST_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize=object-size,pointer-overflow
+      -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(${FINST_SANITIZER_FLAGS})
   add_link_options(-fsanitize=address,undefined)
 endif()
