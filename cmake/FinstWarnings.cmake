@@ -24,8 +24,7 @@ if(FINST_SANITIZE OR FINST_FUZZ)
   # libFuzzer's coverage (-fsanitize=fuzzer-no-link) only on the fuzz targets
   # and their own copy of the code they fuzz (tests/fuzz): on the whole tree it
   # made the tests run about twice as long.
-  set(FINST_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize=object-size,pointer-overflow
-      -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_compile_options(${FINST_SANITIZER_FLAGS})
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=object-size,pointer-overflow
+                      -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

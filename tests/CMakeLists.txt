@@ -51,9 +51,8 @@ if(NOT FINST_SANITIZE AND NOT FINST_FUZZ)
   # Consumer test: install finst into a staging prefix, then configure, build and
   # run tests/consumer, a separate project that only knows find_package(finst).
   set(FINST_STAGING "${CMAKE_CURRENT_BINARY_DIR}/staging")
-  # The downstream projects are built with this tree's compilers and flags and
-  # its compiler launcher.
-  set(FINST_CONSUMER_FLAGS "${CMAKE_CXX_FLAGS}")
+  # The downstream projects are built with this tree's compilers, flags and
+  # compiler launcher.
   set(FINST_CONSUMER_TOOLS "-DCMAKE_C_COMPILER=${CMAKE_C_COMPILER}" "-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER}")
   if(CMAKE_CXX_COMPILER_LAUNCHER)
     list(APPEND FINST_CONSUMER_TOOLS "-DCMAKE_C_COMPILER_LAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}"
@@ -67,7 +66,7 @@ if(NOT FINST_SANITIZE AND NOT FINST_FUZZ)
       "${CMAKE_CURRENT_SOURCE_DIR}/consumer" "${CMAKE_CURRENT_BINARY_DIR}/consumer"
       --build-generator "${CMAKE_GENERATOR}"
       --build-options "-DCMAKE_PREFIX_PATH=${FINST_STAGING}" "-DCMAKE_BUILD_TYPE=$<CONFIG>"
-        "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}" ${FINST_CONSUMER_TOOLS}
+        "-DCMAKE_CXX_FLAGS=${CMAKE_CXX_FLAGS}" ${FINST_CONSUMER_TOOLS}
       --test-command finst_consumer)
   set_tests_properties(finst_consumer PROPERTIES FIXTURES_REQUIRED finst_staged TIMEOUT 900 COST 500)
 
@@ -90,7 +89,7 @@ if(NOT FINST_SANITIZE AND NOT FINST_FUZZ)
       COMMAND "${CMAKE_CTEST_COMMAND}" --build-and-test
         "${PROJECT_SOURCE_DIR}/examples/minimal" "${CMAKE_CURRENT_BINARY_DIR}/${name}"
         --build-generator "${CMAKE_GENERATOR}"
-        --build-options "${find_option}" "-DCMAKE_BUILD_TYPE=$<CONFIG>" "-DCMAKE_CXX_FLAGS=${FINST_CONSUMER_FLAGS}"
+        --build-options "${find_option}" "-DCMAKE_BUILD_TYPE=$<CONFIG>" "-DCMAKE_CXX_FLAGS=${CMAKE_CXX_FLAGS}"
           ${FINST_CONSUMER_TOOLS}
         --test-command finst_minimal "${CMAKE_CURRENT_BINARY_DIR}/example_frames")
     set_tests_properties(${name} PROPERTIES FIXTURES_REQUIRED "${fixtures}" TIMEOUT 900 PASS_REGULAR_EXPRESSION "${pass}")

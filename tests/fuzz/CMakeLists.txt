@@ -13,7 +13,7 @@
 # is in that copy only with FINST_FUZZ_PIPELINE_COVERAGE=ON, for long runs of
 # finst_fuzz_individuator (docs/reliability.md). Off, the fuzzer's coverage
 # stops at the hostile clouds it builds and the renderer, which is all that
-# the test command's 30 s smoke run of ~100 inputs can use.
+# the test command's 30 s smoke run of a few hundred inputs can use.
 option(FINST_FUZZ_PIPELINE_COVERAGE "Compile libFuzzer's coverage into the pipeline too (long fuzz runs)" OFF)
 set(finst_fuzzed_sources "pcd_parser|pcd_sequence|output_folder|sequence_info|render")
 if(FINST_FUZZ_PIPELINE_COVERAGE)
