@@ -307,30 +307,35 @@ void BM_Shape(benchmark::State& state) {
 // The convex front end's cost over the Euclidean one in a stream, both fed
 // the same frame in turn within each iteration (so that the machine's
 // drifts fall on both): range(0) = 0 the synthetic stream of
-// BM_Finst_FrontEnd_Stream, 1 the mOSD learn frames. Counters: each front
-// end's mean time per frame from its own timings, and their difference.
+// BM_Finst_FrontEnd_Stream, 1 the mOSD learn frames; range(1) = 0 against
+// the Euclidean front end, 1 against the convex front end without its
+// occlusion join (what that step costs). Counters: each front end's mean
+// time per frame from its own timings, and their difference.
 void BM_Shape_Pair(benchmark::State& state) {
   if (state.range(0) == 1 && skip_if_empty(state, dataset(1))) return;
   const std::vector<Cloud::Ptr>& frames = state.range(0) == 0 ? synthetic_stream() : dataset(1).frames;
+  const bool join_only = state.range(1) == 1;
   finst::FrontEndParams pe, pc;
   pc.segmentation = finst::Segmentation::convex;
-  finst::LocationFrontEnd euclidean(pe), convex(pc);
+  if (join_only) pe = pc, pe.occlusion.enabled = false;
+  finst::LocationFrontEnd base(pe), convex(pc);
   finst::FrontEndFrame fe, fc;
   double te = 0, tc = 0;
   std::size_t k = 0;
   for (auto _ : state) {
     const bool convex_first = k % 2 == 1;  // neither always runs on the other's warm cache
     if (convex_first) convex.process(*frames[k], fc);
-    euclidean.process(*frames[k], fe);
+    base.process(*frames[k], fe);
     if (!convex_first) convex.process(*frames[k], fc);
     te += fe.timings.total_ms, tc += fc.timings.total_ms;
     k = (k + 1) % frames.size();
   }
   const double n = static_cast<double>(state.iterations());
-  state.counters["euclidean_ms"] = te / n;
+  state.counters[join_only ? "without_join_ms" : "euclidean_ms"] = te / n;
   state.counters["convex_ms"] = tc / n;
   state.counters["difference_ms"] = (tc - te) / n;
-  state.SetLabel(state.range(0) == 0 ? "synthetic stream" : "mOSD learn in a stream");
+  state.SetLabel(std::string(state.range(0) == 0 ? "synthetic stream" : "mOSD learn in a stream") +
+                 (join_only ? ", convex without its occlusion join" : ", Euclidean"));
 }
 
 // ---- stage by stage, on the same inputs
@@ -485,7 +490,7 @@ BENCHMARK(BM_Finst_FrontEnd)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Finst_FrontEnd_WithBand)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Finst_FrontEnd_Stream)->DenseRange(0, 1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Shape)->Args({0, 0})->Args({1, 0})->Args({2, 0})->Args({3, 0})->Args({0, 1})->Args({1, 1})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Shape_Pair)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Shape_Pair)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Crop)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_Voxel)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Stage_CropVoxel)->ArgsProduct({{0, 1, 2, 3}, {0, 1}})->Unit(benchmark::kMillisecond);

@@ -23,7 +23,8 @@ gtest_discover_tests(finst_pcl_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(finst_core_tests test_gaussian.cpp test_distances.cpp test_pmota.cpp test_imft.cpp test_gmm.cpp
   test_gmm_registration.cpp test_gaussian_sum_filter.cpp test_rng.cpp test_ambiguity.cpp
-  test_footprint.cpp test_parameter_table.cpp test_rectification.cpp test_voxel_grid.cpp test_convex_segmentation.cpp)
+  test_footprint.cpp test_parameter_table.cpp test_rectification.cpp test_voxel_grid.cpp test_convex_segmentation.cpp
+  test_occlusion_bridges.cpp)
 target_link_libraries(finst_core_tests PRIVATE finst::finst GTest::gtest_main)
 finst_target_warnings(finst_core_tests)
 finst_unity(finst_core_tests 4)

@@ -150,6 +150,36 @@ TEST(FrontEnd, EqualsPclOnRealKinectFrames) {
   }
 }
 
+// Calls `visit(cloud, object)` for each mOSD learn frame numbered `first`
+// to `last` (its cloud, and per point its truth object, 0: none); returns
+// how many frames there were, or −1 where the data is absent.
+template <typename Visit>
+int for_each_learn_frame(int first, int last, Visit&& visit) {
+  const fs::path dir = shared_data() / "mosd" / "learn";
+  if (!fs::is_directory(dir)) return -1;
+  const finst::io::PcdSequence seq(dir);
+  int frames = 0;
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    const std::string name = seq.path(i).stem().string();
+    const int number = name.rfind("learn", 0) == 0 ? std::atoi(name.c_str() + 5) : -1;
+    if (number < first || number > last) continue;
+    ++frames;
+    const auto frame = seq.read<pcl::PointXYZRGBA>(i);
+    EXPECT_TRUE(frame.has_truth) << name;
+    std::vector<std::uint32_t> object(frame.truth.size());
+    for (std::size_t k = 0; k < object.size(); ++k) object[k] = frame.truth[k] / 10 >= 2 ? frame.truth[k] / 10 : 0;
+    visit(*frame.cloud, object);
+  }
+  return frames;
+}
+
+finst::FrontEndParams by_shape_params(bool occlusion = true) {
+  finst::FrontEndParams p;
+  p.segmentation = finst::Segmentation::convex;
+  p.occlusion.enabled = occlusion;
+  return p;
+}
+
 // The convex front end against PCL's supervoxels + LCCP (as a new user sets
 // it up) on the eight stacked-boxes frames of the mOSD learn set, by the
 // truth labels: at least as many objects correct as LCCP, and more than
@@ -158,31 +188,37 @@ TEST(FrontEnd, ConvexSegmentationIsNoWorseThanPclLccpOnStackedBoxes) {
 #ifdef FINST_SANITIZED
   GTEST_SKIP() << "PCL's precompiled SupervoxelClustering frees memory the sanitized build allocated (tests/CMakeLists.txt)";
 #endif
-  const fs::path dir = shared_data() / "mosd" / "learn";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "no mOSD frames in " << dir << " (set FINST_DATA_DIR)";
-  const finst::io::PcdSequence seq(dir);
-  int euclidean = 0, convex = 0, lccp = 0, frames = 0;
-  for (std::size_t i = 0; i < seq.size(); ++i) {
-    const std::string name = seq.path(i).stem().string();
-    const int number = name.rfind("learn", 0) == 0 ? std::atoi(name.c_str() + 5) : -1;
-    if (number < 17 || number > 24) continue;  // the stacked boxes
-    ++frames;
-    const auto frame = seq.read<pcl::PointXYZRGBA>(i);
-    ASSERT_TRUE(frame.has_truth);
-    std::vector<std::uint32_t> object(frame.truth.size());
-    for (std::size_t k = 0; k < object.size(); ++k) object[k] = frame.truth[k] / 10 >= 2 ? frame.truth[k] / 10 : 0;
+  int euclidean = 0, convex = 0, lccp = 0;
+  const int frames = for_each_learn_frame(17, 24, [&](const auto& cloud, const std::vector<std::uint32_t>& object) {
     finst::LocationFrontEnd by_location;
-    const auto located = by_location.process(*frame.cloud);
+    const auto located = by_location.process(cloud);
     euclidean += finst::eval::score_segmentation(object, located.labels).correct;
-    lccp += finst::eval::score_segmentation(object, finst::testing::lccp_labels(*frame.cloud, located)).correct;
-    finst::FrontEndParams p;
-    p.segmentation = finst::Segmentation::convex;
-    finst::LocationFrontEnd by_shape(p);
-    convex += finst::eval::score_segmentation(object, by_shape.process(*frame.cloud).labels).correct;
-  }
+    lccp += finst::eval::score_segmentation(object, finst::testing::lccp_labels(cloud, located)).correct;
+    finst::LocationFrontEnd by_shape(by_shape_params());
+    convex += finst::eval::score_segmentation(object, by_shape.process(cloud).labels).correct;
+  });
+  if (frames < 0) GTEST_SKIP() << "no mOSD frames in " << shared_data() << " (set FINST_DATA_DIR)";
   ASSERT_EQ(frames, 8);
   EXPECT_GE(convex, lccp) << "of 20 stacked boxes: convex " << convex << ", LCCP " << lccp;
   EXPECT_GT(convex, euclidean);
+}
+
+// The eight "occluded" frames of the mOSD learn set: boxes seen on both sides
+// of a nearer object. Joining regions across the occluder
+// (occlusion_bridges.hpp) gets more of them correct than the convex front
+// end without it, and merges no two truth objects more.
+TEST(FrontEnd, ConvexSegmentationJoinsAnObjectSeenOnBothSidesOfAnOccluder) {
+  finst::eval::SegmentationScore with, without;
+  const int frames = for_each_learn_frame(25, 32, [&](const auto& cloud, const std::vector<std::uint32_t>& object) {
+    finst::LocationFrontEnd joined(by_shape_params(true)), apart(by_shape_params(false));
+    with += finst::eval::score_segmentation(object, joined.process(cloud).labels);
+    without += finst::eval::score_segmentation(object, apart.process(cloud).labels);
+  });
+  if (frames < 0) GTEST_SKIP() << "no mOSD frames in " << shared_data() << " (set FINST_DATA_DIR)";
+  ASSERT_EQ(frames, 8);
+  EXPECT_GT(with.correct, without.correct) << "of " << with.objects << " objects";
+  EXPECT_LE(with.merged, without.merged);
+  EXPECT_LT(with.split, without.split);
 }
 
 TEST(FrontEnd, ReusesTheTablePlaneOnTheNextFrame) {

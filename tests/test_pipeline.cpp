@@ -170,9 +170,10 @@ pcl::PointCloud<pcl::PointXYZRGBL> occlusion_frame(int k, finst::sim::Renderer& 
 
 /// Frames in which the box (label 1) is seen in two pieces, and of those,
 /// how many give all its labelled points one track ID.
-std::pair<int, int> box_kept_whole(finst::Method method) {
+std::pair<int, int> box_kept_whole(finst::Method method, bool occlusion_join) {
   finst::IndividuatorConfig config;
   config.method = method;
+  config.front_end.occlusion.enabled = occlusion_join;
   finst::Individuator<pcl::PointXYZRGBL> individuator(config);
   finst::sim::Renderer renderer;
   int split = 0, whole = 0;
@@ -393,14 +394,18 @@ pcl::PointCloud<pcl::PointXYZRGBL> pole_frame(int k, finst::sim::Renderer& rende
 TEST(Pipeline, APartOfABoxUncoveredBeyondAGapJoinsIt) {
   finst::sim::Renderer renderer;
   for (const int k : {10, 19}) EXPECT_EQ(finst::sim::analyse_frame(pole_frame(k, renderer)).pieces[1], 2) << "frame " << k;
-  finst::IndividuatorConfig config, off;
+  finst::IndividuatorConfig config, off, joined;
   config.rectification.piece_distance = 0.04;  // two gaps of clustering.tolerance (off by default: docs/results.md)
   off.rectification.piece_distance = 0;        // the paper: the uncovered piece is a new object
-  const auto runs = ids_per_frame({config, off}, pole_frame, 20);
+  config.front_end.occlusion.enabled = off.front_end.occlusion.enabled = false;  // two segments
+  // The defaults: the front end joins the two pieces across the pole.
+  const auto runs = ids_per_frame({config, off, joined}, pole_frame, 20);
   const auto before = ids_of(runs[0], 1, 0, 10);
   EXPECT_EQ(before.size(), 1u);
   EXPECT_EQ(ids_of(runs[0], 1, 10, 20), before);  // both pieces, one ID
   EXPECT_GT(ids_of(runs[1], 1, 10, 20).size(), 1u);
+  EXPECT_EQ(ids_of(runs[2], 1, 0, 10), before);
+  EXPECT_EQ(ids_of(runs[2], 1, 10, 20), before);
 }
 
 // Two boxes of one colour stacked flush (one box to any front end: label 1
@@ -433,14 +438,20 @@ TEST(Pipeline, ABoxLiftedSlowlyOffAPileSeenAsOneIsTwoOnceApart) {
   EXPECT_EQ(ids_of(runs[1], 1, 45, 50), ids_of(runs[1], 2, 45, 50));
 }
 
+// Without the front end's occlusion join the two pieces are two segments and
+// joining them is the rectifier's; with it (the default) the front end sees
+// one segment, so that location-only keeps the box whole as well.
 TEST(Pipeline, RectificationMergesAnObjectSplitByOcclusion) {
-  const auto [split_l, whole_l] = box_kept_whole(finst::Method::location_only);
-  const auto [split_p, whole_p] = box_kept_whole(finst::Method::proposed);
+  const auto [split_l, whole_l] = box_kept_whole(finst::Method::location_only, false);
+  const auto [split_p, whole_p] = box_kept_whole(finst::Method::proposed, false);
   std::printf("box seen in two pieces in %d frames; one ID for all of it: location %d, proposed %d\n", split_p, whole_l, whole_p);
   ASSERT_EQ(split_l, split_p);
   ASSERT_GE(split_p, 5);  // the scene does split the box
   EXPECT_EQ(whole_l, 0);  // two segments, two IDs
   EXPECT_GE(whole_p, split_p - 1);
+  const auto [split_j, whole_j] = box_kept_whole(finst::Method::location_only, true);
+  EXPECT_EQ(split_j, split_p);
+  EXPECT_EQ(whole_j, split_j);
 }
 
 TEST(Pipeline, LabelsCoverEveryInputPointAndResetRestarts) {

@@ -11,6 +11,7 @@
 #include "finst/convex_segmentation.hpp"
 #include "finst/euclidean_clustering.hpp"
 #include "finst/footprint.hpp"
+#include "finst/occlusion_bridges.hpp"
 #include "finst/gaussian.hpp"
 #include "finst/preprocess.hpp"
 #include "finst/sensor.hpp"
@@ -94,6 +95,7 @@ struct FrontEndParams {
   Segmentation segmentation = Segmentation::euclidean;
   ClusteringParams clustering;
   ConvexParams convex;  ///< used by Segmentation::convex
+  OcclusionJoin occlusion;  ///< used by Segmentation::convex: regions seen apart behind a nearer object joined
   BandRecovery band;
   void validate() const {
     workspace.validate();
@@ -103,6 +105,7 @@ struct FrontEndParams {
       throw std::invalid_argument("finst::FrontEndParams: unknown segmentation");
     clustering.validate();
     convex.validate();
+    occlusion.validate();
     band.validate();
   }
 };
@@ -246,10 +249,14 @@ class LocationFrontEnd {
           for (const int k : r) s += sum[static_cast<std::size_t>(k)], m += count[static_cast<std::size_t>(k)];
           colour.push_back(s / std::max(1.0f, m));
         }
-        return join_regions_by_colour(f.voxels, f.object_voxels, std::move(regions), colour, cluster_of, p.colour, &index);
+        return join_behind_occluders(cloud, f.voxels, f.object_voxels,
+                                     join_regions_by_colour(f.voxels, f.object_voxels, std::move(regions), colour, cluster_of, p.colour, &index),
+                                     normals, sensor_.eye(), params_.occlusion);
       }
     }
-    return convex_regions(f.voxels, f.object_voxels, normals_with([](std::size_t, const Point&) {}), clusters, p, reach, {}, &index);
+    const auto normals = normals_with([](std::size_t, const Point&) {});
+    return join_behind_occluders(cloud, f.voxels, f.object_voxels, convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, {}, &index),
+                                 normals, sensor_.eye(), params_.occlusion);
   }
 
   // Gives the table-band points beside a segment back to it (BandRecovery).
