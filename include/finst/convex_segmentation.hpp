@@ -187,6 +187,17 @@ inline void unite(std::vector<int>& parent, int x, int y) {
   if (a != b) parent[static_cast<std::size_t>(std::max(a, b))] = std::min(a, b);
 }
 
+/// The regions `regions` joined as the sets of `parent` (one entry per
+/// region) say, in sorted_regions' order.
+inline std::vector<std::vector<int>> joined_regions(std::vector<int>& parent, const std::vector<std::vector<int>>& regions) {
+  std::vector<std::vector<int>> groups(regions.size());
+  for (std::size_t r = 0; r < regions.size(); ++r) {
+    auto& to = groups[static_cast<std::size_t>(find_root(parent, static_cast<int>(r)))];
+    to.insert(to.end(), regions[r].begin(), regions[r].end());
+  }
+  return sorted_regions(groups);
+}
+
 /// Sorts `items` (each with region roots `a` ≤ `b`) by their pair of regions
 /// and calls `run(first, last)` once for each pair's run of items.
 template <typename Item, typename Run>
@@ -483,12 +494,7 @@ inline std::vector<std::vector<int>> join_regions_by_colour(const VoxelGrid& gri
     }
     i = e;
   }
-  std::vector<std::vector<int>> joined(regions.size());
-  for (std::size_t r = 0; r < regions.size(); ++r) {
-    auto& to = joined[static_cast<std::size_t>(detail::find_root(parent, static_cast<int>(r)))];
-    to.insert(to.end(), regions[r].begin(), regions[r].end());
-  }
-  return detail::sorted_regions(joined);
+  return detail::joined_regions(parent, regions);
 }
 
 }  // namespace finst

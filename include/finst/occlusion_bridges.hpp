@@ -207,13 +207,7 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
   for (const auto& [pair, c] : pairs)
     if (c.bridges >= params.min_bridges && static_cast<float>(c.bridges) >= params.min_bridge_share * static_cast<float>(c.crossings))
       detail::unite(parent, pair.first, pair.second), joined = true;
-  if (!joined) return regions;
-  std::vector<std::vector<int>> groups(regions.size());
-  for (std::size_t r = 0; r < regions.size(); ++r) {
-    auto& to = groups[static_cast<std::size_t>(detail::find_root(parent, static_cast<int>(r)))];
-    to.insert(to.end(), regions[r].begin(), regions[r].end());
-  }
-  return detail::sorted_regions(groups);
+  return joined ? detail::joined_regions(parent, regions) : regions;
 }
 
 }  // namespace finst
