@@ -106,9 +106,9 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
         throw std::invalid_argument("finst::join_behind_occluders: regions must be positions into voxels");
   const auto [width, height] = detail::image_size(cloud);
   if (!params.enabled || regions.size() < 2 || width == 0) return regions;
-  // Per pixel: the region's position in `regions` and the object voxel
-  // (position into `voxels`); -1 elsewhere. Only the box of pixels the
-  // regions reach is scanned.
+  // Per pixel: its object voxel (position into `voxels`) where that voxel is
+  // in a region, -1 elsewhere. Only the box of pixels the regions reach is
+  // scanned.
   std::vector<int> position(grid.size(), -1), region_of(voxels.size(), -1);
   for (std::size_t k = 0; k < voxels.size(); ++k) position[static_cast<std::size_t>(voxels[k])] = static_cast<int>(k);
   for (std::size_t r = 0; r < regions.size(); ++r)
@@ -151,8 +151,9 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
     }
     return sum.squaredNorm() > 0 ? Eigen::Vector3f(sum.normalized()) : Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
   };
-  // The pixels from → to, `step` apart, with `from` and `to` in two regions
-  // and none in between.
+  // The pixels from → to, `step` apart, `from` the scan's anchor and `to`
+  // the next pixel of a region not nearer than it; the pixels between may be
+  // of other regions (the occluder), of none, or without depth.
   const auto cross = [&](std::size_t from, std::size_t to, std::size_t step) {
     const int ka = pixel_voxel[from], kb = pixel_voxel[to];
     const int ra = region_of[static_cast<std::size_t>(ka)], rb = region_of[static_cast<std::size_t>(kb)];
