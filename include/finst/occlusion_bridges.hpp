@@ -135,13 +135,14 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
     return x.allFinite() ? (x - eye).norm() : -1.0f;
   };
   // The mean normal of the region's voxels met from pixel `end` outwards
-  // (`step` apart) within `params.side` of `at`, the end's centroid: the
-  // voxels at a region's silhouette have half a neighbourhood, and tilted
-  // normals.
+  // (`step` apart, within the scan's line [lo, hi]) within `params.side` of
+  // `at`, the end's centroid: the voxels at a region's silhouette have half a
+  // neighbourhood, and tilted normals.
   const float side2 = params.side * params.side;
-  const auto side_normal = [&](std::size_t end, std::ptrdiff_t step, int region, const Eigen::Vector3f& at) {
+  const auto side_normal = [&](std::size_t end, std::ptrdiff_t step, std::size_t lo, std::size_t hi, int region,
+                               const Eigen::Vector3f& at) {
     Eigen::Vector3f sum = Eigen::Vector3f::Zero();
-    for (std::ptrdiff_t i = static_cast<std::ptrdiff_t>(end); i >= 0 && i < static_cast<std::ptrdiff_t>(pixel_voxel.size()); i += step) {
+    for (auto i = static_cast<std::ptrdiff_t>(end); i >= static_cast<std::ptrdiff_t>(lo) && i <= static_cast<std::ptrdiff_t>(hi); i += step) {
       const int k = pixel_voxel[static_cast<std::size_t>(i)];
       if (k < 0) continue;
       if (region_of[static_cast<std::size_t>(k)] != region) break;
@@ -151,10 +152,10 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
     }
     return sum.squaredNorm() > 0 ? Eigen::Vector3f(sum.normalized()) : Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
   };
-  // The pixels from → to, `step` apart, `from` the scan's anchor and `to`
-  // the next pixel of a region not nearer than it; the pixels between may be
+  // The pixels from → to, `step` apart on the line [lo, hi], `from` the
+  // scan's anchor and `to` the next pixel of a region not nearer than it; the pixels between may be
   // of other regions (the occluder), of none, or without depth.
-  const auto cross = [&](std::size_t from, std::size_t to, std::size_t step) {
+  const auto cross = [&](std::size_t from, std::size_t to, std::size_t step, std::size_t lo, std::size_t hi) {
     const int ka = pixel_voxel[from], kb = pixel_voxel[to];
     const int ra = region_of[static_cast<std::size_t>(ka)], rb = region_of[static_cast<std::size_t>(kb)];
     if (ra == rb || to - from == step) return;
@@ -175,8 +176,8 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
     ++c.crossings;
     const Eigen::Vector3f pa = grid.centroids[static_cast<std::size_t>(voxels[static_cast<std::size_t>(ka)])];
     const Eigen::Vector3f pb = grid.centroids[static_cast<std::size_t>(voxels[static_cast<std::size_t>(kb)])];
-    const Eigen::Vector3f na = side_normal(from, -static_cast<std::ptrdiff_t>(step), ra, pa);
-    const Eigen::Vector3f nb = side_normal(to, static_cast<std::ptrdiff_t>(step), rb, pb);
+    const Eigen::Vector3f na = side_normal(from, -static_cast<std::ptrdiff_t>(step), lo, hi, ra, pa);
+    const Eigen::Vector3f nb = side_normal(to, static_cast<std::ptrdiff_t>(step), lo, hi, rb, pb);
     if (!na.allFinite() || !nb.allFinite() || !(std::abs(na.dot(nb)) >= cos_angle)) return;
     const Eigen::Vector3f d = pb - pa;
     const float allowed = params.max_offset + params.offset_slope * d.norm();
@@ -195,7 +196,7 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
       const float d = range(i);
       if (anchor_range > 0 && region_of[static_cast<std::size_t>(k)] != region_of[static_cast<std::size_t>(pixel_voxel[anchor])]) {
         if (d > 0 && d < anchor_range - params.margin) continue;  // in front of the anchor
-        cross(anchor, i, step);
+        cross(anchor, i, step, first, first + (n - 1) * step);
       }
       anchor = i, anchor_range = d;
     }
