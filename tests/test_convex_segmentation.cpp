@@ -9,7 +9,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <limits>
 #include <map>
@@ -298,9 +300,10 @@ TEST(ConvexRegions, MixedVoxelsDoNotBridgeAColourEdgeAlongACrease) {
   // edge_chroma of either side and bridge the edge.
   const Scene s = boxes({{V3(-0.08f, 0, 0), V3(0.08f, 0.12f, 0.065f)}, {V3(-0.05f, 0, 0.065f), V3(0.05f, 0.12f, 0.125f)}});
   const std::vector<V3> colours{V3(200, 120, 40), V3(165, 155, 40)};  // chromaticities 35 apart (edge_chroma 30)
-  finst::ConvexParams mixed;
+  finst::ConvexParams mixed, unmixed;
   mixed.colour.mixed_chroma = 10;
-  const auto off = segment(s, {}, colours);
+  unmixed.colour.mixed_chroma = 0;
+  const auto off = segment(s, unmixed, colours);
   EXPECT_EQ(off.regions.size(), 1u);
   // Left out until the regions are made, they no longer do: two objects.
   expect_objects(segment(s, mixed, colours), 2);
@@ -310,6 +313,58 @@ TEST(ConvexRegions, MixedVoxelsDoNotBridgeAColourEdgeAlongACrease) {
   const auto r = segment(board, mixed, colours);
   ASSERT_EQ(r.regions.size(), 1u);
   EXPECT_EQ(r.regions[0].size(), r.grid.size());
+}
+
+TEST(ConvexRegions, AGentleBoundaryJoinsOnlyRegionsOfAlikeColour) {
+  // A box on a box 1 cm wider (5 mm of the lower top around the upper box):
+  // the strip's voxels hold points of both boxes' faces, their normals blend
+  // with both, and the boundary between the two boxes is gentle on average
+  // (below crease_deg).
+  const Scene s = boxes({{V3(-0.06f, 0, 0), V3(0.06f, 0.10f, 0.04f)}, {V3(-0.055f, 0.005f, 0.04f), V3(0.055f, 0.095f, 0.07f)}});
+  finst::ConvexParams any_gentle;
+  any_gentle.colour.gentle_alike = false;
+  // Of one colour the gentle boundary joins them (as a bowl's inside cut
+  // voxel by voxel is joined again), whether or not colours are compared.
+  const std::vector<V3> one{V3(200, 40, 40), V3(200, 40, 40)}, two{V3(200, 40, 40), V3(40, 40, 200)};
+  EXPECT_EQ(segment(s, {}, one).regions.size(), 1u);
+  EXPECT_EQ(segment(s, any_gentle, one).regions.size(), 1u);
+  EXPECT_EQ(segment(s, any_gentle, two).regions.size(), 1u);
+  // Of two colours it stands: two objects, with the colour-mixed voxels
+  // (ColourJoin::mixed_chroma) left out until the regions are made or not.
+  expect_objects(segment(s, {}, two), 2);
+  finst::ConvexParams unmixed;
+  unmixed.colour.mixed_chroma = 0;
+  expect_objects(segment(s, unmixed, two), 2);
+}
+
+TEST(PlaceMixed, AGroupTwoCellsFromARegionJoinsItOneAloneIsARegion) {
+  // Voxels on a line, neighbours within r cells: 0–4 one region, 5 empty,
+  // 6–7 of mixed colours (joined to the cluster by its 2-cell reach only),
+  // 20 mixed and alone.
+  const std::size_t n = 21;
+  const auto run = [&](int reach) {
+    std::vector<int> parent(n);
+    std::iota(parent.begin(), parent.end(), 0);
+    std::vector<std::vector<int>> members(n);
+    for (int k = 1; k <= 4; ++k) parent[static_cast<std::size_t>(k)] = 0;
+    members[0] = {0, 1, 2, 3, 4};
+    std::vector<char> mixed(n, 0);
+    mixed[6] = mixed[7] = mixed[20] = 1;
+    const auto neighbours = [&](std::size_t k, int r, auto&& visit) {
+      for (std::size_t j = 0; j < n; ++j)
+        if (j != k && j != 5 && (j <= 7 || j == 20) && std::abs(static_cast<int>(j) - static_cast<int>(k)) <= r) visit(j);
+    };
+    finst::detail::place_mixed(mixed, parent, members, reach, neighbours);
+    std::vector<std::vector<int>> regions;
+    for (auto& m : members)
+      if (!m.empty()) std::sort(m.begin(), m.end()), regions.push_back(m);
+    std::sort(regions.begin(), regions.end());
+    return regions;
+  };
+  // 6 joins at two cells, then 7 beside it; 20 touches nothing.
+  EXPECT_EQ(run(2), (std::vector<std::vector<int>>{{0, 1, 2, 3, 4, 6, 7}, {20}}));
+  // Within one cell only: 6–7 are a region of their own.
+  EXPECT_EQ(run(1), (std::vector<std::vector<int>>{{0, 1, 2, 3, 4}, {6, 7}, {20}}));
 }
 
 TEST(JoinRegionsByColour, AlikeNeighboursOfOneClusterJoin) {

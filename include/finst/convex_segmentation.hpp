@@ -47,7 +47,13 @@ struct ColourJoin {
   /// (two boxes of different colours stacked face-flush): it joins no
   /// neighbour until the regions are made, then the region it touches most —
   /// its blended colour no longer bridges the colour edge. 0: off.
-  float mixed_chroma = 0.0f;
+  float mixed_chroma = 30.0f;
+  /// A gentle boundary between two regions (crease_deg) joins them only
+  /// where their mean colours are alike (within edge_rgb and edge_chroma):
+  /// the top of a lower box, a voxel or two wide around the box on it, has
+  /// normals blended with both and would chain two boxes of different
+  /// colours. false: every gentle boundary joins.
+  bool gentle_alike = true;
   void validate() const {
     if (!(mixed_chroma >= 0) || !std::isfinite(mixed_chroma))
       throw std::invalid_argument("finst::ColourJoin: mixed_chroma must be finite and >= 0");
@@ -74,7 +80,8 @@ struct ConvexParams {
   std::size_t min_region = 20;
   /// [deg] two regions are cut apart only where the normals across their
   /// boundary differ by this much on average (a crease); gentler boundaries
-  /// (the inside of a bowl or a mug, cut voxel by voxel) are joined again.
+  /// (the inside of a bowl or a mug, cut voxel by voxel) are joined again,
+  /// where the two regions' colours are alike (ColourJoin::gentle_alike).
   /// 0: every cut stands.
   float crease_deg = 15.0f;
   /// Two regions stay apart only where at least this share of the cut
@@ -213,19 +220,24 @@ void for_each_region_pair(std::vector<Item>& items, Run&& run) {
 
 /// The voxels flagged `mixed` (each its own root in `parent`, in no list of
 /// `members`) join, wave by wave, the region (root) their placed neighbours
-/// (`neighbours(k, 1, visit)`) most belong to (ties: the larger region); a
-/// group that touches no region is a region of its own.
+/// (`neighbours(k, 1, visit)`) most belong to (ties: the larger region); when
+/// no wave places any, the next looks up to `reach` cells away (as a small
+/// region does), so that a group the cluster's 2-cell reach alone connects is
+/// no segment of its own; a group that touches no region within `reach` is
+/// a region of its own.
 template <typename Neighbours>
-void place_mixed(std::vector<char> mixed, std::vector<int>& parent, std::vector<std::vector<int>>& members, Neighbours&& neighbours) {
+void place_mixed(std::vector<char> mixed, std::vector<int>& parent, std::vector<std::vector<int>>& members, int reach,
+                 Neighbours&& neighbours) {
   std::vector<int> waiting;
   for (std::size_t k = 0; k < mixed.size(); ++k)
     if (mixed[k]) waiting.push_back(static_cast<int>(k));
   std::vector<std::pair<int, int>> contacts, placed;
+  int radius = 1;
   while (!waiting.empty()) {
     placed.clear();
     for (const int k : waiting) {
       contacts.clear();
-      neighbours(static_cast<std::size_t>(k), 1, [&](std::size_t j) {
+      neighbours(static_cast<std::size_t>(k), radius, [&](std::size_t j) {
         if (mixed[j]) return;
         const int o = find_root(parent, static_cast<int>(j));
         auto it = std::find_if(contacts.begin(), contacts.end(), [&](const auto& c) { return c.first == o; });
@@ -239,7 +251,12 @@ void place_mixed(std::vector<char> mixed, std::vector<int>& parent, std::vector<
       });
       placed.emplace_back(k, best->first);
     }
-    if (placed.empty()) break;
+    if (placed.empty()) {
+      if (radius >= reach) break;
+      ++radius;
+      continue;
+    }
+    radius = 1;
     for (const auto& [k, root] : placed) {  // after the wave: its order does not matter
       mixed[static_cast<std::size_t>(k)] = 0;
       parent[static_cast<std::size_t>(k)] = root;
@@ -339,15 +356,36 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       c.a = detail::find_root(parent, c.a), c.b = detail::find_root(parent, c.b);
       if (c.a > c.b) std::swap(c.a, c.b);
     }
+    // With `gentle_alike`, each region's mean colour, as the components
+    // left it (so that the joins below do not depend on their order).
+    std::vector<Eigen::Vector3f> region_colour;
+    std::vector<float> region_count;
+    if (colour_edges && params.colour.gentle_alike) {
+      region_colour.assign(n, Eigen::Vector3f::Zero()), region_count.assign(n, 0.0f);
+      for (std::size_t k = 0; k < n; ++k)
+        if (cluster_of[k] >= 0 && !mixed[k]) {
+          const auto r = static_cast<std::size_t>(detail::find_root(parent, static_cast<int>(k)));
+          region_colour[r] += colours[k], region_count[r] += 1;
+        }
+      for (std::size_t r = 0; r < n; ++r) region_colour[r] /= std::max(1.0f, region_count[r]);
+    }
+    const auto alike = [&](int x, int y) {  // no colour edge between the two regions' means
+      if (region_colour.empty()) return true;
+      const Eigen::Vector3f& cx = region_colour[static_cast<std::size_t>(x)];
+      const Eigen::Vector3f& cy = region_colour[static_cast<std::size_t>(y)];
+      return (cx - cy).norm() < edge_rgb && (detail::chromaticity(cx) - detail::chromaticity(cy)).norm() < edge_chroma;
+    };
     detail::for_each_region_pair(cuts, [&](auto first, auto last) {
       std::size_t concave = 0;
       double sum = 0;
       for (auto c = first; c != last; ++c)
         if (c->concave) sum += static_cast<double>(c->beta), ++concave;
-      // A boundary mostly of colour edges (few creases along it) cuts nothing.
+      // A boundary mostly of colour edges (few creases along it) cuts
+      // nothing, and neither does a gentle one (creases below crease_deg on
+      // average) between regions of alike colour.
       const auto all = static_cast<double>(last - first);
       if (first->a != first->b && (static_cast<double>(concave) < static_cast<double>(params.min_crease_share) * all ||
-                                   sum < static_cast<double>(params.crease_deg) * static_cast<double>(concave)))
+                                   (sum < static_cast<double>(params.crease_deg) * static_cast<double>(concave) && alike(first->a, first->b))))
         detail::unite(parent, first->a, first->b);
     });
   }
@@ -442,7 +480,7 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
     members[static_cast<std::size_t>(r)].clear();
     border[static_cast<std::size_t>(into)] += border[static_cast<std::size_t>(r)];  // a bound: some of them are inside now
   }
-  if (mixed_count > 0) detail::place_mixed(mixed, parent, members, any_neighbours);
+  if (mixed_count > 0) detail::place_mixed(mixed, parent, members, reach, any_neighbours);
   return detail::sorted_regions(members);
 }
 
