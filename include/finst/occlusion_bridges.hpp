@@ -153,8 +153,9 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
     return sum.squaredNorm() > 0 ? Eigen::Vector3f(sum.normalized()) : Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN());
   };
   // The pixels from → to, `step` apart on the line [lo, hi], `from` the
-  // scan's anchor and `to` the next pixel of a region not nearer than it; the pixels between may be
-  // of other regions (the occluder), of none, or without depth.
+  // scan's anchor and `to` the next pixel of a region not nearer than it;
+  // the pixels between may be of other regions (the occluder), of none, or
+  // without depth.
   const auto cross = [&](std::size_t from, std::size_t to, std::size_t step, std::size_t lo, std::size_t hi) {
     const int ka = pixel_voxel[from], kb = pixel_voxel[to];
     const int ra = region_of[static_cast<std::size_t>(ka)], rb = region_of[static_cast<std::size_t>(kb)];
