@@ -302,6 +302,7 @@ TEST(ConvexRegions, MixedVoxelsDoNotBridgeAColourEdgeAlongACrease) {
   const std::vector<V3> colours{V3(200, 120, 40), V3(165, 155, 40)};  // chromaticities 35 apart (edge_chroma 30)
   finst::ConvexParams mixed, unmixed;
   mixed.colour.mixed_chroma = 10;
+  mixed.colour.mixed_steps = true;  // the band's steps count as creases (the default's loss: below)
   unmixed.colour.mixed_chroma = 0;
   const auto off = segment(s, unmixed, colours);
   EXPECT_EQ(off.regions.size(), 1u);
@@ -313,6 +314,18 @@ TEST(ConvexRegions, MixedVoxelsDoNotBridgeAColourEdgeAlongACrease) {
   const auto r = segment(board, mixed, colours);
   ASSERT_EQ(r.regions.size(), 1u);
   EXPECT_EQ(r.regions[0].size(), r.grid.size());
+}
+
+// Known failure of the default (issue #20): with only concave connections
+// counted against the band (colour.mixed_steps false, which keeps printed
+// boxes on the real frames whole), the band along this pile's flush front
+// meets the lower box's convex top edges in steps and too few creases: one
+// region.
+TEST(ConvexRegions, DISABLED_MixedVoxelsDoNotBridgeAColourEdgeWhereOnlyConcaveConnectionsCount) {
+  const Scene s = boxes({{V3(-0.08f, 0, 0), V3(0.08f, 0.12f, 0.065f)}, {V3(-0.05f, 0, 0.065f), V3(0.05f, 0.12f, 0.125f)}});
+  finst::ConvexParams mixed;
+  mixed.colour.mixed_chroma = 10;
+  expect_objects(segment(s, mixed, {V3(200, 120, 40), V3(165, 155, 40)}), 2);
 }
 
 TEST(ConvexRegions, AGentleBoundaryJoinsOnlyRegionsOfAlikeColour) {

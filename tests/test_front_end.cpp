@@ -221,6 +221,27 @@ TEST(FrontEnd, ConvexSegmentationJoinsAnObjectSeenOnBothSidesOfAnOccluder) {
   EXPECT_LT(with.split, without.split);
 }
 
+// mOSD learn0 and learn1: printed boxes whose print ends beside a box edge.
+// The voxels on the print's border hold two colours (colour.mixed_chroma);
+// at the edge their blended normals make steps with the faces, not concave
+// creases. By the truth labels, every object comes out correct when only
+// concave connections count against the band (the default), and one box of
+// each frame is cut along its print when steps count too.
+TEST(FrontEnd, APrintBesideABoxEdgeDoesNotCutTheBox) {
+  finst::eval::SegmentationScore concave, steps;
+  const int frames = for_each_learn_frame(0, 1, [&](const auto& cloud, const std::vector<std::uint32_t>& object) {
+    finst::FrontEndParams with_steps = by_shape_params();
+    with_steps.convex.colour.mixed_steps = true;
+    finst::LocationFrontEnd by_default(by_shape_params()), counting_steps(with_steps);
+    concave += finst::eval::score_segmentation(object, by_default.process(cloud).labels);
+    steps += finst::eval::score_segmentation(object, counting_steps.process(cloud).labels);
+  });
+  if (frames < 0) GTEST_SKIP() << "no mOSD frames in " << shared_data() << " (set FINST_DATA_DIR)";
+  ASSERT_EQ(frames, 2);
+  EXPECT_EQ(concave.correct, concave.objects);
+  EXPECT_EQ(steps.split, 2);
+}
+
 TEST(FrontEnd, ReusesTheTablePlaneOnTheNextFrame) {
   finst::sim::ScenarioConfig c;
   c.seed = 32;

@@ -54,6 +54,13 @@ struct ColourJoin {
   /// normals blended with both and would chain two boxes of different
   /// colours. false: every gentle boundary joins.
   bool gentle_alike = true;
+  /// In the test of two regions that only a band of mixed voxels parts
+  /// (ConvexParams::min_crease_share over the band's connections), steps —
+  /// convex connections the sanity criterion cannot decide — count as
+  /// creases too. false: concave connections only. A print that ends at a
+  /// box's convex edge blends the normals there into steps; two boxes
+  /// stacked meet at a concave crease, or flush.
+  bool mixed_steps = false;
   void validate() const {
     if (!(mixed_chroma >= 0) || !std::isfinite(mixed_chroma))
       throw std::invalid_argument("finst::ColourJoin: mixed_chroma must be finite and >= 0");
@@ -391,7 +398,8 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
   }
   // Two regions that only a band of mixed voxels parts are cut apart there
   // only where the band runs along a crease as well (min_crease_share of
-  // its voxels meet one of the two across a concave connection or a step):
+  // its voxels meet one of the two across a concave connection, or a step
+  // with `mixed_steps`):
   // a print on a face is one surface, two boxes stacked face-flush are not.
   if (mixed_count > 0) {
     struct Band {
@@ -409,7 +417,8 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       const Eigen::Vector3f& p = grid.centroids[static_cast<std::size_t>(voxels[m])];
       neighbours(m, 1, [&](std::size_t j) {
         const int r = detail::find_root(parent, static_cast<int>(j));
-        const bool crease = test(p, normals[m], grid.centroids[static_cast<std::size_t>(voxels[j])], normals[j]) != Connection::joined;
+        const Connection c = test(p, normals[m], grid.centroids[static_cast<std::size_t>(voxels[j])], normals[j]);
+        const bool crease = c == Connection::concave || (params.colour.mixed_steps && c == Connection::step);
         auto it = std::find_if(touching.begin(), touching.end(), [&](const Touch& t) { return t.root == r; });
         if (it == touching.end()) touching.push_back({r, 1, crease ? 1 : 0});
         else ++it->connections, it->creases += crease;
