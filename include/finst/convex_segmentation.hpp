@@ -327,6 +327,10 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
         visit(static_cast<std::size_t>(j));
     });
   };
+  // Two colours within edge_rgb and edge_chroma: no colour edge between them.
+  const auto no_colour_edge = [&](const Eigen::Vector3f& x, const Eigen::Vector3f& y) {
+    return (x - y).norm() < edge_rgb && (detail::chromaticity(x) - detail::chromaticity(y)).norm() < edge_chroma;
+  };
   const auto neighbours = [&](std::size_t k, int r, auto&& visit) {
     any_neighbours(k, r, [&](std::size_t j) {
       if (!mixed[j]) visit(j);
@@ -347,8 +351,7 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
     neighbours(k, 1, [&](std::size_t j) {
       if (j < k) return;
       const Connection shape = test(p, normals[k], grid.centroids[static_cast<std::size_t>(voxels[j])], normals[j]);
-      const bool colour = !colour_edges || ((colours[k] - colours[j]).norm() < edge_rgb &&
-                                            (detail::chromaticity(colours[k]) - detail::chromaticity(colours[j])).norm() < edge_chroma);
+      const bool colour = !colour_edges || no_colour_edge(colours[k], colours[j]);
       if (shape == Connection::joined && colour) {
         detail::unite(parent, static_cast<int>(k), static_cast<int>(j));
       } else if (params.crease_deg > 0 || colour_edges) {
@@ -377,10 +380,8 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       for (std::size_t r = 0; r < n; ++r) region_colour[r] /= std::max(1.0f, region_count[r]);
     }
     const auto alike = [&](int x, int y) {  // no colour edge between the two regions' means
-      if (region_colour.empty()) return true;
-      const Eigen::Vector3f& cx = region_colour[static_cast<std::size_t>(x)];
-      const Eigen::Vector3f& cy = region_colour[static_cast<std::size_t>(y)];
-      return (cx - cy).norm() < edge_rgb && (detail::chromaticity(cx) - detail::chromaticity(cy)).norm() < edge_chroma;
+      return region_colour.empty() ||
+             no_colour_edge(region_colour[static_cast<std::size_t>(x)], region_colour[static_cast<std::size_t>(y)]);
     };
     detail::for_each_region_pair(cuts, [&](auto first, auto last) {
       std::size_t concave = 0;
