@@ -166,6 +166,28 @@ TEST(VoxelGrid, NeighboursAreThoseOfBruteForceInZYXOrder) {
       }
     }
   }
+  // The later half of the 3×3×3 cube: the cells after the centre in (z, y, x)
+  // order, in that order; over the indexed voxels, every neighbouring pair once.
+  const auto later = [](const Eigen::Vector3i& d) { return d.z() > 0 || (d.z() == 0 && (d.y() > 0 || (d.y() == 0 && d.x() > 0))); };
+  std::size_t pairs = 0, want_pairs = 0;
+  for (const Eigen::Vector3i& shift : {Eigen::Vector3i(0, 0, 0), Eigen::Vector3i(6, 0, 0), Eigen::Vector3i(0, -7, 4)})
+    for (std::size_t v = 0; v < g.size(); ++v) {
+      const Eigen::Vector3i cell = g.cells[v] + shift;
+      std::vector<int> got;
+      index.for_each_later_neighbour(cell, [&](int u) { got.push_back(u); });
+      std::vector<int> want;
+      for (std::size_t u = 0; u < g.size(); ++u) {
+        const Eigen::Vector3i d = g.cells[u] - cell;
+        if (in[u] && (d.cwiseAbs().array() <= 1).all() && later(d)) want.push_back(static_cast<int>(u));
+      }
+      EXPECT_EQ(got, want) << "voxel " << v << " shift " << shift.transpose();
+      if (shift.isZero() && in[v]) {
+        pairs += got.size();
+        index.for_each_neighbour(g.cells[v], 1, [&](int u) { want_pairs += u != static_cast<int>(v); });
+      }
+    }
+  EXPECT_GT(pairs, 0u);
+  EXPECT_EQ(2 * pairs, want_pairs);
   // The list form indexes the same voxels.
   std::vector<int> voxels(g.size());
   std::iota(voxels.begin(), voxels.end(), 0);

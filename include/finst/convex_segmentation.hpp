@@ -348,8 +348,10 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
   for (std::size_t k = 0; k < n; ++k) {
     if (cluster_of[k] < 0 || mixed[k]) continue;
     const Eigen::Vector3f& p = grid.centroids[static_cast<std::size_t>(voxels[k])];
-    neighbours(k, 1, [&](std::size_t j) {
-      if (j < k) return;
+    index->for_each_later_neighbour(grid.cells[static_cast<std::size_t>(voxels[k])], [&](int u) {
+      const int at = position[static_cast<std::size_t>(u)];
+      if (at < 0 || mixed[static_cast<std::size_t>(at)] || cluster_of[static_cast<std::size_t>(at)] != cluster_of[k]) return;
+      const auto j = static_cast<std::size_t>(at);
       const Connection shape = test(p, normals[k], grid.centroids[static_cast<std::size_t>(voxels[j])], normals[j]);
       const bool colour = !colour_edges || no_colour_edge(colours[k], colours[j]);
       if (shape == Connection::joined && colour) {

@@ -93,11 +93,13 @@ inline std::vector<Eigen::Vector3f> normals_of_moments(const VoxelGrid& grid, co
     Eigen::Matrix3d c;
     c << m[4], m[5], m[6], m[5], m[7], m[8], m[6], m[8], m[9];
     c = c / m[0] - mean * mean.transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig;
-    eig.computeDirect(c);
-    const Eigen::Vector3d& l = eig.eigenvalues();  // ascending
-    if (!(l(2) > 0) || !(l(1) > static_cast<double>(params.min_planarity) * l(2))) continue;
-    Eigen::Vector3f normal = eig.eigenvectors().col(0).cast<float>().normalized();
+    // The covariance in double (its moments are sums about a far origin);
+    // its eigenvectors in float, as precise as the normals are kept.
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3f> eig;
+    eig.computeDirect(c.cast<float>());
+    const Eigen::Vector3f& l = eig.eigenvalues();  // ascending
+    if (!(l(2) > 0) || !(l(1) > params.min_planarity * l(2))) continue;
+    Eigen::Vector3f normal = eig.eigenvectors().col(0).normalized();
     const Eigen::Vector3f p = grid.centroids[static_cast<std::size_t>(voxels[k])];
     if (normal.dot(eye - p) < 0) normal = -normal;
     if (normal.allFinite()) normals[k] = normal;

@@ -115,13 +115,15 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
     for (const int k : regions[r]) region_of[static_cast<std::size_t>(k)] = static_cast<int>(r);
   std::vector<int> pixel_voxel(width * height, -1);
   std::size_t x0 = width, x1 = 0, y0 = height, y1 = 0;
+  std::size_t row = 0, row_start = 0;  // the row of the last pixel, and its first pixel
   for (std::size_t k = 0; k < grid.points.size(); ++k) {
     const int at = position[static_cast<std::size_t>(grid.voxel_of[k])];
     if (at < 0 || region_of[static_cast<std::size_t>(at)] < 0) continue;
     const std::size_t i = static_cast<std::size_t>(grid.points[k]);
     if (i >= pixel_voxel.size()) return regions;  // not this cloud's grid
     pixel_voxel[i] = at;
-    x0 = std::min(x0, i % width), x1 = std::max(x1, i % width), y0 = std::min(y0, i / width), y1 = std::max(y1, i / width);
+    if (i < row_start || i - row_start >= width) row = i / width, row_start = row * width;  // (points mostly come in image order)
+    x0 = std::min(x0, i - row_start), x1 = std::max(x1, i - row_start), y0 = std::min(y0, row), y1 = std::max(y1, row);
   }
   if (x0 > x1) return regions;
   const float cos_angle = std::cos(params.max_angle_deg * (3.14159265358979f / 180.0f));

@@ -423,6 +423,27 @@ class VoxelNeighbours {
       return false;
     });
   }
+  /// Calls `visit(v)` for every indexed voxel v in the 13 cells of the
+  /// 3×3×3 cube around `cell` that for_each_neighbour visits after `cell`
+  /// itself: over the voxels of one set, every pair of neighbours once.
+  template <typename Visit>
+  void for_each_later_neighbour(const Eigen::Vector3i& cell, Visit&& visit) const {
+    if (const int* first = cube(cell, 1)) {  // rows of the dense table, unchecked
+      const int* centre = first + plane_ + extent_.x() + 1;
+      if (centre[1] >= 0) visit(centre[1]);
+      for (const int* row = centre + extent_.x() - 1, *end = row + 3; row != end; ++row)
+        if (*row >= 0) visit(*row);
+      const int* next = first + 2 * plane_;
+      for (int dy = 0; dy < 3; ++dy)
+        for (int dx = 0; dx < 3; ++dx)
+          if (const int u = next[dy * extent_.x() + dx]; u >= 0) visit(u);
+      return;
+    }
+    for (int dz = 0; dz <= 1; ++dz)
+      for (int dy = dz ? -1 : 0; dy <= 1; ++dy)
+        for (int dx = dz || dy ? -1 : 1; dx <= 1; ++dx)
+          if (const int u = at(cell + Eigen::Vector3i(dx, dy, dz)); u >= 0) visit(u);
+  }
   /// Whether an indexed voxel lies within `reach` cells of `cell`.
   bool any_neighbour(const Eigen::Vector3i& cell, int reach) const {
     return visit_until(cell, reach, [](int) { return true; });
