@@ -224,7 +224,7 @@ std::vector<ColourPoint> coloured(const Scene& scene, const std::vector<Eigen::V
   return out;
 }
 
-const Eigen::Vector3f kSkin(224, 172, 135), kRed(200, 40, 40), kBlue(40, 40, 200);
+const Eigen::Vector3f kSkin(224, 172, 135), kRed(200, 40, 40), kBlue(40, 40, 200), kGreen(40, 180, 40);
 
 TEST(ColourSignature, HoldsTheChromaticitiesOfAtLeastItsShareAndIsNearThemWithinTheDistance) {
   // Chromaticity is (r, g, b) / (r + g + b) · 255: shading does not change it, black has none.
@@ -370,6 +370,68 @@ TEST(Rectifier, FingersOfAnotherColourOnAPartOfAnObjectSeenApartAreNotMergedInto
   const auto without = run(0.0);
   ASSERT_EQ(without.size(), 1u);
   EXPECT_EQ(of_part(without[0], second, 2), part_size(second, 2));
+}
+
+TEST(Rectifier, WhatShowsOfAKnownObjectInsideAnotherIsNotThatOnesWithDropForeign) {
+  // Frame 1: an arm (skin) and, apart from it, a small red box: two objects
+  // (IDs 1 and 2, as the tracker gives them). Frame 2: the hand holds the
+  // box — a sliver of it shows beside the arm's end, fewer voxels than a new
+  // object needs (min_new_voxels), in one segment with the arm — and a
+  // sliver of a colour no object had (green: a print) lies on the arm's
+  // other end. With drop_foreign the red sliver's points are no part of the
+  // arm (unlabelled), the green one's stay; without it the arm holds both.
+  // Nor are they dropped when the red box is in view where it was, an
+  // object of the frame: then the sliver is no view of a hidden object.
+  const V3 arm(0, 0, 1), arm_size(0.30, 0.06, 0.06), red_at(0.2, 0, 1.0), red_size(0.04, 0.04, 0.04);
+  Scene first, second;
+  first.add(box(arm, arm_size, 31), 0);
+  first.add(box(red_at, red_size, 32), 1);
+  second.add(box(arm, arm_size, 33), 0);
+  second.add(box(V3(0.1625, 0, 1.0), V3(0.025, 0.02, 0.02), 34, {4}), 1);   // the red sliver: its face to the camera
+  second.add(box(V3(-0.1625, 0, 1.0), V3(0.025, 0.02, 0.02), 35, {4}), 2);  // the green one
+  const auto run = [&](bool drop, bool red_in_view = false) {
+    finst::RectificationParams params;
+    params.join_fragments = false;
+    params.drop_foreign = drop;
+    finst::Rectifier rectifier(params);
+    finst::FrontEndFrame f1 = frame_of(first, {{0}, {1}});
+    auto one = rectifier.rectify(coloured(first, {kSkin, kRed}, 4), f1);
+    EXPECT_EQ(one.size(), 2u);
+    for (auto& o : one) o.id = of_part(o, first, 0) > 0 ? 1 : 2;
+    rectifier.remember(one);
+    Scene now = second;
+    if (red_in_view) now.add(box(red_at + V3(0.05, 0, 0), red_size, 36), 3);
+    finst::FrontEndFrame f2 = frame_of(now, red_in_view ? std::vector<std::vector<int>>{{0, 1, 2}, {3}} : std::vector<std::vector<int>>{{0, 1, 2}});
+    auto out = rectifier.rectify(coloured(now, {kSkin, kRed, kGreen, kRed}, 5), f2);
+    EXPECT_EQ(out.size(), red_in_view ? 2u : 1u);  // the slivers are too small to be objects of their own
+    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.points.size() > b.points.size(); });
+    return out;
+  };
+  // The premise: each sliver is fewer voxels than a new object needs.
+  const finst::FrontEndFrame f = frame_of(second, {{1}, {2}});
+  for (const auto& s : f.segments) EXPECT_LT(s.voxels.size(), static_cast<std::size_t>(finst::RectificationParams{}.min_new_voxels));
+  // The red points in voxels of red points alone (the contact voxels hold both).
+  std::vector<char> red_alone(second.cloud.size(), 0);
+  std::size_t alone = 0;
+  const finst::FrontEndFrame whole = frame_of(second, {{0, 1, 2}});
+  for (const auto& members : whole.voxels.members()) {
+    const bool only_red = std::all_of(members.begin(), members.end(), [&](int i) { return second.label[static_cast<std::size_t>(i)] == 1; });
+    if (only_red)
+      for (const int i : members) red_alone[static_cast<std::size_t>(i)] = 1, ++alone;
+  }
+  EXPECT_GE(alone, part_size(second, 1) / 2);
+  const auto with = run(true);
+  ASSERT_EQ(with.size(), 1u);
+  EXPECT_GE(of_part(with[0], second, 0), 0.97 * part_size(second, 0));  // the arm keeps its own points
+  EXPECT_TRUE(std::none_of(with[0].points.begin(), with[0].points.end(), [&](int i) { return red_alone[static_cast<std::size_t>(i)] != 0; }));
+  EXPECT_EQ(of_part(with[0], second, 2), part_size(second, 2));
+  const auto without = run(false);
+  ASSERT_EQ(without.size(), 1u);
+  EXPECT_EQ(of_part(without[0], second, 1), part_size(second, 1));
+  EXPECT_EQ(of_part(without[0], second, 2), part_size(second, 2));
+  const auto in_view = run(true, true);
+  ASSERT_EQ(in_view.size(), 2u);
+  EXPECT_EQ(of_part(in_view[0], second, 1), part_size(second, 1));  // the arm (the larger) keeps the red sliver
 }
 
 TEST(SplitByFeature, LeftoverVoxelsJoinTheNearestPartWithinTheTolerance) {

@@ -117,6 +117,15 @@ struct RectificationParams {
   /// level (held out -0.0006).
   double growth_chroma = 20.0;
   int min_new_voxels = 30;  ///< outlier voxels form a new candidate from this many (per cluster) …
+  /// With growth_chroma: the voxels of an object that are of none of its
+  /// colours but of those of a remembered object no object of the frame
+  /// continues are what shows of that hidden one inside its segment (a box
+  /// in the hand, too little of it for min_new_voxels): their points are
+  /// left unlabelled, not given the holder's ID. false: they are the
+  /// holder's. Measured (docs/results.md, "Foreign voxels"): unstacking
+  /// +0.019 with the hand not scored, +0.001 scored (mean of four seed
+  /// sets); stacking +0.006 / −0.0004; occluding level.
+  bool drop_foreign = true;
   double inside_mahalanobis = 0.0;  ///< … when their mean lies farther than this from every part's Gaussian (0: always)
   void validate() const {
     graph.validate();

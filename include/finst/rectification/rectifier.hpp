@@ -136,6 +136,7 @@ class Rectifier {
       for (auto& o : out)
         if (o.born) recall(cloud, o);
     if (params_.piece_distance > 0 && params_.growth_chroma > 0 && parents > 0) join_born_pieces(cloud, f, voxel_of_point, out);
+    if (params_.drop_foreign && params_.growth_chroma > 0) drop_foreign(cloud, f, voxel_of_point, out);
     return out;
   }
 
@@ -374,6 +375,44 @@ class Rectifier {
     if (static_cast<double>(o.points.size()) < kFullViewShare * static_cast<double>(m.full.points)) {
       o.memory = std::move(m.memory);  // a partial view: the models of the fuller one stay
       o.colour = m.colour;
+    }
+  }
+
+  // The voxels of an individual that are of none of its colours but of the
+  // colours of a remembered object that no individual of this frame
+  // continues are no part of it: what shows of that hidden object inside
+  // its segment (a box in the hand, a box half hidden in a pile's segment).
+  // Their points are left unlabelled. An individual keeps at least one voxel.
+  template <typename Cloud>
+  void drop_foreign(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, std::vector<Individual>& out) const {
+    const auto& objects = memory_.objects();
+    for (Individual& o : out) {
+      if (o.colour.empty()) continue;
+      std::vector<int> voxels;
+      for (const int i : o.points)
+        if (const int v = voxel_of_point[static_cast<std::size_t>(i)]; v >= 0) voxels.push_back(v);
+      std::sort(voxels.begin(), voxels.end());
+      voxels.erase(std::unique(voxels.begin(), voxels.end()), voxels.end());
+      const std::vector<Eigen::Vector4f> sums = detail::voxel_colour_sums(cloud, voxel_of_point, f.voxels, voxels, o.points);
+      if (sums.empty()) continue;
+      std::vector<int> foreign, own;
+      for (std::size_t k = 0; k < voxels.size(); ++k) {
+        const Eigen::Vector3f ch = chromaticity_of_sum(sums[k]);
+        const bool other = ch.allFinite() && !o.colour.near(ch, params_.growth_chroma) &&
+                           std::any_of(objects.begin(), objects.end(), [&](const RememberedObject& m) {
+                             return !m.taken && !m.colour.empty() && m.colour.near(ch, params_.growth_chroma);
+                           });
+        (other ? foreign : own).push_back(voxels[k]);
+      }
+      if (foreign.empty() || own.empty()) continue;
+      std::vector<int> kept;
+      kept.reserve(o.points.size());
+      for (const int i : o.points) {
+        const int v = voxel_of_point[static_cast<std::size_t>(i)];
+        if (v < 0 || !std::binary_search(foreign.begin(), foreign.end(), v)) kept.push_back(i);
+      }
+      o.points = std::move(kept);
+      o.gaussian = detail::voxel_gaussian(f.voxels.centroids_of(own), f.voxels.leaf);
     }
   }
 
