@@ -372,16 +372,17 @@ TEST(Rectifier, FingersOfAnotherColourOnAPartOfAnObjectSeenApartAreNotMergedInto
   EXPECT_EQ(of_part(without[0], second, 2), part_size(second, 2));
 }
 
-TEST(Rectifier, WhatShowsOfAKnownObjectInsideAnotherIsNotThatOnesWithDropForeign) {
+TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnlabelled) {
   // Frame 1: an arm (skin) and, apart from it, a small red box: two objects
   // (IDs 1 and 2, as the tracker gives them). Frame 2: the hand holds the
   // box — a sliver of it shows beside the arm's end, fewer voxels than a new
   // object needs (min_new_voxels), in one segment with the arm — and a
   // sliver of a colour no object had (green: a print) lies on the arm's
-  // other end. With drop_foreign the red sliver's points are no part of the
+  // other end. With foreign_voxels the red sliver's points are no part of the
   // arm (unlabelled), the green one's stay; without it the arm holds both.
-  // Nor are they dropped when the red box is in view where it was, an
-  // object of the frame: then the sliver is no view of a hidden object.
+  // Nor are they dropped when the red box is in view apart from it, an
+  // object of the frame: then the sliver is no view of a hidden object. And
+  // when the red box in view touches the sliver, the sliver is the box's.
   const V3 arm(0, 0, 1), arm_size(0.30, 0.06, 0.06), red_at(0.2, 0, 1.0), red_size(0.04, 0.04, 0.04);
   Scene first, second;
   first.add(box(arm, arm_size, 31), 0);
@@ -389,18 +390,23 @@ TEST(Rectifier, WhatShowsOfAKnownObjectInsideAnotherIsNotThatOnesWithDropForeign
   second.add(box(arm, arm_size, 33), 0);
   second.add(box(V3(0.1625, 0, 1.0), V3(0.025, 0.02, 0.02), 34, {4}), 1);   // the red sliver: its face to the camera
   second.add(box(V3(-0.1625, 0, 1.0), V3(0.025, 0.02, 0.02), 35, {4}), 2);  // the green one
-  const auto run = [&](bool drop, bool red_in_view = false) {
+  // The second frame with the red box in view, `shift` beyond where it was (its points last).
+  const auto with_box = [&](double shift) {
+    Scene now = second;
+    now.add(box(red_at + V3(shift, 0, 0), red_size, 36), 3);
+    return now;
+  };
+  const auto run = [&](bool drop, bool red_in_view = false, double red_shift = 0.05) {
     finst::RectificationParams params;
     params.join_fragments = false;
-    params.drop_foreign = drop;
+    params.foreign_voxels = drop;
     finst::Rectifier rectifier(params);
     finst::FrontEndFrame f1 = frame_of(first, {{0}, {1}});
     auto one = rectifier.rectify(coloured(first, {kSkin, kRed}, 4), f1);
     EXPECT_EQ(one.size(), 2u);
     for (auto& o : one) o.id = of_part(o, first, 0) > 0 ? 1 : 2;
     rectifier.remember(one);
-    Scene now = second;
-    if (red_in_view) now.add(box(red_at + V3(0.05, 0, 0), red_size, 36), 3);
+    const Scene now = red_in_view ? with_box(red_shift) : second;
     finst::FrontEndFrame f2 = frame_of(now, red_in_view ? std::vector<std::vector<int>>{{0, 1, 2}, {3}} : std::vector<std::vector<int>>{{0, 1, 2}});
     auto out = rectifier.rectify(coloured(now, {kSkin, kRed, kGreen, kRed}, 5), f2);
     EXPECT_EQ(out.size(), red_in_view ? 2u : 1u);  // the slivers are too small to be objects of their own
@@ -431,7 +437,13 @@ TEST(Rectifier, WhatShowsOfAKnownObjectInsideAnotherIsNotThatOnesWithDropForeign
   EXPECT_EQ(of_part(without[0], second, 2), part_size(second, 2));
   const auto in_view = run(true, true);
   ASSERT_EQ(in_view.size(), 2u);
-  EXPECT_EQ(of_part(in_view[0], second, 1), part_size(second, 1));  // the arm (the larger) keeps the red sliver
+  EXPECT_EQ(of_part(in_view[0], with_box(0.05), 1), part_size(second, 1));  // the arm (the larger) keeps the red sliver
+  const auto touching = run(true, true, -0.005);  // the box from x = 0.175, where the sliver ends
+  ASSERT_EQ(touching.size(), 2u);
+  // (The box's own points come after the second frame's in the cloud.)
+  const auto red_sliver = [&](int i) { return static_cast<std::size_t>(i) < red_alone.size() && red_alone[static_cast<std::size_t>(i)] != 0; };
+  EXPECT_TRUE(std::none_of(touching[0].points.begin(), touching[0].points.end(), red_sliver));
+  EXPECT_EQ(static_cast<std::size_t>(std::count_if(touching[1].points.begin(), touching[1].points.end(), red_sliver)), alone);
 }
 
 TEST(SplitByFeature, LeftoverVoxelsJoinTheNearestPartWithinTheTolerance) {

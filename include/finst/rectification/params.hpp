@@ -118,14 +118,15 @@ struct RectificationParams {
   double growth_chroma = 20.0;
   int min_new_voxels = 30;  ///< outlier voxels form a new candidate from this many (per cluster) …
   /// With growth_chroma: the voxels of an object that are of none of its
-  /// colours but of those of a remembered object no object of the frame
-  /// continues are what shows of that hidden one inside its segment (a box
-  /// in the hand, too little of it for min_new_voxels): their points are
-  /// left unlabelled, not given the holder's ID. false: they are the
-  /// holder's. Measured (docs/results.md, "Foreign voxels"): unstacking
-  /// +0.019 with the hand not scored, +0.001 scored (mean of four seed
-  /// sets); stacking +0.006 / −0.0004; occluding level.
-  bool drop_foreign = true;
+  /// colours but of another's are no part of it. Those touching another
+  /// object of their colours (directly or through more such voxels) are
+  /// that one's: a box's side in the segment of the hand that grasps it.
+  /// Those of the colours of a remembered object that no object of the frame
+  /// continues are what shows of that hidden one (a box in the hand, too
+  /// little of it for min_new_voxels): their points are left unlabelled, not
+  /// given the holder's ID. false: every voxel is its segment's object's.
+  /// Measured (docs/results.md, "Foreign voxels").
+  bool foreign_voxels = true;
   double inside_mahalanobis = 0.0;  ///< … when their mean lies farther than this from every part's Gaussian (0: always)
   void validate() const {
     graph.validate();

@@ -136,7 +136,7 @@ class Rectifier {
       for (auto& o : out)
         if (o.born) recall(cloud, o);
     if (params_.piece_distance > 0 && params_.growth_chroma > 0 && parents > 0) join_born_pieces(cloud, f, voxel_of_point, out);
-    if (params_.drop_foreign && params_.growth_chroma > 0) drop_foreign(cloud, f, voxel_of_point, out);
+    if (params_.foreign_voxels && params_.growth_chroma > 0) reassign_foreign(cloud, f, voxel_of_point, out);
     return out;
   }
 
@@ -378,41 +378,86 @@ class Rectifier {
     }
   }
 
-  // The voxels of an individual that are of none of its colours but of the
-  // colours of a remembered object that no individual of this frame
-  // continues are no part of it: what shows of that hidden object inside
-  // its segment (a box in the hand, a box half hidden in a pile's segment).
-  // Their points are left unlabelled. An individual keeps at least one voxel.
+  // The voxels of an individual that are of none of its colours are no part
+  // of it where they are of the colours of another: those that touch
+  // another individual of their colours, directly or through other such
+  // voxels, are that one's (a box's side in the segment of the hand that
+  // grasps it, fingers in a pile's segment); the others, where they are of
+  // the colours of a remembered object that no individual of this frame
+  // continues, are what shows of that hidden object (a box in the hand),
+  // and their points are left unlabelled. An individual keeps at least one
+  // voxel.
   template <typename Cloud>
-  void drop_foreign(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, std::vector<Individual>& out) const {
+  void reassign_foreign(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, std::vector<Individual>& out) const {
     const auto& objects = memory_.objects();
-    for (Individual& o : out) {
-      if (o.colour.empty()) continue;
-      std::vector<int> voxels;
-      for (const int i : o.points)
-        if (const int v = voxel_of_point[static_cast<std::size_t>(i)]; v >= 0) voxels.push_back(v);
-      std::sort(voxels.begin(), voxels.end());
-      voxels.erase(std::unique(voxels.begin(), voxels.end()), voxels.end());
-      const std::vector<Eigen::Vector4f> sums = detail::voxel_colour_sums(cloud, voxel_of_point, f.voxels, voxels, o.points);
-      if (sums.empty()) continue;
-      std::vector<int> foreign, own;
-      for (std::size_t k = 0; k < voxels.size(); ++k) {
-        const Eigen::Vector3f ch = chromaticity_of_sum(sums[k]);
-        const bool other = ch.allFinite() && !o.colour.near(ch, params_.growth_chroma) &&
-                           std::any_of(objects.begin(), objects.end(), [&](const RememberedObject& m) {
-                             return !m.taken && !m.colour.empty() && m.colour.near(ch, params_.growth_chroma);
-                           });
-        (other ? foreign : own).push_back(voxels[k]);
+    const std::size_t n = out.size();
+    // Per individual: its voxels (sorted) and their chromaticities; per voxel, its individual.
+    std::vector<std::vector<int>> voxels(n);
+    std::vector<std::vector<Eigen::Vector3f>> chroma(n);
+    std::vector<int> owner(f.voxels.size(), -1);
+    for (std::size_t q = 0; q < n; ++q) {
+      for (const int i : out[q].points)
+        if (const int v = voxel_of_point[static_cast<std::size_t>(i)]; v >= 0) voxels[q].push_back(v);
+      std::sort(voxels[q].begin(), voxels[q].end());
+      voxels[q].erase(std::unique(voxels[q].begin(), voxels[q].end()), voxels[q].end());
+      for (const auto& c : detail::voxel_colour_sums(cloud, voxel_of_point, f.voxels, voxels[q], out[q].points))
+        chroma[q].push_back(chromaticity_of_sum(c));
+      for (const int v : voxels[q]) owner[static_cast<std::size_t>(v)] = static_cast<int>(q);
+    }
+    const std::vector<int> first_owner = owner;  // whose points a voxel holds
+    const auto of_colours = [&](const ColourSignature& c, const Eigen::Vector3f& ch) { return !c.empty() && c.near(ch, params_.growth_chroma); };
+    // The foreign voxels: (individual, position in its list).
+    std::vector<std::pair<std::size_t, std::size_t>> foreign;
+    std::vector<std::size_t> left(n);
+    for (std::size_t q = 0; q < n; ++q) {
+      left[q] = voxels[q].size();
+      if (out[q].colour.empty()) continue;
+      for (std::size_t k = 0; k < chroma[q].size(); ++k)
+        if (chroma[q][k].allFinite() && !out[q].colour.near(chroma[q][k], params_.growth_chroma)) foreign.emplace_back(q, k);
+    }
+    if (foreign.empty()) return;
+    // Given, wave by wave, to a touching individual of their colours.
+    const VoxelNeighbours index(f.voxels, [&](std::size_t v) { return owner[v] >= 0; });
+    std::vector<char> moved(foreign.size(), 0);
+    for (bool any = true; any;) {
+      any = false;
+      for (std::size_t e = 0; e < foreign.size(); ++e) {
+        const auto [q, k] = foreign[e];
+        if (moved[e] || left[q] <= 1) continue;
+        const int v = voxels[q][k];
+        int dest = -1;
+        index.for_each_neighbour(f.voxels.cells[static_cast<std::size_t>(v)], 1, [&](int u) {
+          const int r = owner[static_cast<std::size_t>(u)];
+          if (dest < 0 && r >= 0 && r != static_cast<int>(q) && of_colours(out[static_cast<std::size_t>(r)].colour, chroma[q][k])) dest = r;
+        });
+        if (dest < 0) continue;
+        owner[static_cast<std::size_t>(v)] = dest, moved[e] = 1, --left[q], any = true;
       }
-      if (foreign.empty() || own.empty()) continue;
-      std::vector<int> kept;
-      kept.reserve(o.points.size());
-      for (const int i : o.points) {
+    }
+    // The others, of a hidden object's colours: unlabelled.
+    for (std::size_t e = 0; e < foreign.size(); ++e) {
+      const auto [q, k] = foreign[e];
+      if (moved[e] || left[q] <= 1) continue;
+      if (std::any_of(objects.begin(), objects.end(), [&](const RememberedObject& m) { return !m.taken && of_colours(m.colour, chroma[q][k]); }))
+        owner[static_cast<std::size_t>(voxels[q][k])] = -2, --left[q];
+    }
+    std::vector<std::vector<int>> points(n);
+    for (std::size_t q = 0; q < n; ++q)
+      for (const int i : out[q].points) {
         const int v = voxel_of_point[static_cast<std::size_t>(i)];
-        if (v < 0 || !std::binary_search(foreign.begin(), foreign.end(), v)) kept.push_back(i);
+        const int to = v >= 0 && first_owner[static_cast<std::size_t>(v)] == static_cast<int>(q) ? owner[static_cast<std::size_t>(v)] : static_cast<int>(q);
+        if (to >= 0) points[static_cast<std::size_t>(to)].push_back(i);
       }
-      o.points = std::move(kept);
-      o.gaussian = detail::voxel_gaussian(f.voxels.centroids_of(own), f.voxels.leaf);
+    for (std::size_t q = 0; q < n; ++q) {
+      std::sort(points[q].begin(), points[q].end());
+      if (points[q] == out[q].points) continue;
+      out[q].points = std::move(points[q]);
+      std::vector<int> now;
+      for (const int i : out[q].points)
+        if (const int v = voxel_of_point[static_cast<std::size_t>(i)]; v >= 0) now.push_back(v);
+      std::sort(now.begin(), now.end());
+      now.erase(std::unique(now.begin(), now.end()), now.end());
+      if (!now.empty()) out[q].gaussian = detail::voxel_gaussian(f.voxels.centroids_of(now), f.voxels.leaf);
     }
   }
 
