@@ -422,7 +422,7 @@ class Rectifier {
     for (bool any = true; any;) {
       any = false;
       for (std::size_t e = 0; e < foreign.size(); ++e) {
-        const auto [q, k] = foreign[e];
+        const std::size_t q = foreign[e].first, k = foreign[e].second;
         if (moved[e] || left[q] <= 1) continue;
         const int v = voxels[q][k];
         int dest = -1;
@@ -436,7 +436,7 @@ class Rectifier {
     }
     // The others, of a hidden object's colours: unlabelled.
     for (std::size_t e = 0; e < foreign.size(); ++e) {
-      const auto [q, k] = foreign[e];
+      const std::size_t q = foreign[e].first, k = foreign[e].second;
       if (moved[e] || left[q] <= 1) continue;
       if (std::any_of(objects.begin(), objects.end(), [&](const RememberedObject& m) { return !m.taken && of_colours(m.colour, chroma[q][k]); }))
         owner[static_cast<std::size_t>(voxels[q][k])] = -2, --left[q];
