@@ -61,6 +61,16 @@ inline std::size_t points_near(const std::vector<Eigen::Vector3f>& a, const std:
   return near;
 }
 
+/// The voxels (`voxel_of_point`, −1: none) of the input points `points`, ascending, each once.
+inline std::vector<int> voxels_of(const std::vector<int>& points, const std::vector<int>& voxel_of_point) {
+  std::vector<int> v;
+  for (const int i : points)
+    if (const int x = voxel_of_point[static_cast<std::size_t>(i)]; x >= 0) v.push_back(x);
+  std::sort(v.begin(), v.end());
+  v.erase(std::unique(v.begin(), v.end()), v.end());
+  return v;
+}
+
 /// Whether the point sets `parts` form one connected group, two of them
 /// joined where a point of one lies within `tolerance` of a point of the
 /// other (they would be one Euclidean cluster). Brute force over pairs.
@@ -396,10 +406,7 @@ class Rectifier {
     std::vector<std::vector<Eigen::Vector3f>> chroma(n);
     std::vector<int> owner(f.voxels.size(), -1);
     for (std::size_t q = 0; q < n; ++q) {
-      for (const int i : out[q].points)
-        if (const int v = voxel_of_point[static_cast<std::size_t>(i)]; v >= 0) voxels[q].push_back(v);
-      std::sort(voxels[q].begin(), voxels[q].end());
-      voxels[q].erase(std::unique(voxels[q].begin(), voxels[q].end()), voxels[q].end());
+      voxels[q] = detail::voxels_of(out[q].points, voxel_of_point);
       for (const auto& c : detail::voxel_colour_sums(cloud, voxel_of_point, f.voxels, voxels[q], out[q].points))
         chroma[q].push_back(chromaticity_of_sum(c));
       for (const int v : voxels[q]) owner[static_cast<std::size_t>(v)] = static_cast<int>(q);
@@ -412,8 +419,10 @@ class Rectifier {
     for (std::size_t q = 0; q < n; ++q) {
       left[q] = voxels[q].size();
       if (out[q].colour.empty()) continue;
-      for (std::size_t k = 0; k < chroma[q].size(); ++k)
-        if (chroma[q][k].allFinite() && !out[q].colour.near(chroma[q][k], params_.growth_chroma)) foreign.emplace_back(q, k);
+      for (std::size_t k = 0; k < chroma[q].size(); ++k)  // (a voxel whose points two individuals share moves with its last owner's)
+        if (first_owner[static_cast<std::size_t>(voxels[q][k])] == static_cast<int>(q) && chroma[q][k].allFinite() &&
+            !out[q].colour.near(chroma[q][k], params_.growth_chroma))
+          foreign.emplace_back(q, k);
     }
     if (foreign.empty()) return;
     // Given, wave by wave, to a touching individual of their colours.
@@ -452,11 +461,7 @@ class Rectifier {
       std::sort(points[q].begin(), points[q].end());
       if (points[q] == out[q].points) continue;
       out[q].points = std::move(points[q]);
-      std::vector<int> now;
-      for (const int i : out[q].points)
-        if (const int v = voxel_of_point[static_cast<std::size_t>(i)]; v >= 0) now.push_back(v);
-      std::sort(now.begin(), now.end());
-      now.erase(std::unique(now.begin(), now.end()), now.end());
+      const std::vector<int> now = detail::voxels_of(out[q].points, voxel_of_point);
       if (!now.empty()) out[q].gaussian = detail::voxel_gaussian(f.voxels.centroids_of(now), f.voxels.leaf);
     }
   }
@@ -476,14 +481,7 @@ class Rectifier {
     if (std::none_of(out.begin(), out.end(), [](const Individual& o) { return o.born; })) return;
     const std::size_t n = out.size();
     std::vector<std::vector<Eigen::Vector3f>> at(n);
-    for (std::size_t k = 0; k < n; ++k) {
-      std::vector<int> v;
-      for (const int i : out[k].points)
-        if (const int x = voxel_of_point[static_cast<std::size_t>(i)]; x >= 0) v.push_back(x);
-      std::sort(v.begin(), v.end());
-      v.erase(std::unique(v.begin(), v.end()), v.end());
-      at[k] = f.voxels.centroids_of(v);
-    }
+    for (std::size_t k = 0; k < n; ++k) at[k] = f.voxels.centroids_of(detail::voxels_of(out[k].points, voxel_of_point));
     // contacts(a, b): voxels of a within piece_distance of a voxel of b.
     std::vector<std::size_t> contacts(n * n, 0);
     for (std::size_t a = 0; a < n; ++a)
