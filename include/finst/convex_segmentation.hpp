@@ -438,21 +438,34 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       if (creases < static_cast<double>(params.min_crease_share) * connections) detail::unite(parent, first->a, first->b);
     });
   }
-  // Members of every root.
+  // Members of every root (each voxel's root found once: the border pass
+  // below reads it per pair).
   std::vector<std::vector<int>> members(n);
+  std::vector<int> root_of(n, -1);
   for (std::size_t k = 0; k < n; ++k)
-    if (cluster_of[k] >= 0 && !mixed[k]) members[static_cast<std::size_t>(detail::find_root(parent, static_cast<int>(k)))].push_back(static_cast<int>(k));
+    if (cluster_of[k] >= 0 && !mixed[k]) {
+      root_of[k] = detail::find_root(parent, static_cast<int>(k));
+      members[static_cast<std::size_t>(root_of[k])].push_back(static_cast<int>(k));
+    }
   // Small regions, and thin ones (a crease: most of their voxels border
   // another region), join the neighbour they touch most, smallest first.
   std::vector<int> border(n, 0);  // per root: its voxels next to another region
-  if (params.max_border_share < 1)
+  if (params.max_border_share < 1) {
+    // A voxel is at a border when a neighbour of its cluster (not mixed)
+    // has another root; the relation is symmetric, so each pair is seen once.
+    std::vector<char> at_border(n, 0);
     for (std::size_t k = 0; k < n; ++k) {
-      if (cluster_of[k] < 0 || mixed[k]) continue;
-      const int a = detail::find_root(parent, static_cast<int>(k));
-      bool at_border = false;
-      neighbours(k, 1, [&](std::size_t j) { at_border = at_border || detail::find_root(parent, static_cast<int>(j)) != a; });
-      border[static_cast<std::size_t>(a)] += at_border;
+      if (root_of[k] < 0) continue;
+      index->for_each_later_neighbour(grid.cells[static_cast<std::size_t>(voxels[k])], [&](int u) {
+        const int j = position[static_cast<std::size_t>(u)];
+        if (j < 0 || cluster_of[static_cast<std::size_t>(j)] != cluster_of[k]) return;
+        const int other = root_of[static_cast<std::size_t>(j)];
+        if (other >= 0 && other != root_of[k]) at_border[k] = 1, at_border[static_cast<std::size_t>(j)] = 1;
+      });
     }
+    for (std::size_t k = 0; k < n; ++k)
+      if (at_border[k]) ++border[static_cast<std::size_t>(root_of[k])];
+  }
   const auto absorbed = [&](std::size_t r) {
     if (members[r].empty()) return false;
     const double size = static_cast<double>(members[r].size());
