@@ -277,6 +277,43 @@ TEST(Scenario, OccludingSplitsOneObjectAndHidesAnother) {
   }
 }
 
+// SPEC §7: a point outside the workspace has no truth (0), as the crop sees
+// it; inside, the label is the primitive the ray hits. The workspace is the
+// sphere of 0.5 m around the point where the optical axis meets the table.
+TEST(Scenario, TheTruthEndsAtTheWorkspace) {
+  auto c = config(finst::sim::ScenarioKind::unstacking, 13);
+  c.noise = false;  // then a direct render draws the same points
+  const finst::sim::Scenario s(c);
+  const V3 centre = s.workspace_centre();
+  EXPECT_NEAR(centre.x(), 0.0, 1e-9);  // on the optical axis
+  EXPECT_NEAR(centre.y(), 0.0, 1e-9);
+  EXPECT_NEAR((s.camera().pose * centre).z(), 0.0, 1e-9);  // on the table top (z = 0)
+  finst::sim::Renderer renderer;
+  Rng rng(1);
+  std::size_t hand_outside = 0, hand_inside = 0;
+  for (int k = 0; k < c.frames; k += 10) {
+    const auto cloud = s.render_frame(k);
+    pcl::PointCloud<pcl::PointXYZRGBL> raw;
+    renderer.render(s.scene_at(k), s.camera(), no_noise(), rng, raw);
+    ASSERT_EQ(raw.size(), cloud.size());
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const auto& p = raw[i];
+      if (!std::isfinite(p.z)) {
+        ASSERT_EQ(cloud[i].label, 0u);
+        continue;
+      }
+      ASSERT_EQ(cloud[i].z, p.z);
+      const double distance = (V3(p.x, p.y, p.z) - centre).norm();
+      if (std::abs(distance - finst::sim::Scenario::kWorkspaceRadius) < 1e-5) continue;  // on the sphere: float or double
+      const bool inside = distance < finst::sim::Scenario::kWorkspaceRadius;
+      ASSERT_EQ(cloud[i].label, inside ? p.label : 0u) << "frame " << k << " point " << i;
+      if (p.label == s.hand_label()) ++(inside ? hand_inside : hand_outside);
+    }
+  }
+  EXPECT_GT(hand_outside, 1000u);  // the forearm beyond the sphere: what the rule removes
+  EXPECT_GT(hand_inside, 1000u);   // the hand in it stays an object
+}
+
 TEST(Simulate, WritesFramesTruthAndInfoByteIdentically) {
   const fs::path root = fs::temp_directory_path() / ("finst_test_sim_" + std::to_string(::getpid()));
   fs::remove_all(root);

@@ -13,6 +13,7 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 const Eigen::Vector3d kUp = Eigen::Vector3d::UnitZ();
 constexpr Colour kSkin{222, 170, 130};
+const Eigen::Vector3d kLookAt(0, 0.05, 0);  // where the optical axis meets the table: the workspace's centre
 
 Eigen::Matrix3d yaw_rotation(double yaw) { return Eigen::AngleAxisd(yaw, kUp).toRotationMatrix(); }
 
@@ -320,7 +321,7 @@ Scenario::Scenario(const ScenarioConfig& config) : config_(config) {
   if (config.objects < min_objects(config.kind) || config.objects > 8)
     throw std::invalid_argument(std::string("finst::sim::Scenario: the ") + to_string(config.kind) + " scenario needs " +
                                 std::to_string(min_objects(config.kind)) + " to 8 objects");
-  camera_ = Camera::looking_at(Eigen::Vector3d(0, -0.5, 0.9), Eigen::Vector3d(0, 0.05, 0));
+  camera_ = Camera::looking_at(Eigen::Vector3d(0, -0.5, 0.9), kLookAt);
   Rng rng(config.seed * 0x2545f4914f6cdd1dull + static_cast<std::uint64_t>(config.kind) + 1);
   Script script{config, rng, static_cast<double>(config.frames - 1), objects_, initial_, drift_, keys_, carries_, camera_, {}};
   switch (config.kind) {
@@ -420,7 +421,16 @@ void Scenario::render_frame(int frame, Renderer& renderer, pcl::PointCloud<pcl::
   noise.enabled = config_.noise;
   Rng rng(config_.seed * 0x9e3779b97f4a7c15ull ^ (static_cast<std::uint64_t>(frame) + 1) * 0xd1b54a32d192ed03ull);
   renderer.render(scene_at(frame), camera_, noise, rng, out);
+  // The truth of a point outside the workspace is none, as the crop sees it.
+  const Eigen::Vector3f c = workspace_centre().cast<float>();
+  const auto r2 = static_cast<float>(kWorkspaceRadius * kWorkspaceRadius);
+  for (auto& p : out.points) {
+    const float dx = p.x - c.x(), dy = p.y - c.y(), dz = p.z - c.z();
+    if (p.label != 0 && !(dx * dx + dy * dy + dz * dz <= r2)) p.label = 0;
+  }
 }
+
+Eigen::Vector3d Scenario::workspace_centre() const { return camera_.pose.inverse() * kLookAt; }
 
 pcl::PointCloud<pcl::PointXYZRGBL> Scenario::render_frame(int frame) const {
   Renderer renderer;

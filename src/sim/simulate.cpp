@@ -184,9 +184,9 @@ SimulationSummary simulate(const ScenarioConfig& config, const fs::path& out, bo
   info.frame_rate = config.frame_rate;
   info.intrinsics = io::Intrinsics{cam.width, cam.height, cam.fx, cam.fy, cam.cx, cam.cy};
   io::WorkspaceInfo ws;
-  const Eigen::Vector3d centre = world_to_camera * Eigen::Vector3d(0, 0.05, 0);
+  const Eigen::Vector3d centre = scenario.workspace_centre();
   ws.centre = std::array<double, 3>{centre.x(), centre.y(), centre.z()};
-  ws.radius = 0.5;
+  ws.radius = Scenario::kWorkspaceRadius;
   info.workspace = ws;
   io::write_sequence_info(out, info);
 

@@ -65,10 +65,18 @@ class Scenario {
   const Camera& camera() const { return camera_; }
   const std::vector<ObjectSpec>& objects() const { return objects_; }
   std::uint32_t hand_label() const { return static_cast<std::uint32_t>(objects_.size() + 1); }
+  /// The workspace (SPEC §1), in the camera frame: a sphere of
+  /// kWorkspaceRadius around the point where the optical axis meets the
+  /// table. sequence.json names it; the truth labels no point outside it
+  /// (SPEC §7: 0 = none, "table, outside, no depth"): the forearm beyond it
+  /// is not an object of the scene, and no front end keeps it.
+  Eigen::Vector3d workspace_centre() const;
+  static constexpr double kWorkspaceRadius = 0.5;  ///< [m]
 
   ObjectPose pose_at(std::size_t object, int frame) const;
   Scene scene_at(int frame) const;
-  /// Renders frame k with the scenario's noise, seeded by (seed, k).
+  /// Renders frame k with the scenario's noise, seeded by (seed, k); labels
+  /// are the truth, 0 outside the workspace.
   pcl::PointCloud<pcl::PointXYZRGBL> render_frame(int frame) const;
   /// The same into `out`, reusing `renderer`'s buffers.
   void render_frame(int frame, Renderer& renderer, pcl::PointCloud<pcl::PointXYZRGBL>& out) const;
