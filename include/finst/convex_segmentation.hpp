@@ -46,8 +46,10 @@ struct ColourJoin {
   /// distance from their mean) by more than this straddles a colour boundary
   /// (two boxes of different colours stacked face-flush): it joins no
   /// neighbour until the regions are made, then the region it touches most —
-  /// its blended colour no longer bridges the colour edge. 0: off.
-  float mixed_chroma = 30.0f;
+  /// its blended colour no longer bridges the colour edge. Two colours d
+  /// apart blended half and half spread by d/2: at 20, a boundary between
+  /// colours 40 or more apart. 0: off.
+  float mixed_chroma = 20.0f;
   /// A gentle boundary between two regions (crease_deg) joins them only
   /// where their mean colours are alike (within edge_rgb and edge_chroma):
   /// the top of a lower box, a voxel or two wide around the box on it, has
@@ -117,10 +119,13 @@ namespace detail {
 /// A colour's chromaticity (r, g, b)/(r+g+b), scaled to 0–255.
 inline Eigen::Vector3f chromaticity(const Eigen::Vector3f& c) { return c * (255.0f / std::max(1.0f, c.sum())); }
 
-inline float angle_deg(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
-  const float c = a.dot(b) / std::sqrt(a.squaredNorm() * b.squaredNorm());
-  return std::acos(std::clamp(c, -1.0f, 1.0f)) * (180.0f / 3.14159265358979f);
+/// The cosine of the angle between `a` and `b`, in [−1, 1].
+inline float cosine(const Eigen::Vector3f& a, const Eigen::Vector3f& b) {
+  return std::clamp(a.dot(b) / std::sqrt(a.squaredNorm() * b.squaredNorm()), -1.0f, 1.0f);
 }
+/// An angle in degrees from its cosine.
+inline float degrees_of_cosine(float c) { return std::acos(c) * (180.0f / 3.14159265358979f); }
+inline float angle_deg(const Eigen::Vector3f& a, const Eigen::Vector3f& b) { return degrees_of_cosine(cosine(a, b)); }
 }  // namespace detail
 
 /// How two neighbouring surface patches connect (convex_connection).
@@ -341,7 +346,7 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
   std::iota(parent.begin(), parent.end(), 0);
   struct Cut {
     int a, b;
-    float beta;    // the normals' angle
+    float cos_beta;  // the cosine of the normals' angle (the angle itself only where it is needed)
     bool concave;  // a crease (not a colour edge)
   };
   std::vector<Cut> cuts;
@@ -358,7 +363,7 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
         detail::unite(parent, static_cast<int>(k), static_cast<int>(j));
       } else if (params.crease_deg > 0 || colour_edges) {
         const bool concave = shape != Connection::joined;
-        cuts.push_back({static_cast<int>(k), static_cast<int>(j), concave ? detail::angle_deg(normals[k], normals[j]) : 0.0f, concave});
+        cuts.push_back({static_cast<int>(k), static_cast<int>(j), concave ? detail::cosine(normals[k], normals[j]) : 1.0f, concave});
       }
     });
   }
@@ -368,6 +373,8 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       c.a = detail::find_root(parent, c.a), c.b = detail::find_root(parent, c.b);
       if (c.a > c.b) std::swap(c.a, c.b);
     }
+    // Cuts inside one region decide nothing.
+    cuts.erase(std::remove_if(cuts.begin(), cuts.end(), [](const Cut& c) { return c.a == c.b; }), cuts.end());
     // With `gentle_alike`, each region's mean colour, as the components
     // left it (so that the joins below do not depend on their order).
     std::vector<Eigen::Vector3f> region_colour;
@@ -389,13 +396,13 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       std::size_t concave = 0;
       double sum = 0;
       for (auto c = first; c != last; ++c)
-        if (c->concave) sum += static_cast<double>(c->beta), ++concave;
+        if (c->concave) sum += static_cast<double>(detail::degrees_of_cosine(c->cos_beta)), ++concave;
       // A boundary mostly of colour edges (few creases along it) cuts
       // nothing, and neither does a gentle one (creases below crease_deg on
       // average) between regions of alike colour.
       const auto all = static_cast<double>(last - first);
-      if (first->a != first->b && (static_cast<double>(concave) < static_cast<double>(params.min_crease_share) * all ||
-                                   (sum < static_cast<double>(params.crease_deg) * static_cast<double>(concave) && alike(first->a, first->b))))
+      if (static_cast<double>(concave) < static_cast<double>(params.min_crease_share) * all ||
+          (sum < static_cast<double>(params.crease_deg) * static_cast<double>(concave) && alike(first->a, first->b)))
         detail::unite(parent, first->a, first->b);
     });
   }
