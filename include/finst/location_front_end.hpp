@@ -189,7 +189,7 @@ class LocationFrontEnd {
   // and joined again by colour where the cloud has it.
   template <typename Cloud>
   std::vector<std::vector<int>> shape_regions(const Cloud& cloud, const FrontEndFrame& f,
-                                              const std::vector<std::vector<int>>& clusters) const {
+                                              const std::vector<std::vector<int>>& clusters) {
     const ConvexParams& p = params_.convex;
     const VoxelNeighbours index(f.voxels, f.object_voxels, [](std::size_t) { return true; });  // one for every step
     const int reach = cells_within(params_.clustering.tolerance, params_.leaf);
@@ -251,12 +251,12 @@ class LocationFrontEnd {
         }
         return join_behind_occluders(cloud, f.voxels, f.object_voxels,
                                      join_regions_by_colour(f.voxels, f.object_voxels, std::move(regions), colour, cluster_of, p.colour, &index),
-                                     normals, sensor_.eye(), params_.occlusion);
+                                     normals, sensor_.eye(), params_.occlusion, &pixels_);
       }
     }
     const auto normals = normals_with([](std::size_t, const Point&) {});
     return join_behind_occluders(cloud, f.voxels, f.object_voxels, convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, {}, &index),
-                                 normals, sensor_.eye(), params_.occlusion);
+                                 normals, sensor_.eye(), params_.occlusion, &pixels_);
   }
 
   // Gives the table-band points beside a segment back to it (BandRecovery).
@@ -391,6 +391,7 @@ class LocationFrontEnd {
   std::optional<Plane> table_;
   std::size_t table_inliers_ = 0;
   detail::VoxelScratch scratch_;
+  std::vector<int> pixels_;  ///< the occlusion join's image of voxel positions, all −1 between frames
 };
 
 // Defined outside the class, so not inline: an `extern template` of it (as in

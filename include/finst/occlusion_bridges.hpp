@@ -90,12 +90,14 @@ std::pair<std::size_t, std::size_t> image_size(const Cloud& cloud) {
 /// those that bridge each other behind a nearer object (OcclusionJoin) made
 /// one, in convex_regions' order (largest first). `cloud` is the organized cloud the grid was made from (`grid.points`
 /// index it); any other cloud, or fewer than two regions, gives `regions`
-/// back unchanged. Joins are transitive.
+/// back unchanged. Joins are transitive. `pixels`, when given, is a buffer
+/// the caller keeps between frames (empty, or one entry per pixel, all −1;
+/// left so): a stream need not clear a whole image each frame.
 template <typename Cloud>
 std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const VoxelGrid& grid, const std::vector<int>& voxels,
                                                     std::vector<std::vector<int>> regions,
                                                     const std::vector<Eigen::Vector3f>& normals, const Eigen::Vector3f& eye,
-                                                    const OcclusionJoin& params) {
+                                                    const OcclusionJoin& params, std::vector<int>* pixels = nullptr) {
   params.validate();
   if (normals.size() != voxels.size()) throw std::invalid_argument("finst::join_behind_occluders: one normal per voxel");
   for (const int v : voxels)
@@ -113,9 +115,21 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
   for (std::size_t k = 0; k < voxels.size(); ++k) position[static_cast<std::size_t>(voxels[k])] = static_cast<int>(k);
   for (std::size_t r = 0; r < regions.size(); ++r)
     for (const int k : regions[r]) region_of[static_cast<std::size_t>(k)] = static_cast<int>(r);
-  std::vector<int> pixel_voxel(width * height, -1);
+  std::vector<int> own;
+  std::vector<int>& pixel_voxel = pixels ? *pixels : own;
+  if (pixel_voxel.size() != width * height) pixel_voxel.assign(width * height, -1);
   std::size_t x0 = width, x1 = 0, y0 = height, y1 = 0;
   std::size_t row = 0, row_start = 0;  // the row of the last pixel, and its first pixel
+  // Every pixel written lies in the box [x0, x1] × [y0, y1]: all −1 again on
+  // the way out.
+  struct Restore {
+    std::vector<int>& image;
+    const std::size_t &width, &x0, &x1, &y0, &y1;
+    ~Restore() {
+      if (x0 > x1) return;
+      for (std::size_t y = y0; y <= y1; ++y) std::fill_n(image.begin() + static_cast<std::ptrdiff_t>(y * width + x0), x1 - x0 + 1, -1);
+    }
+  } restore{pixel_voxel, width, x0, x1, y0, y1};
   for (std::size_t k = 0; k < grid.points.size(); ++k) {
     const int at = position[static_cast<std::size_t>(grid.voxel_of[k])];
     if (at < 0 || region_of[static_cast<std::size_t>(at)] < 0) continue;
