@@ -2,6 +2,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "finst/sim/scenario.hpp"
 
+#include "finst/preprocess.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -422,12 +424,13 @@ void Scenario::render_frame(int frame, Renderer& renderer, pcl::PointCloud<pcl::
   Rng rng(config_.seed * 0x9e3779b97f4a7c15ull ^ (static_cast<std::uint64_t>(frame) + 1) * 0xd1b54a32d192ed03ull);
   renderer.render(scene_at(frame), camera_, noise, rng, out);
   // The truth of a point outside the workspace is none, as the crop sees it.
-  const Eigen::Vector3f c = workspace_centre().cast<float>();
-  const auto r2 = static_cast<float>(kWorkspaceRadius * kWorkspaceRadius);
-  for (auto& p : out.points) {
-    const float dx = p.x - c.x(), dy = p.y - c.y(), dz = p.z - c.z();
-    if (p.label != 0 && !(dx * dx + dy * dy + dz * dz <= r2)) p.label = 0;
-  }
+  Workspace ws;
+  ws.centre = workspace_centre().cast<float>();
+  ws.radius = static_cast<float>(kWorkspaceRadius);
+  std::vector<char> inside(out.size(), 0);
+  for (const int i : crop_to_workspace(out, ws)) inside[static_cast<std::size_t>(i)] = 1;
+  for (std::size_t i = 0; i < out.size(); ++i)
+    if (!inside[i]) out[i].label = 0;
 }
 
 Eigen::Vector3d Scenario::workspace_centre() const { return camera_.pose.inverse() * kLookAt; }
