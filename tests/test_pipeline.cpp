@@ -394,18 +394,50 @@ pcl::PointCloud<pcl::PointXYZRGBL> pole_frame(int k, finst::sim::Renderer& rende
 TEST(Pipeline, APartOfABoxUncoveredBeyondAGapJoinsIt) {
   finst::sim::Renderer renderer;
   for (const int k : {10, 19}) EXPECT_EQ(finst::sim::analyse_frame(pole_frame(k, renderer)).pieces[1], 2) << "frame " << k;
-  finst::IndividuatorConfig config, off, joined;
-  config.rectification.piece_distance = 0.04;  // two gaps of clustering.tolerance (off by default: docs/results.md)
-  off.rectification.piece_distance = 0;        // the paper: the uncovered piece is a new object
-  config.front_end.occlusion.enabled = off.front_end.occlusion.enabled = false;  // two segments
+  finst::IndividuatorConfig any, off, table, joined;
+  any.rectification.piece_edge_margin = 0;  // pieces join any object, not only one reaching the workspace's edge
+  off.rectification.piece_distance = 0;     // the paper: the uncovered piece is a new object
+  any.front_end.occlusion.enabled = off.front_end.occlusion.enabled = table.front_end.occlusion.enabled = false;  // two segments
   // The defaults: the front end joins the two pieces across the pole.
-  const auto runs = ids_per_frame({config, off, joined}, pole_frame, 20);
+  const auto runs = ids_per_frame({any, off, table, joined}, pole_frame, 20);
   const auto before = ids_of(runs[0], 1, 0, 10);
   EXPECT_EQ(before.size(), 1u);
   EXPECT_EQ(ids_of(runs[0], 1, 10, 20), before);  // both pieces, one ID
   EXPECT_GT(ids_of(runs[1], 1, 10, 20).size(), 1u);
-  EXPECT_EQ(ids_of(runs[2], 1, 0, 10), before);
-  EXPECT_EQ(ids_of(runs[2], 1, 10, 20), before);
+  // The box lies on the table, far from the workspace's edge: it takes no piece.
+  EXPECT_GT(ids_of(runs[2], 1, 10, 20).size(), 1u);
+  EXPECT_EQ(ids_of(runs[3], 1, 0, 10), before);
+  EXPECT_EQ(ids_of(runs[3], 1, 10, 20), before);
+}
+
+// An arm (label 2, a skin-coloured capsule reaching in from beyond the
+// workspace) held still over a box (label 1); from frame 5 its fingertips
+// (label 3, skin) show beyond a 2.5 cm gap of lost depth, a segment of their own.
+pcl::PointCloud<pcl::PointXYZRGBL> fingers_frame(int k, finst::sim::Renderer& renderer) {
+  finst::sim::Scene scene;
+  scene.primitives.push_back(Primitive::box(V3(-0.15, 0.05, 0.03), Eigen::Matrix3d::Identity(), V3(0.08, 0.06, 0.06), 1, {40, 40, 200}));
+  const V3 tip(0.12, 0.05, 0.10);
+  scene.primitives.push_back(Primitive::capsule(tip, V3(0.9, 0.05, 0.35), 0.035, 2, {224, 172, 135}));
+  if (k >= 5)
+    scene.primitives.push_back(Primitive::box(V3(tip.x() - 0.035 - 0.025 - 0.02, 0.05, 0.10), Eigen::Matrix3d::Identity(), V3(0.04, 0.05, 0.03), 3,
+                                              {224, 172, 135}));
+  return render(scene, 9500 + static_cast<std::uint64_t>(k), renderer);
+}
+
+TEST(Pipeline, FingertipsBeyondAGapJoinTheArmReachingIn) {
+  finst::IndividuatorConfig defaults, off;
+  off.rectification.piece_distance = 0;  // the paper: the fingertips are a new object
+  const auto runs = ids_per_frame({defaults, off}, fingers_frame, 15);
+  const auto arm = ids_of(runs[0], 2, 0, 15);
+  EXPECT_EQ(arm.size(), 1u);
+  EXPECT_EQ(ids_of(runs[0], 3, 5, 15), arm);  // the fingertips carry the arm's ID
+  EXPECT_EQ(ids_of(runs[0], 1, 0, 15).size(), 1u);
+  EXPECT_NE(ids_of(runs[0], 1, 0, 15), arm);
+  // Without the join they are an object of their own: the front end sees them apart.
+  const auto arm_off = ids_of(runs[1], 2, 0, 15), tips_off = ids_of(runs[1], 3, 5, 15);
+  EXPECT_EQ(arm_off.size(), 1u);
+  ASSERT_FALSE(tips_off.empty());
+  EXPECT_EQ(tips_off.count(*arm_off.begin()), 0u);
 }
 
 // Two boxes of one colour stacked flush (one box to any front end: label 1

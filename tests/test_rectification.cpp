@@ -379,10 +379,12 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
   // object needs (min_new_voxels), in one segment with the arm — and a
   // sliver of a colour no object had (green: a print) lies on the arm's
   // other end. With foreign_voxels the red sliver's points are no part of the
-  // arm (unlabelled), the green one's stay; without it the arm holds both.
+  // arm (unlabelled), nor are two red points among the arm's own; the green
+  // one's stay; without it the arm holds both.
   // Nor are they dropped when the red box is in view apart from it, an
   // object of the frame: then the sliver is no view of a hidden object. And
-  // when the red box in view touches the sliver, the sliver is the box's.
+  // when the red box in view touches the sliver, the sliver is the box's,
+  // with the red points of the arm's voxels beside it.
   const V3 arm(0, 0, 1), arm_size(0.30, 0.06, 0.06), red_at(0.2, 0, 1.0), red_size(0.04, 0.04, 0.04);
   Scene first, second;
   first.add(box(arm, arm_size, 31), 0);
@@ -390,6 +392,11 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
   second.add(box(arm, arm_size, 33), 0);
   second.add(box(V3(0.1625, 0, 1.0), V3(0.025, 0.02, 0.02), 34, {4}), 1);   // the red sliver: its face to the camera
   second.add(box(V3(-0.1625, 0, 1.0), V3(0.025, 0.02, 0.02), 35, {4}), 2);  // the green one
+  {  // two red points on the arm's face, in a voxel of its points (the box's edge between fingers)
+    const auto off = [](const Point& p) { return std::hypot(p.x - 0.125f, p.y - 0.005f, p.z - 0.97f); };
+    const float z = std::min_element(second.cloud.begin(), second.cloud.end(), [&](const Point& a, const Point& b) { return off(a) < off(b); })->z;
+    second.add({V3(0.125, 0.005, z), V3(0.127, 0.005, z)}, 1);
+  }
   // The second frame with the red box in view, `shift` beyond where it was (its points last).
   const auto with_box = [&](double shift) {
     Scene now = second;
@@ -426,10 +433,19 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
       for (const int i : members) red_alone[static_cast<std::size_t>(i)] = 1, ++alone;
   }
   EXPECT_GE(alone, part_size(second, 1) / 2);
+  // And two in voxels mostly of the arm's points (of its colour, so not foreign).
+  std::size_t among_skin = 0;
+  for (const auto& members : whole.voxels.members()) {
+    const auto red = std::count_if(members.begin(), members.end(), [&](int i) { return second.label[static_cast<std::size_t>(i)] == 1; });
+    const auto skin = std::count_if(members.begin(), members.end(), [&](int i) { return second.label[static_cast<std::size_t>(i)] == 0; });
+    if (red > 0 && skin > 3 * red) among_skin += static_cast<std::size_t>(red);
+  }
+  EXPECT_EQ(among_skin, 2u);
   const auto with = run(true);
   ASSERT_EQ(with.size(), 1u);
   EXPECT_GE(of_part(with[0], second, 0), 0.97 * part_size(second, 0));  // the arm keeps its own points
   EXPECT_TRUE(std::none_of(with[0].points.begin(), with[0].points.end(), [&](int i) { return red_alone[static_cast<std::size_t>(i)] != 0; }));
+  EXPECT_EQ(of_part(with[0], second, 1), 0u);  // nor its red points in the contact voxels, mostly skin
   EXPECT_EQ(of_part(with[0], second, 2), part_size(second, 2));
   const auto without = run(false);
   ASSERT_EQ(without.size(), 1u);
@@ -444,6 +460,11 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
   const auto red_sliver = [&](int i) { return static_cast<std::size_t>(i) < red_alone.size() && red_alone[static_cast<std::size_t>(i)] != 0; };
   EXPECT_TRUE(std::none_of(touching[0].points.begin(), touching[0].points.end(), red_sliver));
   EXPECT_EQ(static_cast<std::size_t>(std::count_if(touching[1].points.begin(), touching[1].points.end(), red_sliver)), alone);
+  // Point by point, the red points in the arm's voxels beside the box's are the box's too;
+  // the two on the arm's face, far from it, stay the arm's.
+  const Scene touching_scene = with_box(-0.005);
+  EXPECT_EQ(of_part(touching[0], touching_scene, 1), 2u);
+  EXPECT_EQ(of_part(touching[1], touching_scene, 1), part_size(second, 1) - 2);
 }
 
 TEST(SplitByFeature, LeftoverVoxelsJoinTheNearestPartWithinTheTolerance) {

@@ -202,6 +202,8 @@ TEST(Reliability, AbsurdParametersAreClearErrors) {
   expect_refused([](auto& c) { c.rectification.max_fragment_spread = std::numeric_limits<double>::infinity(); }, "max_fragment_spread");
   expect_refused([](auto& c) { c.rectification.piece_distance = -0.01; }, "piece_distance");
   expect_refused([](auto& c) { c.rectification.piece_distance = std::numeric_limits<double>::quiet_NaN(); }, "piece_distance");
+  expect_refused([](auto& c) { c.rectification.piece_edge_margin = -0.01; }, "piece_edge_margin");
+  expect_refused([](auto& c) { c.rectification.piece_edge_margin = std::numeric_limits<double>::infinity(); }, "piece_edge_margin");
 }
 
 // A point beyond the voxel keys' range inside an explicit, absurdly large

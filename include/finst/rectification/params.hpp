@@ -70,9 +70,16 @@ struct RectificationParams {
   /// within this distance of that object's — directly or through other
   /// objects of the frame — is a piece of it that the front end cut off: it
   /// joins it (fingertips beyond a gap of lost depth at the hand's edge, the
-  /// part of a box a sweeping hand uncovers). Default two voxel-grid gaps of
+  /// part of a box a sweeping hand uncovers). Default two gaps of
   /// clustering.tolerance; 0: off, it is a new object (the paper).
-  double piece_distance = 0;
+  double piece_distance = 0.04;
+  /// [m] With piece_distance: only an object with a voxel within this of
+  /// the workspace's boundary takes a piece in — the arm, reaching in from
+  /// outside, whose fingers the front end cuts off. A piece beside an object
+  /// on the table stays new: in the scenes measured it was more often a box
+  /// in the hand of that object's colours than a part of it (docs/results.md,
+  /// "Pieces join the arm, and foreign points"). 0: any object.
+  double piece_edge_margin = 0.03;
   /// A previous object the ambiguity graph leaves unobserved, whose Gaussian
   /// holds at least min_part_voxels voxels of a matched or merged candidate
   /// within this Mahalanobis distance, is taken to be in that candidate (it
@@ -124,8 +131,13 @@ struct RectificationParams {
   /// Those of the colours of a remembered object that no object of the frame
   /// continues are what shows of that hidden one (a box in the hand, too
   /// little of it for min_new_voxels): their points are left unlabelled, not
-  /// given the holder's ID. false: every voxel is its segment's object's.
-  /// Measured (docs/results.md, "Foreign voxels").
+  /// given the holder's ID. Then point by point in the voxels the holder
+  /// keeps (mostly of its colours): a point of none of its colours but of
+  /// a hidden object's it shows is unlabelled too, and one of the colours of
+  /// an object owning a neighbouring voxel is that one's (the edge of a box
+  /// among the fingers that grasp it). false: every voxel is its segment's
+  /// object's. Measured (docs/results.md, "Foreign voxels", "Pieces join
+  /// the arm, and foreign points").
   bool foreign_voxels = true;
   double inside_mahalanobis = 0.0;  ///< … when their mean lies farther than this from every part's Gaussian (0: always)
   void validate() const {
@@ -142,6 +154,8 @@ struct RectificationParams {
       throw std::invalid_argument("finst::RectificationParams: max_fragment_spread must be 0 (off) or finite and >= 1");
     if (!(piece_distance >= 0 && piece_distance <= 1))
       throw std::invalid_argument("finst::RectificationParams: piece_distance must be in [0, 1] m");
+    if (!(piece_edge_margin >= 0 && piece_edge_margin <= 1))
+      throw std::invalid_argument("finst::RectificationParams: piece_edge_margin must be in [0, 1] m");
     if (!(max_change_kl >= 0)) throw std::invalid_argument("finst::RectificationParams: max_change_kl must be >= 0");
     if (!(max_split_growth >= 1) || std::isnan(max_split_growth))
       throw std::invalid_argument("finst::RectificationParams: max_split_growth must be >= 1");

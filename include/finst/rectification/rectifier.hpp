@@ -20,6 +20,7 @@
 #include <Eigen/Eigenvalues>
 
 #include <algorithm>
+#include <array>
 #include <iterator>
 #include <optional>
 #include <type_traits>
@@ -395,8 +396,13 @@ class Rectifier {
   // grasps it, fingers in a pile's segment); the others, where they are of
   // the colours of a remembered object that no individual of this frame
   // continues, are what shows of that hidden object (a box in the hand),
-  // and their points are left unlabelled. An individual keeps at least one
-  // voxel.
+  // and their points are left unlabelled. Then point by point, in the
+  // voxels an individual keeps: a point of none of its colours is unlabelled
+  // when it is of a hidden object's that the individual shows, and goes to
+  // an individual owning a neighbouring voxel when it is of that one's (the
+  // edge of a box among the fingers that grasp it, a few points in voxels
+  // mostly skin). An individual keeps at least one voxel, and its points
+  // when it would lose all of them.
   template <typename Cloud>
   void reassign_foreign(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, std::vector<Individual>& out) const {
     const auto& objects = memory_.objects();
@@ -424,7 +430,7 @@ class Rectifier {
             !out[q].colour.near(chroma[q][k], params_.growth_chroma))
           foreign.emplace_back(q, k);
     }
-    if (foreign.empty()) return;
+    if (foreign.empty() && n < 2) return;
     // Given, wave by wave, to a touching individual of their colours.
     const VoxelNeighbours index(f.voxels, [&](std::size_t v) { return owner[v] >= 0; });
     std::vector<char> moved(foreign.size(), 0);
@@ -444,19 +450,67 @@ class Rectifier {
       }
     }
     // The others, of a hidden object's colours: unlabelled.
+    const auto of_hidden = [&](const Eigen::Vector3f& ch) {
+      return std::any_of(objects.begin(), objects.end(), [&](const RememberedObject& m) { return !m.taken && of_colours(m.colour, ch); });
+    };
+    std::vector<char> shows_hidden(n, 0);
     for (std::size_t e = 0; e < foreign.size(); ++e) {
       const std::size_t q = foreign[e].first, k = foreign[e].second;
       if (moved[e] || left[q] <= 1) continue;
-      if (std::any_of(objects.begin(), objects.end(), [&](const RememberedObject& m) { return !m.taken && of_colours(m.colour, chroma[q][k]); }))
-        owner[static_cast<std::size_t>(voxels[q][k])] = -2, --left[q];
+      if (of_hidden(chroma[q][k])) owner[static_cast<std::size_t>(voxels[q][k])] = -2, --left[q], shows_hidden[q] = 1;
     }
+    // Per voxel, the other individuals (two at most) that own a neighbouring voxel.
+    std::vector<std::array<int, 2>> beside(f.voxels.size(), {-1, -1});
+    const auto note = [&](int v, int r) {
+      auto& b = beside[static_cast<std::size_t>(v)];
+      if (b[0] < 0)
+        b[0] = r;
+      else if (b[0] != r && b[1] < 0)
+        b[1] = r;
+    };
+    for (std::size_t v = 0; v < owner.size(); ++v)
+      if (const int o = owner[v]; o >= 0)
+        index.for_each_later_neighbour(f.voxels.cells[v], [&](int u) {
+          const int r = owner[static_cast<std::size_t>(u)];
+          if (r >= 0 && r != o) note(static_cast<int>(v), r), note(u, o);
+        });
     std::vector<std::vector<int>> points(n);
-    for (std::size_t q = 0; q < n; ++q)
-      for (const int i : out[q].points) {
+    std::vector<int> to_of;
+    std::vector<char> by_point;
+    for (std::size_t q = 0; q < n; ++q) {
+      to_of.assign(out[q].points.size(), static_cast<int>(q));
+      by_point.assign(out[q].points.size(), 0);
+      std::size_t stays = 0;
+      for (std::size_t j = 0; j < out[q].points.size(); ++j) {
+        const int i = out[q].points[j];
         const int v = voxel_of_point[static_cast<std::size_t>(i)];
-        const int to = v >= 0 && first_owner[static_cast<std::size_t>(v)] == static_cast<int>(q) ? owner[static_cast<std::size_t>(v)] : static_cast<int>(q);
-        if (to >= 0) points[static_cast<std::size_t>(to)].push_back(i);
+        int& to = to_of[j];
+        to = v >= 0 && first_owner[static_cast<std::size_t>(v)] == static_cast<int>(q) ? owner[static_cast<std::size_t>(v)] : static_cast<int>(q);
+        // A point in the holder's own voxel of none of its colours: of a
+        // hidden object's that the holder shows, unlabelled; of a
+        // neighbouring individual's, that one's.
+        if constexpr (detail::has_rgb_v<std::decay_t<decltype(cloud[0])>>)
+          if (to == static_cast<int>(q) && !out[q].colour.empty() && (shows_hidden[q] || (v >= 0 && beside[static_cast<std::size_t>(v)][0] >= 0))) {
+            const Eigen::Vector3f ch = chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)]));
+            if (ch.allFinite() && !out[q].colour.near(ch, params_.growth_chroma)) {
+              if (shows_hidden[q] && of_hidden(ch)) {
+                to = -2, by_point[j] = 1;
+              } else if (v >= 0) {
+                for (const int r : beside[static_cast<std::size_t>(v)])
+                  if (r >= 0 && of_colours(out[static_cast<std::size_t>(r)].colour, ch)) {
+                    to = r, by_point[j] = 1;
+                    break;
+                  }
+              }
+            }
+          }
+        stays += to == static_cast<int>(q);
       }
+      for (std::size_t j = 0; j < out[q].points.size(); ++j) {
+        const int to = stays == 0 && by_point[j] ? static_cast<int>(q) : to_of[j];  // an individual keeps its points when it would lose all
+        if (to >= 0) points[static_cast<std::size_t>(to)].push_back(out[q].points[j]);
+      }
+    }
     for (std::size_t q = 0; q < n; ++q) {
       std::sort(points[q].begin(), points[q].end());
       if (points[q] == out[q].points) continue;
@@ -473,9 +527,10 @@ class Rectifier {
   // within piece_distance of it (voxel to voxel), directly or through other
   // individuals of this frame, is a piece of that one the front end cut off
   // (a finger the convex front end cut from the hand, beyond the box the
-  // hand holds; the part of a box a sweeping hand uncovers): it joins it —
-  // of several, the one fewest touches away, then the one it has most
-  // voxels near. A joined piece is left with no points, then dropped.
+  // hand holds): it joins it — of several, the one fewest touches away,
+  // then the one it has most voxels near. With piece_edge_margin only an
+  // individual reaching the workspace's boundary (the arm) takes pieces.
+  // A joined piece is left with no points, then dropped.
   template <typename Cloud>
   void join_born_pieces(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, std::vector<Individual>& out) const {
     if (std::none_of(out.begin(), out.end(), [](const Individual& o) { return o.born; })) return;
@@ -487,6 +542,12 @@ class Rectifier {
     for (std::size_t a = 0; a < n; ++a)
       for (std::size_t b = 0; b < n; ++b)
         if (a != b) contacts[a * n + b] = detail::points_near(at[a], at[b], static_cast<float>(params_.piece_distance));
+    std::vector<char> reaches_edge(n, 1);
+    if (params_.piece_edge_margin > 0) {
+      const auto margin = static_cast<float>(params_.piece_edge_margin);
+      for (std::size_t q = 0; q < n; ++q)
+        reaches_edge[q] = std::any_of(at[q].begin(), at[q].end(), [&](const Eigen::Vector3f& p) { return f.workspace.near_boundary(p, margin); });
+    }
     std::vector<ColourSignature> now(n);  // the colours of an individual's points of this frame
     for (std::size_t b = 0; b < n; ++b) {
       if (!out[b].born) continue;
@@ -500,7 +561,7 @@ class Rectifier {
           if (hops[q] < 0 && !out[q].points.empty() && contacts[wave[w] * n + q] > 0) hops[q] = hops[wave[w]] + 1, wave.push_back(q);
       std::size_t best = n;
       for (std::size_t q = 0; q < n; ++q) {
-        if (hops[q] <= 0 || out[q].born || out[q].colour.empty() || !mostly_of(chromas, out[q].colour)) continue;
+        if (hops[q] <= 0 || out[q].born || out[q].colour.empty() || !reaches_edge[q] || !mostly_of(chromas, out[q].colour)) continue;
         if (now[q].empty()) now[q] = colour_signature_of(cloud, out[q].points);
         if (!mostly_of(chromas, now[q])) continue;
         if (best == n || hops[q] < hops[best] || (hops[q] == hops[best] && contacts[b * n + q] > contacts[b * n + best])) best = q;
