@@ -413,12 +413,16 @@ TEST(Pipeline, APartOfABoxUncoveredBeyondAGapJoinsIt) {
 // An arm (label 2, a skin-coloured capsule reaching in from beyond the
 // workspace) held still over a box (label 1); from frame 5 its fingertips
 // (label 3, skin) show beyond a 2.5 cm gap of lost depth, a segment of their own.
-pcl::PointCloud<pcl::PointXYZRGBL> fingers_frame(int k, finst::sim::Renderer& renderer) {
+// With `inside`, the arm's far end draws back into the workspace over
+// frames 5–10 (the rest of the arm out of view), and the fingertips show
+// from frame 12: it came in from the edge, and no longer reaches it.
+pcl::PointCloud<pcl::PointXYZRGBL> fingers_frame(int k, finst::sim::Renderer& renderer, bool inside) {
   finst::sim::Scene scene;
   scene.primitives.push_back(Primitive::box(V3(-0.15, 0.05, 0.03), Eigen::Matrix3d::Identity(), V3(0.08, 0.06, 0.06), 1, {40, 40, 200}));
-  const V3 tip(0.12, 0.05, 0.10);
-  scene.primitives.push_back(Primitive::capsule(tip, V3(0.9, 0.05, 0.35), 0.035, 2, {224, 172, 135}));
-  if (k >= 5)
+  const V3 tip(0.12, 0.05, 0.10), far(0.9, 0.05, 0.35), near(0.37, 0.05, 0.20);  // near: 0.456 m from the workspace's centre at most
+  const double back = inside ? std::clamp((k - 4) / 6.0, 0.0, 1.0) : 0.0;
+  scene.primitives.push_back(Primitive::capsule(tip, far + back * (near - far), 0.035, 2, {224, 172, 135}));
+  if (k >= (inside ? 12 : 5))
     scene.primitives.push_back(Primitive::box(V3(tip.x() - 0.035 - 0.025 - 0.02, 0.05, 0.10), Eigen::Matrix3d::Identity(), V3(0.04, 0.05, 0.03), 3,
                                               {224, 172, 135}));
   return render(scene, 9500 + static_cast<std::uint64_t>(k), renderer);
@@ -427,7 +431,7 @@ pcl::PointCloud<pcl::PointXYZRGBL> fingers_frame(int k, finst::sim::Renderer& re
 TEST(Pipeline, FingertipsBeyondAGapJoinTheArmReachingIn) {
   finst::IndividuatorConfig defaults, off;
   off.rectification.piece_distance = 0;  // the paper: the fingertips are a new object
-  const auto runs = ids_per_frame({defaults, off}, fingers_frame, 15);
+  const auto runs = ids_per_frame({defaults, off}, [](int k, finst::sim::Renderer& r) { return fingers_frame(k, r, false); }, 15);
   const auto arm = ids_of(runs[0], 2, 0, 15);
   EXPECT_EQ(arm.size(), 1u);
   EXPECT_EQ(ids_of(runs[0], 3, 5, 15), arm);  // the fingertips carry the arm's ID
@@ -435,6 +439,22 @@ TEST(Pipeline, FingertipsBeyondAGapJoinTheArmReachingIn) {
   EXPECT_NE(ids_of(runs[0], 1, 0, 15), arm);
   // Without the join they are an object of their own: the front end sees them apart.
   const auto arm_off = ids_of(runs[1], 2, 0, 15), tips_off = ids_of(runs[1], 3, 5, 15);
+  EXPECT_EQ(arm_off.size(), 1u);
+  ASSERT_FALSE(tips_off.empty());
+  EXPECT_EQ(tips_off.count(*arm_off.begin()), 0u);
+}
+
+TEST(Pipeline, WithTheEdgeRememberedFingertipsJoinTheArmThatDrewBackInside) {
+  // The workspace's centre is where the camera's axis meets the table, (0, 0.05, 0).
+  ASSERT_LT((V3(0.37, 0.05, 0.20) - V3(0, 0.05, 0)).norm() + 0.035, 0.5 - finst::RectificationParams{}.piece_edge_margin);
+  finst::IndividuatorConfig remembered, defaults;
+  remembered.rectification.edge_remembered = true;
+  const auto runs = ids_per_frame({remembered, defaults}, [](int k, finst::sim::Renderer& r) { return fingers_frame(k, r, true); }, 22);
+  const auto arm = ids_of(runs[0], 2, 0, 22);
+  EXPECT_EQ(arm.size(), 1u);
+  EXPECT_EQ(ids_of(runs[0], 3, 12, 22), arm);
+  // With the defaults the arm no longer reaches the edge when the fingertips show: they are new.
+  const auto arm_off = ids_of(runs[1], 2, 0, 22), tips_off = ids_of(runs[1], 3, 12, 22);
   EXPECT_EQ(arm_off.size(), 1u);
   ASSERT_FALSE(tips_off.empty());
   EXPECT_EQ(tips_off.count(*arm_off.begin()), 0u);

@@ -403,18 +403,23 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
     now.add(box(red_at + V3(shift, 0, 0), red_size, 36), 3);
     return now;
   };
-  const auto run = [&](bool drop, bool red_in_view = false, double red_shift = 0.05) {
+  // With `at_edge` the arm's left end lies at the workspace's boundary (it came in from
+  // outside), and edge_remembered is on.
+  const auto run = [&](bool drop, bool red_in_view = false, double red_shift = 0.05, bool at_edge = false) {
     finst::RectificationParams params;
     params.join_fragments = false;
     params.foreign_voxels = drop;
+    params.edge_remembered = at_edge;
     finst::Rectifier rectifier(params);
     finst::FrontEndFrame f1 = frame_of(first, {{0}, {1}});
+    if (at_edge) f1.workspace.centre = Eigen::Vector3f(0.1f, 0, 1), f1.workspace.radius = 0.27f;
     auto one = rectifier.rectify(coloured(first, {kSkin, kRed}, 4), f1);
     EXPECT_EQ(one.size(), 2u);
     for (auto& o : one) o.id = of_part(o, first, 0) > 0 ? 1 : 2;
     rectifier.remember(one);
     const Scene now = red_in_view ? with_box(red_shift) : second;
     finst::FrontEndFrame f2 = frame_of(now, red_in_view ? std::vector<std::vector<int>>{{0, 1, 2}, {3}} : std::vector<std::vector<int>>{{0, 1, 2}});
+    f2.workspace = f1.workspace;
     auto out = rectifier.rectify(coloured(now, {kSkin, kRed, kGreen, kRed}, 5), f2);
     EXPECT_EQ(out.size(), red_in_view ? 2u : 1u);  // the slivers are too small to be objects of their own
     std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.points.size() > b.points.size(); });
@@ -454,6 +459,13 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
   const auto in_view = run(true, true);
   ASSERT_EQ(in_view.size(), 2u);
   EXPECT_EQ(of_part(in_view[0], with_box(0.05), 1), part_size(second, 1));  // the arm (the larger) keeps the red sliver
+  // With edge_remembered the arm, which came in from the edge, holds none of the red box's
+  // points, the box in view apart from it; the green print stays.
+  const auto entered = run(true, true, 0.05, true);
+  ASSERT_EQ(entered.size(), 2u);
+  EXPECT_EQ(of_part(entered[0], with_box(0.05), 1), 0u);
+  EXPECT_EQ(of_part(entered[0], with_box(0.05), 2), part_size(second, 2));
+  EXPECT_GE(of_part(entered[0], with_box(0.05), 0), 0.97 * part_size(second, 0));
   const auto touching = run(true, true, -0.005);  // the box from x = 0.175, where the sliver ends
   ASSERT_EQ(touching.size(), 2u);
   // (The box's own points come after the second frame's in the cloud.)

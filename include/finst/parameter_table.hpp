@@ -67,7 +67,8 @@ void for_each_field(S& s, Visit&& v) {
     v("keep_unobserved", s.keep_unobserved), v("recall_frames", s.recall_frames), v("min_part_voxels", s.min_part_voxels), v("max_change_kl", s.max_change_kl);
     v("max_split_growth", s.max_split_growth), v("max_fragment_spread", s.max_fragment_spread),
         v("join_touching_parts", s.join_touching_parts), v("piece_distance", s.piece_distance),
-        v("piece_edge_margin", s.piece_edge_margin), v("contain_mahalanobis", s.contain_mahalanobis);
+        v("piece_edge_margin", s.piece_edge_margin), v("edge_remembered", s.edge_remembered),
+        v("contain_mahalanobis", s.contain_mahalanobis);
     v("join_fragments", s.join_fragments), v("min_new_voxels", s.min_new_voxels), v("foreign_voxels", s.foreign_voxels),
         v("inside_mahalanobis", s.inside_mahalanobis);
     v("edge_margin", s.edge_margin), v("growth_chroma", s.growth_chroma);

@@ -53,6 +53,9 @@ struct Individual {
   std::uint32_t id = 0;
   bool born = true;         ///< it continues no remembered object
   std::optional<ObjectView> full = std::nullopt;  ///< the fullest recent view of the object it continues (none: this one)
+  /// It, or an object it continues, reached within piece_edge_margin of the
+  /// workspace's boundary: something that came in from outside (the arm).
+  bool entered = false;
 };
 
 /// A segment as a clear individual: its voxels are the memory it leaves.
@@ -93,6 +96,7 @@ struct RememberedObject {
   ColourSignature colour;  ///< its points' colours then (rectification.growth_chroma only)
   std::uint32_t id = 0;    ///< its track ID (0: not known)
   ObjectView full;         ///< its fullest recent view: refreshed by views of at least kFullViewShare of it
+  bool entered = false;    ///< it came in from the workspace's edge (Individual::entered)
 };
 
 /// An object's view replaces its full view when it holds at least this share
@@ -105,6 +109,7 @@ inline void continue_object(Individual& o, const RememberedObject& parent) {
   o.id = parent.id;
   o.born = false;
   o.full = parent.full;
+  o.entered = o.entered || parent.entered;
 }
 
 /// The true objects of the last frame, and those of earlier frames not seen
@@ -130,7 +135,7 @@ class ObjectMemory {
     for (auto& o : individuals) {
       const ObjectView view{o.gaussian, o.points.size()};
       const bool partial = o.full && static_cast<double>(view.points) < kFullViewShare * static_cast<double>(o.full->points);
-      next.push_back(RememberedObject{o.gaussian, std::move(o.memory), 0, false, o.points.size(), o.colour, o.id, partial ? *o.full : view});
+      next.push_back(RememberedObject{o.gaussian, std::move(o.memory), 0, false, o.points.size(), o.colour, o.id, partial ? *o.full : view, o.entered});
     }
     for (auto& old : objects_)
       if (!old.taken && old.unseen + 1 <= keep) {

@@ -80,6 +80,14 @@ struct RectificationParams {
   /// in the hand of that object's colours than a part of it (docs/results.md,
   /// "Pieces join the arm, and foreign points"). 0: any object.
   double piece_edge_margin = 0.03;
+  /// With piece_edge_margin: an object that reached the workspace's edge
+  /// once stays one that did (the arm, when the rest of it is out of view),
+  /// and such an object keeps none of its points of another object's
+  /// colours (they are unlabelled). It lifts the reading that scores the
+  /// hand (held-out unstacking +0.012 to +0.033) and costs the one that
+  /// does not 0.001-0.002 (docs/results.md, "A lead, not taken: pieces join
+  /// an arm that came in from the edge, remembered"): off.
+  bool edge_remembered = false;
   /// A previous object the ambiguity graph leaves unobserved, whose Gaussian
   /// holds at least min_part_voxels voxels of a matched or merged candidate
   /// within this Mahalanobis distance, is taken to be in that candidate (it

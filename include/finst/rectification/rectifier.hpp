@@ -146,6 +146,14 @@ class Rectifier {
     if (params_.recall_frames > 0)
       for (auto& o : out)
         if (o.born) recall(cloud, o);
+    if (params_.piece_edge_margin > 0 && (params_.edge_remembered || std::any_of(out.begin(), out.end(), [](const Individual& o) { return o.born; }))) {
+      const auto margin = static_cast<float>(params_.piece_edge_margin);
+      for (auto& o : out)
+        if (!(params_.edge_remembered && o.entered)) {  // an object it continues came in from the edge
+          const auto at = f.voxels.centroids_of(detail::voxels_of(o.points, voxel_of_point));
+          o.entered = std::any_of(at.begin(), at.end(), [&](const Eigen::Vector3f& p) { return f.workspace.near_boundary(p, margin); });
+        }
+    }
     if (params_.piece_distance > 0 && params_.growth_chroma > 0 && parents > 0) join_born_pieces(cloud, f, voxel_of_point, out);
     if (params_.foreign_voxels && params_.growth_chroma > 0) reassign_foreign(cloud, f, voxel_of_point, out);
     return out;
@@ -474,6 +482,7 @@ class Rectifier {
           const int r = owner[static_cast<std::size_t>(u)];
           if (r >= 0 && r != o) note(static_cast<int>(v), r), note(u, o);
         });
+    const bool arm_holds_own = params_.edge_remembered && params_.piece_edge_margin > 0;
     std::vector<std::vector<int>> points(n);
     std::vector<int> to_of;
     std::vector<char> by_point;
@@ -490,7 +499,7 @@ class Rectifier {
         // hidden object's that the holder shows, unlabelled; of a
         // neighbouring individual's, that one's.
         if constexpr (detail::has_rgb_v<std::decay_t<decltype(cloud[0])>>)
-          if (to == static_cast<int>(q) && !out[q].colour.empty() && (shows_hidden[q] || (v >= 0 && beside[static_cast<std::size_t>(v)][0] >= 0))) {
+          if (to == static_cast<int>(q) && !out[q].colour.empty() && ((arm_holds_own && out[q].entered) || shows_hidden[q] || (v >= 0 && beside[static_cast<std::size_t>(v)][0] >= 0))) {
             const Eigen::Vector3f ch = chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)]));
             if (ch.allFinite() && !out[q].colour.near(ch, params_.growth_chroma)) {
               if (shows_hidden[q] && of_hidden(ch)) {
@@ -502,6 +511,12 @@ class Rectifier {
                     break;
                   }
               }
+              if (arm_holds_own && out[q].entered && to == static_cast<int>(q))  // in the arm, of another's: unlabelled
+                for (std::size_t r = 0; r < n; ++r)
+                  if (r != q && of_colours(out[r].colour, ch)) {
+                    to = -2, by_point[j] = 1;
+                    break;
+                  }
             }
           }
         stays += to == static_cast<int>(q);
@@ -542,12 +557,6 @@ class Rectifier {
     for (std::size_t a = 0; a < n; ++a)
       for (std::size_t b = 0; b < n; ++b)
         if (a != b) contacts[a * n + b] = detail::points_near(at[a], at[b], static_cast<float>(params_.piece_distance));
-    std::vector<char> reaches_edge(n, 1);
-    if (params_.piece_edge_margin > 0) {
-      const auto margin = static_cast<float>(params_.piece_edge_margin);
-      for (std::size_t q = 0; q < n; ++q)
-        reaches_edge[q] = std::any_of(at[q].begin(), at[q].end(), [&](const Eigen::Vector3f& p) { return f.workspace.near_boundary(p, margin); });
-    }
     std::vector<ColourSignature> now(n);  // the colours of an individual's points of this frame
     for (std::size_t b = 0; b < n; ++b) {
       if (!out[b].born) continue;
@@ -561,7 +570,7 @@ class Rectifier {
           if (hops[q] < 0 && !out[q].points.empty() && contacts[wave[w] * n + q] > 0) hops[q] = hops[wave[w]] + 1, wave.push_back(q);
       std::size_t best = n;
       for (std::size_t q = 0; q < n; ++q) {
-        if (hops[q] <= 0 || out[q].born || out[q].colour.empty() || !reaches_edge[q] || !mostly_of(chromas, out[q].colour)) continue;
+        if (hops[q] <= 0 || out[q].born || out[q].colour.empty() || (params_.piece_edge_margin > 0 && !out[q].entered) || !mostly_of(chromas, out[q].colour)) continue;
         if (now[q].empty()) now[q] = colour_signature_of(cloud, out[q].points);
         if (!mostly_of(chromas, now[q])) continue;
         if (best == n || hops[q] < hops[best] || (hops[q] == hops[best] && contacts[b * n + q] > contacts[b * n + best])) best = q;
