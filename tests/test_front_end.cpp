@@ -240,7 +240,7 @@ TEST(FrontEnd, APrintBesideABoxEdgeDoesNotCutTheBox) {
   if (frames < 0) GTEST_SKIP() << "no mOSD frames in " << shared_data() << " (set FINST_DATA_DIR)";
   ASSERT_EQ(frames, 2);
   EXPECT_EQ(concave.correct, concave.objects);
-  EXPECT_GE(steps.split, 1);
+  EXPECT_EQ(steps.split, 1);
 }
 
 TEST(FrontEnd, ReusesTheTablePlaneOnTheNextFrame) {

@@ -53,8 +53,10 @@ struct Individual {
   std::uint32_t id = 0;
   bool born = true;         ///< it continues no remembered object
   std::optional<ObjectView> full = std::nullopt;  ///< the fullest recent view of the object it continues (none: this one)
-  /// It, or an object it continues, reached within piece_edge_margin of the
-  /// workspace's boundary: something that came in from outside (the arm).
+  /// It reaches within piece_edge_margin of the workspace's boundary (with
+  /// edge_remembered: it, or an object it continues, once did): something
+  /// that came in from outside, the arm. Found by rectification only in a
+  /// frame where a piece may join, or in every frame with edge_remembered.
   bool entered = false;
 };
 

@@ -483,6 +483,30 @@ class Rectifier {
           if (r >= 0 && r != o) note(static_cast<int>(v), r), note(u, o);
         });
     const bool arm_holds_own = params_.edge_remembered && params_.piece_edge_margin > 0;
+    // Where point i of individual q, in its own voxel v (or none: −1), goes
+    // by its colour when that is none of q's: unlabelled (−2) when of a hidden
+    // object's that q shows, or, in the arm with edge_remembered, of any other
+    // individual's; the neighbouring individual's whose colour it is; else q.
+    const auto by_colour = [&](std::size_t q, int i, int v) -> int {
+      const int stay = static_cast<int>(q);
+      if constexpr (!detail::has_rgb_v<std::decay_t<decltype(cloud[0])>>) {
+        return stay;
+      } else {
+        const bool in_arm = arm_holds_own && out[q].entered;
+        const bool beside_another = v >= 0 && beside[static_cast<std::size_t>(v)][0] >= 0;
+        if (out[q].colour.empty() || !(in_arm || shows_hidden[q] || beside_another)) return stay;
+        const Eigen::Vector3f ch = chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)]));
+        if (!ch.allFinite() || out[q].colour.near(ch, params_.growth_chroma)) return stay;
+        if (shows_hidden[q] && of_hidden(ch)) return -2;
+        if (beside_another)
+          for (const int r : beside[static_cast<std::size_t>(v)])
+            if (r >= 0 && of_colours(out[static_cast<std::size_t>(r)].colour, ch)) return r;
+        if (in_arm)
+          for (std::size_t r = 0; r < n; ++r)
+            if (r != q && of_colours(out[r].colour, ch)) return -2;
+        return stay;
+      }
+    };
     std::vector<std::vector<int>> points(n);
     std::vector<int> to_of;
     std::vector<char> by_point;
@@ -495,30 +519,10 @@ class Rectifier {
         const int v = voxel_of_point[static_cast<std::size_t>(i)];
         int& to = to_of[j];
         to = v >= 0 && first_owner[static_cast<std::size_t>(v)] == static_cast<int>(q) ? owner[static_cast<std::size_t>(v)] : static_cast<int>(q);
-        // A point in the holder's own voxel of none of its colours: of a
-        // hidden object's that the holder shows, unlabelled; of a
-        // neighbouring individual's, that one's.
-        if constexpr (detail::has_rgb_v<std::decay_t<decltype(cloud[0])>>)
-          if (to == static_cast<int>(q) && !out[q].colour.empty() && ((arm_holds_own && out[q].entered) || shows_hidden[q] || (v >= 0 && beside[static_cast<std::size_t>(v)][0] >= 0))) {
-            const Eigen::Vector3f ch = chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)]));
-            if (ch.allFinite() && !out[q].colour.near(ch, params_.growth_chroma)) {
-              if (shows_hidden[q] && of_hidden(ch)) {
-                to = -2, by_point[j] = 1;
-              } else if (v >= 0) {
-                for (const int r : beside[static_cast<std::size_t>(v)])
-                  if (r >= 0 && of_colours(out[static_cast<std::size_t>(r)].colour, ch)) {
-                    to = r, by_point[j] = 1;
-                    break;
-                  }
-              }
-              if (arm_holds_own && out[q].entered && to == static_cast<int>(q))  // in the arm, of another's: unlabelled
-                for (std::size_t r = 0; r < n; ++r)
-                  if (r != q && of_colours(out[r].colour, ch)) {
-                    to = -2, by_point[j] = 1;
-                    break;
-                  }
-            }
-          }
+        if (to == static_cast<int>(q)) {
+          to = by_colour(q, i, v);
+          by_point[j] = to != static_cast<int>(q);
+        }
         stays += to == static_cast<int>(q);
       }
       for (std::size_t j = 0; j < out[q].points.size(); ++j) {
