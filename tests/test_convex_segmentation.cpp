@@ -134,8 +134,10 @@ struct Segmented {
 
 // `colour_of[o]`: the colour of object o's points (none: shape alone). With
 // params.colour.mixed_chroma, a voxel whose points' chromaticities spread by
-// more is NaN, as the front end marks it.
-Segmented segment(const Scene& s, const finst::ConvexParams& params = {}, const std::vector<V3>& colour_of = {}) {
+// more is NaN, as the front end marks it. `up`: the table's normal, as the
+// front end gives it (the scenes stand on z = 0).
+Segmented segment(const Scene& s, const finst::ConvexParams& params = {}, const std::vector<V3>& colour_of = {},
+                  const V3& up = V3::UnitZ()) {
   Segmented out;
   std::vector<int> all(s.points.size());
   std::iota(all.begin(), all.end(), 0);
@@ -167,7 +169,7 @@ Segmented segment(const Scene& s, const finst::ConvexParams& params = {}, const 
       }
     }
   }
-  out.regions = finst::convex_regions(out.grid, voxels, normals, clusters.clusters, params, 2, colours);
+  out.regions = finst::convex_regions(out.grid, voxels, normals, clusters.clusters, params, 2, colours, nullptr, up);
   std::vector<std::map<int, int>> votes(out.grid.size());
   for (std::size_t k = 0; k < out.grid.points.size(); ++k) ++votes[static_cast<std::size_t>(out.grid.voxel_of[k])][s.object[static_cast<std::size_t>(out.grid.points[k])]];
   // A voxel within one cell of another object's points is at the contact:
@@ -316,16 +318,19 @@ TEST(ConvexRegions, MixedVoxelsDoNotBridgeAColourEdgeAlongACrease) {
   EXPECT_EQ(r.regions[0].size(), r.grid.size());
 }
 
-// Known failure of the default (issue #20): with only concave connections
-// counted against the band (colour.mixed_steps false, which keeps printed
-// boxes on the real frames whole), the band along this pile's flush front
-// meets the lower box's convex top edges in steps and too few creases: one
-// region.
-TEST(ConvexRegions, DISABLED_MixedVoxelsDoNotBridgeAColourEdgeWhereOnlyConcaveConnectionsCount) {
+// With only concave connections counted against the band (colour.mixed_steps
+// false, which keeps printed boxes on the real frames whole), the band along
+// this pile's flush front meets the lower box's convex top edges in steps and
+// too few creases; the lower top beside the upper box is a ledge at the
+// height where the colours change, and the stacking test cuts there.
+TEST(ConvexRegions, MixedVoxelsDoNotBridgeAColourEdgeWhereOnlyConcaveConnectionsCount) {
   const Scene s = boxes({{V3(-0.08f, 0, 0), V3(0.08f, 0.12f, 0.065f)}, {V3(-0.05f, 0, 0.065f), V3(0.05f, 0.12f, 0.125f)}});
   finst::ConvexParams mixed;
   mixed.colour.mixed_chroma = 10;
-  expect_objects(segment(s, mixed, {V3(200, 120, 40), V3(165, 155, 40)}), 2);
+  const std::vector<V3> colours{V3(200, 120, 40), V3(165, 155, 40)};
+  expect_objects(segment(s, mixed, colours), 2);
+  mixed.colour.stack_margin = 0;
+  EXPECT_EQ(segment(s, mixed, colours).regions.size(), 1u);
 }
 
 TEST(ConvexRegions, AGentleBoundaryJoinsOnlyRegionsOfAlikeColour) {
@@ -348,6 +353,33 @@ TEST(ConvexRegions, AGentleBoundaryJoinsOnlyRegionsOfAlikeColour) {
   finst::ConvexParams unmixed;
   unmixed.colour.mixed_chroma = 0;
   expect_objects(segment(s, unmixed, two), 2);
+}
+
+TEST(ConvexRegions, AColourEdgeWithoutACreaseCutsAStackNotAPrint) {
+  // A box on a wider one, their fronts (y = 0), left sides (x = −6 cm) and
+  // backs each one plane: the two colours meet on the faces the eye sees
+  // without a crease, what a print makes. 2 cm of the lower top shows on the
+  // right, a ledge facing up at the height where the colours change; the
+  // upper box's right side, which would rise from it in a crease, faces
+  // away from the eye.
+  const Scene pile = boxes({{V3(-0.06f, 0, 0), V3(0.07f, 0.12f, 0.05f)}, {V3(-0.06f, 0, 0.05f), V3(0.05f, 0.12f, 0.09f)}});
+  const std::vector<V3> two{V3(205, 127, 31), V3(50, 30, 199)}, one{V3(205, 127, 31), V3(205, 127, 31)};
+  expect_objects(segment(pile, {}, two), 2);
+  // The ledge is what tells a stack: without the stacking test, or with no
+  // table to say where up is, the boundary is a print's and the pile one region.
+  finst::ConvexParams no_stacking;
+  no_stacking.colour.stack_margin = 0;
+  EXPECT_EQ(segment(pile, no_stacking, two).regions.size(), 1u);
+  EXPECT_EQ(segment(pile, {}, two, V3::Zero()).regions.size(), 1u);
+  // One colour: nothing parts them.
+  EXPECT_EQ(segment(pile, {}, one).regions.size(), 1u);
+  // One box printed in two bands, the upper one over its top too: the lower
+  // band ends on an upright face, no ledge: one region with every voxel.
+  Scene printed = boxes({{V3(-0.06f, 0, 0), V3(0.06f, 0.13f, 0.09f)}});
+  for (std::size_t k = 0; k < printed.points.size(); ++k) printed.object[k] = printed.points[k].z > 0.05f ? 1 : 0;
+  const auto r = segment(printed, {}, two);
+  ASSERT_EQ(r.regions.size(), 1u);
+  EXPECT_EQ(r.regions[0].size(), r.grid.size());
 }
 
 TEST(PlaceMixed, AGroupTwoCellsFromARegionJoinsItOneAloneIsARegion) {

@@ -372,6 +372,61 @@ TEST(Rectifier, FingersOfAnotherColourOnAPartOfAnObjectSeenApartAreNotMergedInto
   EXPECT_EQ(of_part(without[0], second, 2), part_size(second, 2));
 }
 
+TEST(Rectifier, PartsOfDistinctColoursOfAnObjectSeenApartAreDistinctObjects) {
+  // Frame 1: a box on a box, one segment (the front end saw the pile as
+  // one), one object. Frame 2: nothing moved, and the front end sees the two
+  // apart: the ambiguity graph's falsely separated parts of that object,
+  // whose union is the object unchanged. In two colours they are two objects,
+  // the one closer to the object keeping it; in one colour (or with
+  // distinct_colour_parts off) one object, merged back as the paper does.
+  const V3 low(0, 0, 1), low_size(0.10, 0.08, 0.04), high(0, 0, 0.96), high_size(0.08, 0.06, 0.04);
+  Scene first, second;
+  first.add(box(low, low_size, 31), 0);
+  first.add(box(high, high_size, 32), 1);
+  second.add(box(low, low_size, 33), 0);
+  second.add(box(high, high_size, 34), 1);
+  const auto run = [&](const std::vector<Eigen::Vector3f>& colours, bool distinct) {
+    finst::RectificationParams params;
+    params.growth_chroma = 20.0;
+    params.join_fragments = false;
+    params.distinct_colour_parts = distinct;
+    finst::Rectifier rectifier(params);
+    finst::FrontEndFrame f1 = frame_of(first, {{0, 1}});
+    auto one = rectifier.rectify(coloured(first, colours, 4), f1);
+    EXPECT_EQ(one.size(), 1u);
+    rectifier.remember(one);
+    finst::FrontEndFrame f2 = frame_of(second, {{0}, {1}});
+    // The premise: the union of the parts is the object unchanged.
+    std::vector<int> both = f2.segments[0].voxels;
+    both.insert(both.end(), f2.segments[1].voxels.begin(), f2.segments[1].voxels.end());
+    EXPECT_LE(finst::kl_divergence(finst::gaussian_of_voxels(f2.voxels, both), one[0].gaussian),
+              params.max_change_kl);
+    finst::GraphDecision d;
+    auto out = rectifier.rectify(coloured(second, colours, 5), f2, &d);
+    EXPECT_EQ(d.falsely_separated, 1);
+    EXPECT_EQ(d.separated_parts, 2);
+    return out;
+  };
+  const auto two = run({kRed, kBlue}, true);
+  ASSERT_EQ(two.size(), 2u);
+  EXPECT_NE(two[0].born, two[1].born);  // one continues the object, one is new
+  for (const auto& o : two) {
+    const int part = of_part(o, second, 0) > of_part(o, second, 1) ? 0 : 1;
+    // (the voxels at the contact hold points of both: the segment of most)
+    EXPECT_GE(of_part(o, second, part), 0.95 * o.points.size());
+    EXPECT_GE(of_part(o, second, part), 0.95 * part_size(second, part));
+  }
+  // The lower box, the larger part, is closer to the object it was most of.
+  const auto& heir = two[0].born ? two[1] : two[0];
+  EXPECT_GE(of_part(heir, second, 0), 0.95 * part_size(second, 0));
+  const auto merged = run({kRed, kBlue}, false);
+  ASSERT_EQ(merged.size(), 1u);
+  EXPECT_EQ(merged[0].points.size(), second.cloud.size());
+  const auto alike = run({kRed, kRed}, true);
+  ASSERT_EQ(alike.size(), 1u);
+  EXPECT_EQ(alike[0].rectified, finst::Rectified::merged);
+}
+
 TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnlabelled) {
   // Frame 1: an arm (skin) and, apart from it, a small red box: two objects
   // (IDs 1 and 2, as the tracker gives them). Frame 2: the hand holds the

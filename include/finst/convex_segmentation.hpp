@@ -63,7 +63,16 @@ struct ColourJoin {
   /// box's convex edge blends the normals there into steps; two boxes
   /// stacked meet at a concave crease, or flush.
   bool mixed_steps = false;
+  /// [m] a boundary of colour edges without a crease (what a print makes)
+  /// still parts two regions stacked one on the other: their heights above
+  /// the table (its normal given to convex_regions as `up`) overlap by at
+  /// most this. Two boxes of different colours stacked face-flush meet so;
+  /// a print on a face lies within the heights of the rest of its face.
+  /// 0: off (every crease-less colour boundary is a print).
+  float stack_margin = 0.01f;
   void validate() const {
+    if (!(stack_margin >= 0) || !std::isfinite(stack_margin))
+      throw std::invalid_argument("finst::ColourJoin: stack_margin must be finite and >= 0");
     if (!(mixed_chroma >= 0) || !std::isfinite(mixed_chroma))
       throw std::invalid_argument("finst::ColourJoin: mixed_chroma must be finite and >= 0");
     if (!(max_rgb >= 0) || !std::isfinite(max_rgb)) throw std::invalid_argument("finst::ColourJoin: max_rgb must be finite and >= 0");
@@ -303,7 +312,8 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
                                                     const std::vector<std::vector<int>>& clusters,
                                                     const ConvexParams& params, int reach = 2,
                                                     const std::vector<Eigen::Vector3f>& colours = {},
-                                                    const VoxelNeighbours* index = nullptr) {
+                                                    const VoxelNeighbours* index = nullptr,
+                                                    const Eigen::Vector3f& up = Eigen::Vector3f::Zero()) {
   params.validate();
   if (normals.size() != voxels.size()) throw std::invalid_argument("finst::convex_regions: one normal per voxel");
   if (!colours.empty() && colours.size() != voxels.size()) throw std::invalid_argument("finst::convex_regions: one colour per voxel");
@@ -367,6 +377,61 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       }
     });
   }
+  // With `up` and colour: each region's range of heights (its voxels'
+  // centroids along `up`), as the components now stand, for the stacking
+  // test of the two print rules below.
+  const bool stacking = colour_edges && params.colour.stack_margin > 0 && up.allFinite() && up.squaredNorm() > 0;
+  std::vector<float> lowest, highest;
+  std::vector<char> ledge;  // per root: a surface facing up at its top, in it or beside it
+  bool ledges_found = false;
+  const float cos_up = std::cos(30.0f * (3.14159265358979f / 180.0f));
+  const Eigen::Vector3f u = stacking ? Eigen::Vector3f(up.normalized()) : Eigen::Vector3f::Zero();
+  const auto height = [&](std::size_t k) { return u.dot(grid.centroids[static_cast<std::size_t>(voxels[k])]); };
+  const auto measure_heights = [&] {
+    if (!stacking) return;
+    const float inf = std::numeric_limits<float>::infinity();
+    lowest.assign(n, inf), highest.assign(n, -inf);
+    ledges_found = false;
+    for (std::size_t k = 0; k < n; ++k)
+      if (cluster_of[k] >= 0 && !mixed[k]) {
+        const auto r = static_cast<std::size_t>(detail::find_root(parent, static_cast<int>(k)));
+        const float h = height(k);
+        lowest[r] = std::min(lowest[r], h), highest[r] = std::max(highest[r], h);
+      }
+  };
+  const auto find_ledges = [&] {
+    ledge.assign(n, 0);
+    const float margin = params.colour.stack_margin;
+    const auto facing_up = [&](std::size_t j, std::size_t r) {
+      return std::abs(u.dot(normals[j])) >= cos_up && std::abs(height(j) - highest[r]) <= margin;
+    };
+    for (std::size_t k = 0; k < n; ++k) {
+      if (cluster_of[k] < 0 || mixed[k]) continue;
+      const auto r = static_cast<std::size_t>(detail::find_root(parent, static_cast<int>(k)));
+      if (ledge[r] || highest[r] - height(k) > 2 * margin) continue;  // only voxels near the region's top
+      if (facing_up(k, r)) {
+        ledge[r] = 1;
+        continue;
+      }
+      any_neighbours(k, 1, [&](std::size_t j) {
+        if (!ledge[r] && facing_up(j, r)) ledge[r] = 1;
+      });
+    }
+    ledges_found = true;
+  };
+  // One region on the other: the upper one rises above the lower one's top
+  // by more than stack_margin, their heights overlap by at most that, and
+  // the lower one's top is a ledge — a surface facing up, in it or beside
+  // it (the part of a print below its edge ends on an upright face).
+  const auto stacked = [&](int x, int y) {
+    if (!stacking) return false;
+    auto a = static_cast<std::size_t>(x), b = static_cast<std::size_t>(y);
+    if (highest[a] > highest[b]) std::swap(a, b);
+    const float margin = params.colour.stack_margin;
+    if (!(highest[b] - highest[a] > margin && highest[a] - lowest[b] <= margin)) return false;
+    if (!ledges_found) find_ledges();
+    return ledge[a] != 0;
+  };
   // Boundaries between two regions that are no crease on average are joined.
   if (!cuts.empty()) {
     for (auto& c : cuts) {
@@ -388,6 +453,7 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
         }
       for (std::size_t r = 0; r < n; ++r) region_colour[r] /= std::max(1.0f, region_count[r]);
     }
+    measure_heights();
     const auto alike = [&](int x, int y) {  // no colour edge between the two regions' means
       return region_colour.empty() ||
              no_colour_edge(region_colour[static_cast<std::size_t>(x)], region_colour[static_cast<std::size_t>(y)]);
@@ -398,10 +464,11 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       for (auto c = first; c != last; ++c)
         if (c->concave) sum += static_cast<double>(detail::degrees_of_cosine(c->cos_beta)), ++concave;
       // A boundary mostly of colour edges (few creases along it) cuts
-      // nothing, and neither does a gentle one (creases below crease_deg on
-      // average) between regions of alike colour.
+      // nothing unless one region is stacked on the other, and neither does
+      // a gentle one (creases below crease_deg on average) between regions
+      // of alike colour.
       const auto all = static_cast<double>(last - first);
-      if (static_cast<double>(concave) < static_cast<double>(params.min_crease_share) * all ||
+      if ((static_cast<double>(concave) < static_cast<double>(params.min_crease_share) * all && !stacked(first->a, first->b)) ||
           (sum < static_cast<double>(params.crease_deg) * static_cast<double>(concave) && alike(first->a, first->b)))
         detail::unite(parent, first->a, first->b);
     });
@@ -439,10 +506,12 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
           band.push_back({a, b, touching[x].connections + touching[y].connections, touching[x].creases + touching[y].creases});
         }
     }
+    measure_heights();
     detail::for_each_region_pair(band, [&](auto first, auto last) {
       double connections = 0, creases = 0;
       for (auto b = first; b != last; ++b) connections += b->connections, creases += b->creases;
-      if (creases < static_cast<double>(params.min_crease_share) * connections) detail::unite(parent, first->a, first->b);
+      if (creases < static_cast<double>(params.min_crease_share) * connections && !stacked(first->a, first->b))
+        detail::unite(parent, first->a, first->b);
     });
   }
   // Members of every root (each voxel's root found once: the border pass

@@ -238,7 +238,9 @@ class LocationFrontEnd {
             mean.push_back(mixed ? Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()) : Eigen::Vector3f(sum[k] / m));
           }
         }
-        auto regions = convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, mean, &index);
+        // The table's normal: up, for the stacking test of crease-less colour boundaries.
+        const Eigen::Vector3f up = f.table ? f.table->normal : Eigen::Vector3f::Zero();
+        auto regions = convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, mean, &index, up);
         std::vector<int> cluster_of(n, -1);
         for (std::size_t c = 0; c < clusters.size(); ++c)
           for (const int k : clusters[c]) cluster_of[static_cast<std::size_t>(k)] = static_cast<int>(c);

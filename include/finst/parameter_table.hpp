@@ -52,7 +52,7 @@ void for_each_field(S& s, Visit&& v) {
   } else if constexpr (std::is_same_v<T, ColourJoin>) {
     v("enabled", s.enabled), v("max_rgb", s.max_rgb), v("max_chroma", s.max_chroma), v("min_contacts", s.min_contacts);
     v("edge_rgb", s.edge_rgb), v("edge_chroma", s.edge_chroma), v("mixed_chroma", s.mixed_chroma), v("gentle_alike", s.gentle_alike);
-    v("mixed_steps", s.mixed_steps);
+    v("mixed_steps", s.mixed_steps), v("stack_margin", s.stack_margin);
   } else if constexpr (std::is_same_v<T, OcclusionJoin>) {
     v("enabled", s.enabled), v("min_bridges", s.min_bridges), v("min_bridge_share", s.min_bridge_share);
     v("max_angle_deg", s.max_angle_deg), v("max_offset", s.max_offset), v("offset_slope", s.offset_slope), v("margin", s.margin);
@@ -66,7 +66,8 @@ void for_each_field(S& s, Visit&& v) {
     v("graph", s.graph), v("gmm", s.gmm), v("registration", s.registration), v("gsf", s.gsf);
     v("keep_unobserved", s.keep_unobserved), v("recall_frames", s.recall_frames), v("min_part_voxels", s.min_part_voxels), v("max_change_kl", s.max_change_kl);
     v("max_split_growth", s.max_split_growth), v("max_fragment_spread", s.max_fragment_spread),
-        v("join_touching_parts", s.join_touching_parts), v("piece_distance", s.piece_distance),
+        v("join_touching_parts", s.join_touching_parts), v("distinct_colour_parts", s.distinct_colour_parts),
+        v("piece_distance", s.piece_distance),
         v("piece_edge_margin", s.piece_edge_margin), v("edge_remembered", s.edge_remembered),
         v("contain_mahalanobis", s.contain_mahalanobis);
     v("join_fragments", s.join_fragments), v("min_new_voxels", s.min_new_voxels), v("foreign_voxels", s.foreign_voxels),

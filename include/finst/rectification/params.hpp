@@ -64,6 +64,13 @@ struct RectificationParams {
   /// held-out unstacking 0.7615 / 0.8370 → 0.7511 / 0.8440, hand not scored /
   /// scored, docs/results.md): the paper.
   bool join_touching_parts = false;
+  /// With growth_chroma: falsely separated parts of distinct colours —
+  /// neither mostly of the other's colours — are distinct objects even where
+  /// their union is the object unchanged: a pile of boxes of different
+  /// colours seen as one segment until the front end sees it apart (parts of
+  /// alike colours are merged as before). The part closest to the object
+  /// keeps its ID. false: every falsely separated object is merged (the paper).
+  bool distinct_colour_parts = true;
   /// [m] With growth_chroma: a candidate that would be born a new object
   /// (and is not recalled) of whose points at least half are of the colours
   /// of an object that continues a remembered one, and whose voxels lie

@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <array>
 #include <iterator>
+#include <numeric>
 #include <optional>
 #include <type_traits>
 #include <vector>
@@ -324,6 +325,7 @@ class Rectifier {
       if (!s.voxels.empty()) children.push_back(c);
     }
     if (children.empty()) return;
+    if (split_by_colours(cloud, f, a, p, children, out)) return;
     std::vector<int> points;
     std::vector<Eigen::Vector3f> pts;
     std::vector<std::vector<Eigen::Vector3f>> parts;
@@ -352,6 +354,61 @@ class Rectifier {
                                      c == heir ? std::move(parent.memory) : FeatureMemory{}));
       if (c == heir) continue_object(out.back(), parent);
     }
+  }
+
+  // With distinct_colour_parts: the children of falsely separated object
+  // `p` grouped by colour (two are alike where either is mostly of the
+  // other's colours, transitively). Several groups are several objects, each
+  // one individual: the group of the child closest to the parent (eq 8)
+  // continues it, the others are born. False, and nothing done, for one group.
+  template <typename Cloud>
+  bool split_by_colours(const Cloud& cloud, FrontEndFrame& f, const Ambiguity& a, std::size_t p, const std::vector<int>& children,
+                        std::vector<Individual>& out) {
+    if (!params_.distinct_colour_parts || !(params_.growth_chroma > 0) || children.size() < 2) return false;
+    const std::size_t n = children.size();
+    std::vector<std::vector<Eigen::Vector3f>> chromas(n);
+    std::vector<ColourSignature> colours(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      chromas[i] = chromas_of(cloud, f.segments[static_cast<std::size_t>(children[i])].points);
+      colours[i] = ColourSignature::of(chromas[i], kSignatureShare);
+      if (colours[i].empty()) return false;  // no colour to tell them apart
+    }
+    // group[i]: the lowest child alike to i, directly or through others.
+    std::vector<int> group(n);
+    std::iota(group.begin(), group.end(), 0);
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t j = i + 1; j < n; ++j)
+          if (group[i] != group[j] && (mostly_of(chromas[i], colours[j]) || mostly_of(chromas[j], colours[i]))) {
+            const int low = std::min(group[i], group[j]);
+            group[i] = group[j] = low;
+            changed = true;
+          }
+    }
+    if (std::all_of(group.begin(), group.end(), [&](int g) { return g == group[0]; })) return false;
+    std::size_t heir = 0;
+    for (std::size_t i = 1; i < n; ++i)
+      if (a.arcs.down(static_cast<Eigen::Index>(p), children[i]) < a.arcs.down(static_cast<Eigen::Index>(p), children[heir])) heir = i;
+    RememberedObject& parent = memory_.objects()[p];
+    parent.taken = true;
+    for (std::size_t r = 0; r < n; ++r) {
+      if (group[r] != static_cast<int>(r)) continue;  // one individual per group, made at its root
+      std::vector<int> points, voxels;
+      for (std::size_t i = 0; i < n; ++i)
+        if (group[i] == static_cast<int>(r)) {
+          const Segment& s = f.segments[static_cast<std::size_t>(children[i])];
+          points.insert(points.end(), s.points.begin(), s.points.end());
+          voxels.insert(voxels.end(), s.voxels.begin(), s.voxels.end());
+        }
+      std::sort(points.begin(), points.end()), std::sort(voxels.begin(), voxels.end());
+      const bool heirs = group[heir] == static_cast<int>(r);
+      Gaussian<double, 3> gaussian = detail::voxel_gaussian(f.voxels.centroids_of(voxels), f.voxels.leaf);
+      Segment whole{std::move(voxels), std::move(points), std::move(gaussian)};
+      out.push_back(clear_individual(f, whole, Rectified::none, heirs ? std::move(parent.memory) : FeatureMemory{}));
+      if (heirs) continue_object(out.back(), parent);
+    }
+    return true;
   }
 
   // Whether `whole` spreads along its widest axis by more than
