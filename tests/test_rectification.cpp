@@ -36,6 +36,13 @@ struct Scene {
   }
 };
 
+// A scene of parts `list`: part k is list[k].
+Scene parts(const std::vector<Points>& list) {
+  Scene s;
+  for (std::size_t k = 0; k < list.size(); ++k) s.add(list[k], static_cast<int>(k));
+  return s;
+}
+
 // The box's faces `faces` (by default all but the bottom, +z away from the
 // camera at the origin: the camera looks along +z, the table is at larger z)
 // sampled every 3 mm.
@@ -380,11 +387,8 @@ TEST(Rectifier, PartsOfDistinctColoursOfAnObjectSeenApartAreDistinctObjects) {
   // the one closer to the object keeping it; in one colour (or with
   // distinct_colour_parts off) one object, merged back as the paper does.
   const V3 low(0, 0, 1), low_size(0.10, 0.08, 0.04), high(0, 0, 0.96), high_size(0.08, 0.06, 0.04);
-  Scene first, second;
-  first.add(box(low, low_size, 31), 0);
-  first.add(box(high, high_size, 32), 1);
-  second.add(box(low, low_size, 33), 0);
-  second.add(box(high, high_size, 34), 1);
+  const Scene first = parts({box(low, low_size, 31), box(high, high_size, 32)});
+  const Scene second = parts({box(low, low_size, 33), box(high, high_size, 34)});
   const auto run = [&](const std::vector<Eigen::Vector3f>& colours, bool distinct) {
     finst::RectificationParams params;
     params.growth_chroma = 20.0;
@@ -441,12 +445,10 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
   // when the red box in view touches the sliver, the sliver is the box's,
   // with the red points of the arm's voxels beside it.
   const V3 arm(0, 0, 1), arm_size(0.30, 0.06, 0.06), red_at(0.2, 0, 1.0), red_size(0.04, 0.04, 0.04);
-  Scene first, second;
-  first.add(box(arm, arm_size, 31), 0);
-  first.add(box(red_at, red_size, 32), 1);
-  second.add(box(arm, arm_size, 33), 0);
-  second.add(box(V3(0.1625, 0, 1.0), V3(0.025, 0.02, 0.02), 34, {4}), 1);   // the red sliver: its face to the camera
-  second.add(box(V3(-0.1625, 0, 1.0), V3(0.025, 0.02, 0.02), 35, {4}), 2);  // the green one
+  const Scene first = parts({box(arm, arm_size, 31), box(red_at, red_size, 32)});
+  Scene second = parts({box(arm, arm_size, 33),
+                        box(V3(0.1625, 0, 1.0), V3(0.025, 0.02, 0.02), 34, {4}),    // the red sliver: its face to the camera
+                        box(V3(-0.1625, 0, 1.0), V3(0.025, 0.02, 0.02), 35, {4})});  // the green one
   {  // two red points on the arm's face, in a voxel of its points (the box's edge between fingers)
     const auto off = [](const Point& p) { return std::hypot(p.x - 0.125f, p.y - 0.005f, p.z - 0.97f); };
     const float z = std::min_element(second.cloud.begin(), second.cloud.end(), [&](const Point& a, const Point& b) { return off(a) < off(b); })->z;
