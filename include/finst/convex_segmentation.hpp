@@ -64,11 +64,14 @@ struct ColourJoin {
   /// stacked meet at a concave crease, or flush.
   bool mixed_steps = false;
   /// [m] a boundary of colour edges without a crease (what a print makes)
-  /// still parts two regions stacked one on the other: their heights above
-  /// the table (its normal given to convex_regions as `up`) overlap by at
-  /// most this. Two boxes of different colours stacked face-flush meet so;
-  /// a print on a face lies within the heights of the rest of its face.
-  /// 0: off (every crease-less colour boundary is a print).
+  /// still parts two regions stacked one on the other: along the table's
+  /// normal (given to convex_regions as `up`) the upper one rises above the
+  /// lower one's top by more than this, their heights overlap by at most
+  /// this, and the lower one's top is a ledge — a voxel facing up (within
+  /// 30°) at its top height within this, in it or beside it. Two boxes of
+  /// different colours stacked face-flush meet so, the lower top showing
+  /// beside the upper box; the lower part of a print ends on an upright
+  /// face. 0: off (every crease-less colour boundary is a print).
   float stack_margin = 0.01f;
   void validate() const {
     if (!(stack_margin >= 0) || !std::isfinite(stack_margin))
@@ -306,7 +309,8 @@ void place_mixed(std::vector<char> mixed, std::vector<int>& parent, std::vector<
 /// (mean RGB per voxel), a NaN colour marks a voxel of mixed colours
 /// (ColourJoin::mixed_chroma): it is left out until the regions are made,
 /// then joins the region of its cluster it touches most (in waves, so a
-/// band of them follows the regions on either side).
+/// band of them follows the regions on either side). `up`, the table's
+/// normal (zero: none), enables the stacking test of ColourJoin::stack_margin.
 inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const std::vector<int>& voxels,
                                                     const std::vector<Eigen::Vector3f>& normals,
                                                     const std::vector<std::vector<int>>& clusters,

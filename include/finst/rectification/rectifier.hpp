@@ -373,18 +373,20 @@ class Rectifier {
       colours[i] = ColourSignature::of(chromas[i], kSignatureShare);
       if (colours[i].empty()) return false;  // no colour to tell them apart
     }
+    std::vector<std::pair<std::size_t, std::size_t>> alike;
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = i + 1; j < n; ++j)
+        if (mostly_of(chromas[i], colours[j]) || mostly_of(chromas[j], colours[i])) alike.emplace_back(i, j);
     // group[i]: the lowest child alike to i, directly or through others.
     std::vector<int> group(n);
     std::iota(group.begin(), group.end(), 0);
     for (bool changed = true; changed;) {
       changed = false;
-      for (std::size_t i = 0; i < n; ++i)
-        for (std::size_t j = i + 1; j < n; ++j)
-          if (group[i] != group[j] && (mostly_of(chromas[i], colours[j]) || mostly_of(chromas[j], colours[i]))) {
-            const int low = std::min(group[i], group[j]);
-            group[i] = group[j] = low;
-            changed = true;
-          }
+      for (const auto& [i, j] : alike)
+        if (group[i] != group[j]) {
+          group[i] = group[j] = std::min(group[i], group[j]);
+          changed = true;
+        }
     }
     if (std::all_of(group.begin(), group.end(), [&](int g) { return g == group[0]; })) return false;
     std::size_t heir = 0;
