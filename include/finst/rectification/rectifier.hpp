@@ -346,14 +346,21 @@ class Rectifier {
       continue_object(out.back(), parent);
       return;
     }
-    int heir = children.front();
-    for (const int c : children)
-      if (a.arcs.down(static_cast<Eigen::Index>(p), c) < a.arcs.down(static_cast<Eigen::Index>(p), heir)) heir = c;
+    const int heir = children[closest_child(a, p, children)];
     for (const int c : children) {
       out.push_back(clear_individual(f, f.segments[static_cast<std::size_t>(c)], Rectified::none,
                                      c == heir ? std::move(parent.memory) : FeatureMemory{}));
       if (c == heir) continue_object(out.back(), parent);
     }
+  }
+
+  // The position in `children` of the child closest to previous object `p`
+  // (eq 8; the first of equals): the one that keeps its memory and ID.
+  static std::size_t closest_child(const Ambiguity& a, std::size_t p, const std::vector<int>& children) {
+    std::size_t best = 0;
+    for (std::size_t i = 1; i < children.size(); ++i)
+      if (a.arcs.down(static_cast<Eigen::Index>(p), children[i]) < a.arcs.down(static_cast<Eigen::Index>(p), children[best])) best = i;
+    return best;
   }
 
   // With distinct_colour_parts: the children of falsely separated object
@@ -389,9 +396,7 @@ class Rectifier {
         }
     }
     if (std::all_of(group.begin(), group.end(), [&](int g) { return g == group[0]; })) return false;
-    std::size_t heir = 0;
-    for (std::size_t i = 1; i < n; ++i)
-      if (a.arcs.down(static_cast<Eigen::Index>(p), children[i]) < a.arcs.down(static_cast<Eigen::Index>(p), children[heir])) heir = i;
+    const std::size_t heir = closest_child(a, p, children);
     RememberedObject& parent = memory_.objects()[p];
     parent.taken = true;
     for (std::size_t r = 0; r < n; ++r) {
