@@ -5,6 +5,7 @@
 #include "finst/convex_segmentation.hpp"
 #include "finst/euclidean_clustering.hpp"
 #include "finst/normals.hpp"
+#include "finst/stack_cuts.hpp"
 #include "finst/voxel_grid.hpp"
 
 #include <gtest/gtest.h>
@@ -380,6 +381,75 @@ TEST(ConvexRegions, AColourEdgeWithoutACreaseCutsAStackNotAPrint) {
   const auto r = segment(printed, {}, two);
   ASSERT_EQ(r.regions.size(), 1u);
   EXPECT_EQ(r.regions[0].size(), r.grid.size());
+}
+
+// The regions of `s` (shape alone, as `segment` finds them) with stacks cut
+// at their ledge; the table is z = −`raised` (0: the scenes stand on it).
+Segmented cut(const Scene& s, const finst::StackCut& params = {}, float raised = 0) {
+  Segmented out = segment(s);
+  std::vector<int> voxels(out.grid.size());
+  std::iota(voxels.begin(), voxels.end(), 0);
+  const finst::ConvexParams convex;
+  const auto normals = finst::voxel_point_normals(s.points, out.grid, voxels, kEye, convex.normals);
+  out.regions = finst::cut_stacks(out.grid, voxels, normals, out.regions, V3::UnitZ(), raised, params, convex, convex.min_region);
+  return out;
+}
+
+// A box on a wider one, of one colour, flush at the front (y = 0, the face
+// the eye sees most): the fronts are one plane and join the boxes flatly.
+// 2 cm of the lower top shows left, right and behind the upper box.
+Scene flush_pile() { return boxes({{V3(-0.06f, 0, 0), V3(0.06f, 0.12f, 0.05f)}, {V3(-0.04f, 0, 0.05f), V3(0.04f, 0.10f, 0.09f)}}); }
+
+TEST(CutStacks, AFlushPileOfOneColourIsCutAtItsLedge) {
+  const Scene pile = flush_pile();
+  ASSERT_EQ(segment(pile).regions.size(), 1u);  // what the convex regions leave
+  expect_objects(cut(pile), 2);
+  finst::StackCut off;
+  off.enabled = false;
+  EXPECT_EQ(cut(pile, off).regions.size(), 1u);
+  // Fewer creases along the ledge than asked for: not cut.
+  finst::StackCut demanding;
+  demanding.min_creases = 1000;
+  EXPECT_EQ(cut(pile, demanding).regions.size(), 1u);
+}
+
+TEST(CutStacks, NotCutInTheAirOrWhereTheLedgeIsToOneSide) {
+  // The same pile 10 cm above the table (a hand holding it, say): its lower
+  // part stands on nothing.
+  EXPECT_EQ(cut(flush_pile(), {}, 0.10f).regions.size(), 1u);
+  // One object in two steps, flush at the front, left and back: its ledge
+  // lies beside the upper step, not around it.
+  Scene step = boxes({{V3(-0.06f, 0, 0), V3(0.06f, 0.12f, 0.05f)}, {V3(-0.06f, 0, 0.05f), V3(0.01f, 0.12f, 0.09f)}});
+  std::fill(step.object.begin(), step.object.end(), 0);
+  ASSERT_EQ(segment(step).regions.size(), 1u);
+  const auto r = cut(step);
+  ASSERT_EQ(r.regions.size(), 1u);
+  EXPECT_EQ(r.regions[0].size(), r.grid.size());
+  // A single box and a dish: no ledge with a crease above it.
+  EXPECT_EQ(cut(boxes({{V3(-0.07f, 0, 0), V3(0.07f, 0.10f, 0.12f)}})).regions.size(), 1u);
+}
+
+TEST(CutStacks, DegenerateInputsAndAbsurdParameters) {
+  finst::VoxelGrid grid;
+  const finst::ConvexParams convex;
+  // No regions, no table normal, or a wrong normal count.
+  EXPECT_TRUE(finst::cut_stacks(grid, {}, {}, {}, V3::UnitZ(), 0, {}, convex, 20).empty());
+  grid.centroids = {V3(0.005f, 0.005f, 0.005f)};
+  grid.cells = {Eigen::Vector3i(0, 0, 0)};
+  grid.counts = {1};
+  const std::vector<V3> nan{V3::Constant(std::nanf(""))};
+  EXPECT_EQ(finst::cut_stacks(grid, {0}, nan, {{0}}, V3::Zero(), 0, {}, convex, 20), (std::vector<std::vector<int>>{{0}}));
+  EXPECT_EQ(finst::cut_stacks(grid, {0}, nan, {{0}}, V3::UnitZ(), 0, {}, convex, 0), (std::vector<std::vector<int>>{{0}}));
+  EXPECT_THROW(finst::cut_stacks(grid, {0}, {}, {{0}}, V3::UnitZ(), 0, {}, convex, 20), std::invalid_argument);
+  finst::StackCut bad;
+  bad.margin = 0;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = {};
+  bad.min_cover = 1.5f;
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
+  bad = {};
+  bad.max_base = std::nanf("");
+  EXPECT_THROW(bad.validate(), std::invalid_argument);
 }
 
 TEST(PlaceMixed, AGroupTwoCellsFromARegionJoinsItOneAloneIsARegion) {

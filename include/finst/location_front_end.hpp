@@ -12,6 +12,7 @@
 #include "finst/euclidean_clustering.hpp"
 #include "finst/footprint.hpp"
 #include "finst/occlusion_bridges.hpp"
+#include "finst/stack_cuts.hpp"
 #include "finst/gaussian.hpp"
 #include "finst/preprocess.hpp"
 #include "finst/sensor.hpp"
@@ -96,6 +97,7 @@ struct FrontEndParams {
   ClusteringParams clustering;
   ConvexParams convex;  ///< used by Segmentation::convex
   OcclusionJoin occlusion;  ///< used by Segmentation::convex: regions seen apart behind a nearer object joined
+  StackCut stacks;          ///< used by Segmentation::convex: a stack seen as one region cut at its ledge
   BandRecovery band;
   void validate() const {
     workspace.validate();
@@ -106,6 +108,7 @@ struct FrontEndParams {
     clustering.validate();
     convex.validate();
     occlusion.validate();
+    stacks.validate();
     band.validate();
   }
 };
@@ -251,14 +254,16 @@ class LocationFrontEnd {
           for (const int k : r) s += sum[static_cast<std::size_t>(k)], m += count[static_cast<std::size_t>(k)];
           colour.push_back(s / std::max(1.0f, m));
         }
-        return join_behind_occluders(cloud, f.voxels, f.object_voxels,
-                                     join_regions_by_colour(f.voxels, f.object_voxels, std::move(regions), colour, cluster_of, p.colour, &index),
-                                     normals, sensor_.eye(), params_.occlusion, &pixels_);
+        regions = join_regions_by_colour(f.voxels, f.object_voxels, std::move(regions), colour, cluster_of, p.colour, &index);
+        regions = cut_stacks(f.voxels, f.object_voxels, normals, std::move(regions), up, f.table ? f.table->d : 0.0f, params_.stacks, p, p.min_region, &index);
+        return join_behind_occluders(cloud, f.voxels, f.object_voxels, std::move(regions), normals, sensor_.eye(), params_.occlusion, &pixels_);
       }
     }
     const auto normals = normals_with([](std::size_t, const Point&) {});
-    return join_behind_occluders(cloud, f.voxels, f.object_voxels, convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, {}, &index),
-                                 normals, sensor_.eye(), params_.occlusion, &pixels_);
+    const Eigen::Vector3f up = f.table ? f.table->normal : Eigen::Vector3f::Zero();
+    auto regions = cut_stacks(f.voxels, f.object_voxels, normals, convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, {}, &index, up),
+                              up, f.table ? f.table->d : 0.0f, params_.stacks, p, p.min_region, &index);
+    return join_behind_occluders(cloud, f.voxels, f.object_voxels, std::move(regions), normals, sensor_.eye(), params_.occlusion, &pixels_);
   }
 
   // Gives the table-band points beside a segment back to it (BandRecovery).

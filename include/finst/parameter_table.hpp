@@ -20,7 +20,7 @@ template <typename T>
 constexpr bool is_parameter_section_v =
     std::is_same_v<T, IndividuatorConfig> || std::is_same_v<T, SensorParams> || std::is_same_v<T, FrontEndParams> ||
     std::is_same_v<T, Workspace> || std::is_same_v<T, PlaneParams> || std::is_same_v<T, ClusteringParams> ||
-    std::is_same_v<T, ConvexParams> || std::is_same_v<T, NormalParams> || std::is_same_v<T, ColourJoin> || std::is_same_v<T, OcclusionJoin> || std::is_same_v<T, BandRecovery> || std::is_same_v<T, RectificationParams> || std::is_same_v<T, AmbiguityParams> ||
+    std::is_same_v<T, ConvexParams> || std::is_same_v<T, NormalParams> || std::is_same_v<T, ColourJoin> || std::is_same_v<T, OcclusionJoin> || std::is_same_v<T, StackCut> || std::is_same_v<T, BandRecovery> || std::is_same_v<T, RectificationParams> || std::is_same_v<T, AmbiguityParams> ||
     std::is_same_v<T, GmmParams> || std::is_same_v<T, RegistrationParams> || std::is_same_v<T, GsfParams> ||
     std::is_same_v<T, ImftParams>;
 
@@ -37,7 +37,7 @@ void for_each_field(S& s, Visit&& v) {
     v("viewpoint", s.viewpoint);
   } else if constexpr (std::is_same_v<T, FrontEndParams>) {
     v("workspace", s.workspace), v("leaf", s.leaf), v("plane", s.plane), v("segmentation", s.segmentation);
-    v("clustering", s.clustering), v("convex", s.convex), v("occlusion", s.occlusion), v("band", s.band);
+    v("clustering", s.clustering), v("convex", s.convex), v("occlusion", s.occlusion), v("stacks", s.stacks), v("band", s.band);
   } else if constexpr (std::is_same_v<T, Workspace>) {
     v("centre", s.centre), v("radius", s.radius), v("box_min", s.box_min), v("box_max", s.box_max);
   } else if constexpr (std::is_same_v<T, PlaneParams>) {
@@ -57,6 +57,8 @@ void for_each_field(S& s, Visit&& v) {
     v("enabled", s.enabled), v("min_bridges", s.min_bridges), v("min_bridge_share", s.min_bridge_share);
     v("max_angle_deg", s.max_angle_deg), v("max_offset", s.max_offset), v("offset_slope", s.offset_slope), v("margin", s.margin);
     v("side", s.side);
+  } else if constexpr (std::is_same_v<T, StackCut>) {
+    v("enabled", s.enabled), v("margin", s.margin), v("min_creases", s.min_creases), v("min_cover", s.min_cover), v("max_base", s.max_base), v("max_depth", s.max_depth);
   } else if constexpr (std::is_same_v<T, NormalParams>) {
     v("from_points", s.from_points), v("passes", s.passes), v("own_points", s.own_points), v("min_planarity", s.min_planarity);
   } else if constexpr (std::is_same_v<T, BandRecovery>) {
