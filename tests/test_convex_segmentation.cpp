@@ -425,8 +425,17 @@ TEST(CutStacks, NotCutInTheAirOrWhereTheLedgeIsToOneSide) {
   const auto r = cut(step);
   ASSERT_EQ(r.regions.size(), 1u);
   EXPECT_EQ(r.regions[0].size(), r.grid.size());
-  // A single box and a dish: no ledge with a crease above it.
+  // A single box: no ledge with a crease above it.
   EXPECT_EQ(cut(boxes({{V3(-0.07f, 0, 0), V3(0.07f, 0.10f, 0.12f)}})).regions.size(), 1u);
+  // A solid of points (a box filled every 4 mm, as a synthetic cloud may
+  // be): its underside faces up once the eye turns its normals, and walls
+  // rise from it — but the voxels over it are the solid's own.
+  Scene solid;
+  for (float x = -0.03f; x <= 0.03f; x += 0.004f)
+    for (float y = 0; y <= 0.06f; y += 0.004f)
+      for (float z = 0.002f; z <= 0.06f; z += 0.004f) solid.points.push_back({x, y, z}), solid.object.push_back(0);
+  ASSERT_EQ(segment(solid).regions.size(), 1u);
+  EXPECT_EQ(cut(solid).regions.size(), 1u);
 }
 
 TEST(CutStacks, DegenerateInputsAndAbsurdParameters) {

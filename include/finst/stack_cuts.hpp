@@ -60,7 +60,8 @@ struct StackCut {
 /// cut at its ledge, along the table's unit normal `up` (a voxel's height
 /// above the table: up · x + `offset`): a region with at least
 /// min_creases voxels facing up (within 30° of `up`) at one height (within
-/// margin) that each meet an upright voxel (its normal within 30° of horizontal) above
+/// margin), each open above (no voxel of the region one voxel over it), that
+/// each meet an upright voxel (its normal within 30° of horizontal) above
 /// them, within two cells (past the voxels of the crease itself, whose
 /// normals blend both faces), at a concave connection
 /// (classify_connection with `convex`), whose
@@ -97,7 +98,7 @@ inline std::vector<std::vector<int>> cut_stacks(const VoxelGrid& grid, const std
   int serial = 0;
   std::vector<std::vector<int>> out;
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  const float width = grid.leaf > 0 ? grid.leaf : params.margin;  // of the hull's strips
+  const float width = grid.leaf > 0 ? grid.leaf : params.margin;  // a voxel: of the hull's strips, and over a ledge
   std::vector<std::pair<Eigen::Vector2f, Eigen::Vector2f>> strips;  // the hull's scratch: per strip, its least and most y
   std::vector<std::pair<std::vector<int>, int>> todo;  // (region, cuts so far)
   for (auto& r : regions) todo.emplace_back(std::move(r), 0);
@@ -135,6 +136,15 @@ inline std::vector<std::vector<int>> cut_stacks(const VoxelGrid& grid, const std
         if (!upright(j) || !(height(j) > h + 0.5f * params.margin)) return;
         crease = test(at(k), normals[static_cast<std::size_t>(k)], at(j), normals[static_cast<std::size_t>(j)]) != Connection::joined;
       });
+      // A ledge lies open above: no voxel of the region one voxel over it
+      // (the underside of a solid of points, whose normal the eye turns up, does not).
+      for (const float step : {1.0f, 1.5f}) {  // (a centroid on its cell's boundary rounds back into it at one voxel)
+        if (!crease) break;
+        const Eigen::Vector3f over = (at(k) + step * width * u) / width;
+        const int v = index->at(Eigen::Vector3i(int(std::floor(over.x())), int(std::floor(over.y())), int(std::floor(over.z()))));
+        const int j = v < 0 ? -1 : position[static_cast<std::size_t>(v)];
+        crease = j < 0 || j == k || stamp[static_cast<std::size_t>(j)] != id;
+      }
       if (crease) creases.push_back(h);
     }
     bool cut = false;
