@@ -196,6 +196,16 @@ class LocationFrontEnd {
     const ConvexParams& p = params_.convex;
     const VoxelNeighbours index(f.voxels, f.object_voxels, [](std::size_t) { return true; });  // one for every step
     const int reach = cells_within(params_.clustering.tolerance, params_.leaf);
+    // The table's normal: up, for the stacking test of crease-less colour
+    // boundaries and the stack cut (zero: no table, neither).
+    const Eigen::Vector3f up = f.table ? f.table->normal : Eigen::Vector3f::Zero();
+    // The last two steps, the same for every cloud: stacks cut at their
+    // ledge, then regions seen apart behind a nearer object joined.
+    const auto cut_and_join = [&](std::vector<std::vector<int>> regions, const std::vector<Eigen::Vector3f>& normals) {
+      regions = cut_stacks(f.voxels, f.object_voxels, normals, std::move(regions), up, f.table ? f.table->d : 0.0f, params_.stacks, p,
+                           p.min_region, &index);
+      return join_behind_occluders(cloud, f.voxels, f.object_voxels, std::move(regions), normals, sensor_.eye(), params_.occlusion, &pixels_);
+    };
     // The normals; `also(k, p)` sees every input point p of object voxel k
     // when they are computed from the points.
     const auto normals_with = [&](auto&& also) {
@@ -241,8 +251,6 @@ class LocationFrontEnd {
             mean.push_back(mixed ? Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()) : Eigen::Vector3f(sum[k] / m));
           }
         }
-        // The table's normal: up, for the stacking test of crease-less colour boundaries.
-        const Eigen::Vector3f up = f.table ? f.table->normal : Eigen::Vector3f::Zero();
         auto regions = convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, mean, &index, up);
         std::vector<int> cluster_of(n, -1);
         for (std::size_t c = 0; c < clusters.size(); ++c)
@@ -254,16 +262,11 @@ class LocationFrontEnd {
           for (const int k : r) s += sum[static_cast<std::size_t>(k)], m += count[static_cast<std::size_t>(k)];
           colour.push_back(s / std::max(1.0f, m));
         }
-        regions = join_regions_by_colour(f.voxels, f.object_voxels, std::move(regions), colour, cluster_of, p.colour, &index);
-        regions = cut_stacks(f.voxels, f.object_voxels, normals, std::move(regions), up, f.table ? f.table->d : 0.0f, params_.stacks, p, p.min_region, &index);
-        return join_behind_occluders(cloud, f.voxels, f.object_voxels, std::move(regions), normals, sensor_.eye(), params_.occlusion, &pixels_);
+        return cut_and_join(join_regions_by_colour(f.voxels, f.object_voxels, std::move(regions), colour, cluster_of, p.colour, &index), normals);
       }
     }
     const auto normals = normals_with([](std::size_t, const Point&) {});
-    const Eigen::Vector3f up = f.table ? f.table->normal : Eigen::Vector3f::Zero();
-    auto regions = cut_stacks(f.voxels, f.object_voxels, normals, convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, {}, &index, up),
-                              up, f.table ? f.table->d : 0.0f, params_.stacks, p, p.min_region, &index);
-    return join_behind_occluders(cloud, f.voxels, f.object_voxels, std::move(regions), normals, sensor_.eye(), params_.occlusion, &pixels_);
+    return cut_and_join(convex_regions(f.voxels, f.object_voxels, normals, clusters, p, reach, {}, &index, up), normals);
   }
 
   // Gives the table-band points beside a segment back to it (BandRecovery).

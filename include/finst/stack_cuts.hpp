@@ -90,7 +90,9 @@ inline std::vector<std::vector<int>> cut_stacks(const VoxelGrid& grid, const std
   const float cos_up = std::cos(30.0f * (3.14159265358979f / 180.0f));  // facing up: within 30° of up
   const float sin_upright = std::sin(30.0f * (3.14159265358979f / 180.0f));  // upright: the normal within 30° of horizontal
   const auto at = [&](int k) -> const Eigen::Vector3f& { return grid.centroids[static_cast<std::size_t>(voxels[static_cast<std::size_t>(k)])]; };
-  const auto height = [&](int k) { return u.dot(at(k)) + offset; };
+  std::vector<float> heights(voxels.size());  // above the table, per position (a region is looked at once per cut)
+  for (std::size_t k = 0; k < voxels.size(); ++k) heights[k] = u.dot(grid.centroids[static_cast<std::size_t>(voxels[k])]) + offset;
+  const auto height = [&](int k) { return heights[static_cast<std::size_t>(k)]; };
   const auto facing_up = [&](int k) { return std::abs(u.dot(normals[static_cast<std::size_t>(k)])) >= cos_up; };
   const auto upright = [&](int k) { return std::abs(u.dot(normals[static_cast<std::size_t>(k)])) <= sin_upright; };
   const auto footprint = [&](int k) { return Eigen::Vector2f(e1.dot(at(k)), e2.dot(at(k))); };
