@@ -111,10 +111,14 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
   // Per pixel: its object voxel (position into `voxels`) where that voxel is
   // in a region, -1 elsewhere. Only the box of pixels the regions reach is
   // scanned.
+  // `position`: per grid voxel, its position into `voxels` where it is in a
+  // region, −1 elsewhere.
   std::vector<int> position(grid.size(), -1), region_of(voxels.size(), -1);
-  for (std::size_t k = 0; k < voxels.size(); ++k) position[static_cast<std::size_t>(voxels[k])] = static_cast<int>(k);
   for (std::size_t r = 0; r < regions.size(); ++r)
-    for (const int k : regions[r]) region_of[static_cast<std::size_t>(k)] = static_cast<int>(r);
+    for (const int k : regions[r]) {
+      region_of[static_cast<std::size_t>(k)] = static_cast<int>(r);
+      position[static_cast<std::size_t>(voxels[static_cast<std::size_t>(k)])] = k;
+    }
   std::vector<int> own;
   std::vector<int>& pixel_voxel = pixels ? *pixels : own;
   if (pixel_voxel.size() != width * height) pixel_voxel.assign(width * height, -1);
@@ -132,7 +136,7 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
   } restore{pixel_voxel, width, x0, x1, y0, y1};
   for (std::size_t k = 0; k < grid.points.size(); ++k) {
     const int at = position[static_cast<std::size_t>(grid.voxel_of[k])];
-    if (at < 0 || region_of[static_cast<std::size_t>(at)] < 0) continue;
+    if (at < 0) continue;
     const std::size_t i = static_cast<std::size_t>(grid.points[k]);
     if (i >= pixel_voxel.size()) return regions;  // not this cloud's grid
     pixel_voxel[i] = at;
@@ -202,24 +206,34 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
   };
   // One row or column: the last pixel of a region stays the anchor while the
   // pixels of other regions are nearer than it (an occluder); the next pixel
-  // of a region that is not is the far end of a possible bridge.
-  const auto scan = [&](std::size_t first, std::size_t n, std::size_t step) {
-    std::size_t anchor = 0;
-    float anchor_range = -1;
-    for (std::size_t j = 0; j < n; ++j) {
-      const std::size_t i = first + j * step;
+  // of a region that is not is the far end of a possible bridge. The rows and
+  // the columns are scanned in one sweep in image order, each column keeping
+  // its own anchor (a column's pixels lie a row apart in memory).
+  struct Anchor {
+    std::size_t at = 0;
+    float range = -1;
+  };
+  const std::size_t box_width = x1 - x0 + 1, last_row = y1 * width;
+  std::vector<Anchor> columns(box_width);
+  const auto visit = [&](Anchor& a, std::size_t i, int k, float d, std::size_t step, std::size_t lo, std::size_t hi) {
+    if (a.range > 0 && region_of[static_cast<std::size_t>(k)] != region_of[static_cast<std::size_t>(pixel_voxel[a.at])]) {
+      if (d > 0 && d < a.range - params.margin) return;  // in front of the anchor
+      cross(a.at, i, step, lo, hi);
+    }
+    a.at = i, a.range = d;
+  };
+  for (std::size_t y = y0; y <= y1; ++y) {
+    Anchor row_anchor;
+    const std::size_t first = y * width + x0;
+    for (std::size_t x = 0; x < box_width; ++x) {
+      const std::size_t i = first + x;
       const int k = pixel_voxel[i];
       if (k < 0) continue;
       const float d = range(i);
-      if (anchor_range > 0 && region_of[static_cast<std::size_t>(k)] != region_of[static_cast<std::size_t>(pixel_voxel[anchor])]) {
-        if (d > 0 && d < anchor_range - params.margin) continue;  // in front of the anchor
-        cross(anchor, i, step, first, first + (n - 1) * step);
-      }
-      anchor = i, anchor_range = d;
+      visit(row_anchor, i, k, d, 1, first, first + box_width - 1);
+      visit(columns[x], i, k, d, width, y0 * width + x0 + x, last_row + x0 + x);
     }
-  };
-  for (std::size_t y = y0; y <= y1; ++y) scan(y * width + x0, x1 - x0 + 1, 1);
-  for (std::size_t x = x0; x <= x1; ++x) scan(y0 * width + x, y1 - y0 + 1, width);
+  }
   std::vector<int> parent(regions.size());
   std::iota(parent.begin(), parent.end(), 0);
   bool joined = false;
