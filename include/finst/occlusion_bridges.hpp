@@ -209,29 +209,27 @@ std::vector<std::vector<int>> join_behind_occluders(const Cloud& cloud, const Vo
   // of a region that is not is the far end of a possible bridge. The rows and
   // the columns are scanned in one sweep in image order, each column keeping
   // its own anchor (a column's pixels lie a row apart in memory).
-  struct Anchor {
-    std::size_t at = 0;
-    float range = -1;
-  };
+  // (A pixel's range is measured only where a line changes region.)
+  constexpr std::size_t none = std::numeric_limits<std::size_t>::max();
   const std::size_t box_width = x1 - x0 + 1, last_row = y1 * width;
-  std::vector<Anchor> columns(box_width);
-  const auto visit = [&](Anchor& a, std::size_t i, int k, float d, std::size_t step, std::size_t lo, std::size_t hi) {
-    if (a.range > 0 && region_of[static_cast<std::size_t>(k)] != region_of[static_cast<std::size_t>(pixel_voxel[a.at])]) {
-      if (d > 0 && d < a.range - params.margin) return;  // in front of the anchor
-      cross(a.at, i, step, lo, hi);
+  std::vector<std::size_t> columns(box_width, none);  // per column, its anchor
+  const auto visit = [&](std::size_t& anchor, std::size_t i, int k, std::size_t step, std::size_t lo, std::size_t hi) {
+    if (anchor != none && region_of[static_cast<std::size_t>(k)] != region_of[static_cast<std::size_t>(pixel_voxel[anchor])]) {
+      const float a = range(anchor), d = range(i);
+      if (a > 0 && d > 0 && d < a - params.margin) return;  // in front of the anchor
+      if (a > 0) cross(anchor, i, step, lo, hi);
     }
-    a.at = i, a.range = d;
+    anchor = i;
   };
   for (std::size_t y = y0; y <= y1; ++y) {
-    Anchor row_anchor;
+    std::size_t row_anchor = none;
     const std::size_t first = y * width + x0;
     for (std::size_t x = 0; x < box_width; ++x) {
       const std::size_t i = first + x;
       const int k = pixel_voxel[i];
       if (k < 0) continue;
-      const float d = range(i);
-      visit(row_anchor, i, k, d, 1, first, first + box_width - 1);
-      visit(columns[x], i, k, d, width, y0 * width + x0 + x, last_row + x0 + x);
+      visit(row_anchor, i, k, 1, first, first + box_width - 1);
+      visit(columns[x], i, k, width, y0 * width + x0 + x, last_row + x0 + x);
     }
   }
   std::vector<int> parent(regions.size());
