@@ -2,6 +2,7 @@
 // the renderer's truth.
 #include "finst/eval/pmota.hpp"
 #include "finst/pcl/individuator.hpp"
+#include "finst/rng.hpp"
 #include "finst/sim/scenario.hpp"
 
 #include <gtest/gtest.h>
@@ -504,6 +505,72 @@ TEST(Pipeline, RectificationMergesAnObjectSplitByOcclusion) {
   const auto [split_j, whole_j] = box_kept_whole(finst::Method::location_only, true);
   EXPECT_EQ(split_j, split_p);
   EXPECT_EQ(whole_j, split_j);
+}
+
+// The tracker's IDs against rectification's continuations (keep_continuations).
+TEST(ContinuedIds, TwoObjectsTheTrackerSwappedGetTheirOwnBack) {
+  std::vector<std::uint32_t> ids{3, 1, 2};
+  const auto changed = finst::keep_continued_ids(ids, {1, 3, 2});
+  EXPECT_EQ(ids, (std::vector<std::uint32_t>{1, 3, 2}));
+  EXPECT_EQ(changed, (std::vector<std::size_t>{0, 1}));
+}
+
+TEST(ContinuedIds, OnlyTwoObjectsHoldingEachOthersContinuedIdsExchangeThem) {
+  std::vector<std::uint32_t> ids{7, 2};
+  EXPECT_TRUE(finst::keep_continued_ids(ids, {2, 0}).empty());  // the second is new: the tracker's 2 stays its
+  EXPECT_EQ(ids, (std::vector<std::uint32_t>{7, 2}));
+  EXPECT_TRUE(finst::keep_continued_ids(ids, {2, 5}).empty());  // it continues 5, not the first's 7
+  EXPECT_EQ(ids, (std::vector<std::uint32_t>{7, 2}));
+  ids = {2, 3, 1};  // a cycle of three is not an exchange of two
+  EXPECT_TRUE(finst::keep_continued_ids(ids, {1, 2, 3}).empty());
+}
+
+TEST(ContinuedIds, NothingChangesWhereTheHolderContinuesItOrNoOneHoldsIt) {
+  std::vector<std::uint32_t> ids{3, 1};
+  EXPECT_TRUE(finst::keep_continued_ids(ids, {1, 1}).empty());  // both continue 1: the tracker decides
+  EXPECT_EQ(ids, (std::vector<std::uint32_t>{3, 1}));
+  ids = {3, 5};
+  EXPECT_TRUE(finst::keep_continued_ids(ids, {1, 0}).empty());  // 1 is no object's: the new-track rule's case
+  EXPECT_EQ(ids, (std::vector<std::uint32_t>{3, 5}));
+  ids = {1, 3};
+  EXPECT_TRUE(finst::keep_continued_ids(ids, {1, 3}).empty());
+  EXPECT_THROW(finst::keep_continued_ids(ids, {1}), std::invalid_argument);
+}
+
+// Random frames against the rule itself: the IDs stay the same set, and no
+// two objects are left holding each other's continued IDs; an object's ID
+// changes only in such an exchange.
+TEST(ContinuedIds, RandomFramesKeepTheirIdsAndLeaveNoExchangeUndone) {
+  finst::Rng rng(5);
+  struct {
+    finst::Rng& rng;
+    std::size_t operator()(std::size_t n) { return static_cast<std::size_t>(rng.next() % n); }
+  } below{rng};
+  std::size_t exchanges = 0;
+  for (int trial = 0; trial < 5000; ++trial) {
+    const std::size_t n = 1 + below(6);
+    std::vector<std::uint32_t> ids(n), continued(n, 0);
+    std::vector<std::uint32_t> pool{1, 2, 3, 4, 5, 6, 7, 8};
+    for (std::size_t k = 0; k < n; ++k) {
+      std::swap(pool[k], pool[k + below(pool.size() - k)]);
+      ids[k] = pool[k];
+    }
+    for (auto& c : continued) c = below(3) == 0 ? 0 : static_cast<std::uint32_t>(1 + below(8));
+    auto out = ids;
+    finst::keep_continued_ids(out, continued);
+    auto a = ids, b = out;
+    std::sort(a.begin(), a.end()), std::sort(b.begin(), b.end());
+    ASSERT_EQ(a, b);
+    for (std::size_t k = 0; k < n; ++k) {
+      for (std::size_t j = 0; j < n; ++j)
+        ASSERT_FALSE(j != k && continued[k] == out[j] && continued[j] == out[k] && continued[k] != 0) << "trial " << trial;
+      if (out[k] != ids[k]) {  // exchanged with the one that held its continued ID
+        ++exchanges;
+        ASSERT_EQ(out[k], continued[k]) << "trial " << trial;
+      }
+    }
+  }
+  EXPECT_GT(exchanges, 100u);  // the frames drawn hold exchanges
 }
 
 TEST(Pipeline, LabelsCoverEveryInputPointAndResetRestarts) {

@@ -28,6 +28,13 @@ struct ImftParams {
   double max_distance = 400.0;    ///< arcs with a larger symmetric KL are never candidates
   double min_weight = 0.05;       ///< arcs weighing less are dropped
   double skip_penalty = 0.1;      ///< subtracted per frame an arc skips
+  /// Read by the Individuator, not the tracker: two objects of a frame to
+  /// which the tracker gave the IDs of the remembered objects that
+  /// rectification says each other continues exchange them (the tracker's
+  /// Gaussians alone swap a box hidden in the hand, seen as a few points on
+  /// the box under it, with that box). false: the tracker's IDs as they are
+  /// (the paper).
+  bool keep_continuations = true;
   void validate() const {
     if (window < 1 || window > 1000) throw std::invalid_argument("finst::ImftParams: window must be in [1, 1000]");
     if (!(distance_floor >= 0) || !std::isfinite(distance_floor))

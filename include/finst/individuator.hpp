@@ -80,6 +80,29 @@ template <typename T>
 struct is_shared_ptr<std::shared_ptr<T>> : std::true_type {};
 }  // namespace detail
 
+/// The IDs `ids` of a frame's objects (as the tracker gave them), where
+/// `continued[k]` is the ID of the remembered object rectification says
+/// object k continues (0: none, it is new): two objects each holding the
+/// ID the other continues exchange them (ImftParams::keep_continuations).
+/// A new object holding a continued ID keeps it (a split that gave its
+/// owner's ID to a sliver and made the rest new: the tracker is right).
+/// Returns the positions whose ID changed, in the order they changed.
+inline std::vector<std::size_t> keep_continued_ids(std::vector<std::uint32_t>& ids, const std::vector<std::uint32_t>& continued) {
+  if (continued.size() != ids.size()) throw std::invalid_argument("finst::keep_continued_ids: one continued ID per object");
+  std::vector<std::size_t> changed;
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const std::uint32_t want = continued[k];
+    if (want == 0 || want == ids[k]) continue;
+    const auto holder = std::find(ids.begin(), ids.end(), want);
+    if (holder == ids.end()) continue;
+    const auto j = static_cast<std::size_t>(holder - ids.begin());
+    if (continued[j] != ids[k]) continue;
+    std::swap(ids[k], ids[j]);
+    changed.push_back(k), changed.push_back(j);
+  }
+  return changed;
+}
+
 /// `PointT`: the point type of the clouds it is fed (x, y, z as floats).
 template <typename PointT>
 class Individuator {
@@ -147,6 +170,14 @@ class Individuator {
     };
     std::vector<std::uint32_t> ids(individuals.size());
     for (std::size_t k = 0; k < individuals.size(); ++k) ids[k] = reported(assignment.ids[k]);
+    // Two individuals the tracker gave the IDs of the objects each other
+    // continues exchange them.
+    if (config_.tracker.keep_continuations) {
+      std::vector<std::uint32_t> continued(individuals.size(), 0);
+      for (std::size_t k = 0; k < individuals.size(); ++k)
+        if (!individuals[k].born) continued[k] = individuals[k].id;
+      for (const std::size_t k : keep_continued_ids(ids, continued)) live[assignment.ids[k]] = ids[k];
+    }
     for (std::size_t k = 0; k < individuals.size(); ++k) {
       const std::uint32_t want = individuals[k].id;
       if (assignment.kinds[k] != LinkKind::new_track || want == 0 || want == ids[k]) continue;

@@ -92,7 +92,7 @@ void for_each_field(S& s, Visit&& v) {
     v("merge_distance", s.merge_distance), v("respawn_after", s.respawn_after);
   } else if constexpr (std::is_same_v<T, ImftParams>) {
     v("window", s.window), v("distance_floor", s.distance_floor), v("max_distance", s.max_distance);
-    v("min_weight", s.min_weight), v("skip_penalty", s.skip_penalty);
+    v("min_weight", s.min_weight), v("skip_penalty", s.skip_penalty), v("keep_continuations", s.keep_continuations);
   }
 }
 
