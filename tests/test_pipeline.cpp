@@ -445,17 +445,22 @@ TEST(Pipeline, FingertipsBeyondAGapJoinTheArmReachingIn) {
   EXPECT_EQ(tips_off.count(*arm_off.begin()), 0u);
 }
 
-TEST(Pipeline, WithTheEdgeRememberedFingertipsJoinTheArmThatDrewBackInside) {
+TEST(Pipeline, FingertipsJoinTheArmThatCameInFromTheEdgeAndDrewBackInside) {
   // The workspace's centre is where the camera's axis meets the table, (0, 0.05, 0).
   ASSERT_LT((V3(0.37, 0.05, 0.20) - V3(0, 0.05, 0)).norm() + 0.035, 0.5 - finst::RectificationParams{}.piece_edge_margin);
-  finst::IndividuatorConfig remembered, defaults;
+  // The defaults (entry_remembered) and edge_remembered remember that the arm came in.
+  finst::IndividuatorConfig defaults, remembered, forgotten;
   remembered.rectification.edge_remembered = true;
-  const auto runs = ids_per_frame({remembered, defaults}, [](int k, finst::sim::Renderer& r) { return fingers_frame(k, r, true); }, 22);
-  const auto arm = ids_of(runs[0], 2, 0, 22);
-  EXPECT_EQ(arm.size(), 1u);
-  EXPECT_EQ(ids_of(runs[0], 3, 12, 22), arm);
-  // With the defaults the arm no longer reaches the edge when the fingertips show: they are new.
-  const auto arm_off = ids_of(runs[1], 2, 0, 22), tips_off = ids_of(runs[1], 3, 12, 22);
+  remembered.rectification.entry_remembered = false;
+  forgotten.rectification.entry_remembered = false;
+  const auto runs = ids_per_frame({defaults, remembered, forgotten}, [](int k, finst::sim::Renderer& r) { return fingers_frame(k, r, true); }, 22);
+  for (const int run : {0, 1}) {
+    const auto arm = ids_of(runs[static_cast<std::size_t>(run)], 2, 0, 22);
+    EXPECT_EQ(arm.size(), 1u) << run;
+    EXPECT_EQ(ids_of(runs[static_cast<std::size_t>(run)], 3, 12, 22), arm) << run;
+  }
+  // Found anew in each frame, the arm no longer reaches the edge when the fingertips show: they are new.
+  const auto arm_off = ids_of(runs[2], 2, 0, 22), tips_off = ids_of(runs[2], 3, 12, 22);
   EXPECT_EQ(arm_off.size(), 1u);
   ASSERT_FALSE(tips_off.empty());
   EXPECT_EQ(tips_off.count(*arm_off.begin()), 0u);
@@ -535,6 +540,22 @@ TEST(ContinuedIds, NothingChangesWhereTheHolderContinuesItOrNoOneHoldsIt) {
   ids = {1, 3};
   EXPECT_TRUE(finst::keep_continued_ids(ids, {1, 3}).empty());
   EXPECT_THROW(finst::keep_continued_ids(ids, {1}), std::invalid_argument);
+}
+
+TEST(ContinuedIds, AnObjectSeenWholeTakesItsContinuedIdFromANewOne) {
+  // Object 0 continues 4 and is seen whole; the tracker gave it 2 and gave 4
+  // to object 1, which is new: they exchange. Not seen whole, or with the
+  // holder continuing another object, nothing changes.
+  std::vector<std::uint32_t> ids{2, 4, 3};
+  const auto changed = finst::keep_continued_ids(ids, {4, 0, 3}, {1, 0, 1});
+  EXPECT_EQ(ids, (std::vector<std::uint32_t>{4, 2, 3}));
+  EXPECT_EQ(changed, (std::vector<std::size_t>{0, 1}));
+  ids = {2, 4, 3};
+  EXPECT_TRUE(finst::keep_continued_ids(ids, {4, 0, 3}, {0, 1, 1}).empty());
+  EXPECT_TRUE(finst::keep_continued_ids(ids, {4, 0, 3}).empty());  // no flags: as before
+  EXPECT_TRUE(finst::keep_continued_ids(ids, {4, 7, 3}, {1, 1, 1}).empty());  // the holder continues 7
+  EXPECT_EQ(ids, (std::vector<std::uint32_t>{2, 4, 3}));
+  EXPECT_THROW(finst::keep_continued_ids(ids, {4, 0, 3}, {1, 0}), std::invalid_argument);
 }
 
 // Random frames against the rule itself: the IDs stay the same set, and no

@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstddef>
 #include <numeric>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -534,6 +535,62 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
   const Scene touching_scene = with_box(-0.005);
   EXPECT_EQ(of_part(touching[0], touching_scene, 1), 2u);
   EXPECT_EQ(of_part(touching[1], touching_scene, 1), part_size(second, 1) - 2);
+}
+
+TEST(Rectifier, AFingertipInABoxSegmentNearTheArmThatCameInIsTheArms) {
+  // Frame 1: an arm (skin) whose left end lies at the workspace's boundary
+  // (it came in from outside), and apart from it a red box: two objects.
+  // Frame 2: a fingertip (skin) rests on the box's left edge, 2.5 cm from the
+  // arm's end beyond a gap of lost depth: it touches the box, not the arm,
+  // and the front end gives it to the box's segment, matched one-to-one with
+  // the box. Fewer voxels than a new object needs, over a tenth of the
+  // segment's points (enough to be a colour of it). With the defaults (foreign_to_arm, colours_after_foreign) the
+  // fingertip is the arm's and the box stays red. Without foreign_to_arm it
+  // stays in the box; refreshing the box's colours first makes skin one of
+  // them (it stays); and an arm that never reached the edge takes nothing.
+  const V3 arm(0, 0, 1), arm_size(0.30, 0.06, 0.06), red_at(0.21, 0, 1.0), red_size(0.04, 0.04, 0.04);
+  const Scene first = parts({box(arm, arm_size, 41), box(red_at, red_size, 42)});
+  const Scene second = parts({box(arm, arm_size, 43), box(red_at, red_size, 44), box(V3(0.185, 0, 0.975), V3(0.02, 0.02, 0.01), 45)});
+  // The premises: the fingertip is fewer voxels than a new object needs, and
+  // more than a tenth of the box's segment.
+  const finst::FrontEndFrame tip = frame_of(second, {{2}});
+  EXPECT_LT(tip.segments[0].voxels.size(), static_cast<std::size_t>(finst::RectificationParams{}.min_new_voxels));
+  EXPECT_GT(10 * part_size(second, 2), part_size(second, 1) + part_size(second, 2));
+  const auto run = [&](bool at_edge, bool to_arm, bool after) {
+    finst::RectificationParams params;
+    params.join_fragments = false;
+    params.foreign_to_arm = to_arm;
+    params.colours_after_foreign = after;
+    finst::Rectifier rectifier(params);
+    finst::FrontEndFrame f1 = frame_of(first, {{0}, {1}});
+    f1.workspace.centre = Eigen::Vector3f(0.1f, 0, 1);
+    f1.workspace.radius = at_edge ? 0.27f : 1.0f;
+    auto one = rectifier.rectify(coloured(first, {kSkin, kRed}, 6), f1);
+    EXPECT_EQ(one.size(), 2u);
+    EXPECT_EQ(std::count_if(one.begin(), one.end(), [](const auto& o) { return o.entered; }), at_edge ? 1 : 0);
+    for (auto& o : one) o.id = of_part(o, first, 0) > 0 ? 1 : 2;
+    rectifier.remember(one);
+    finst::FrontEndFrame f2 = frame_of(second, {{0}, {1, 2}});
+    f2.workspace = f1.workspace;
+    finst::GraphDecision d;
+    auto out = rectifier.rectify(coloured(second, {kSkin, kRed, kSkin}, 7), f2, &d);
+    EXPECT_EQ(d.clear, 2);
+    EXPECT_EQ(out.size(), 2u);
+    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.id < b.id; });  // the arm, then the box
+    return out;
+  };
+  const auto with = run(true, true, true);
+  ASSERT_EQ(with.size(), 2u);
+  EXPECT_EQ(of_part(with[0], second, 0), part_size(second, 0));
+  EXPECT_GE(of_part(with[0], second, 2), 0.9 * part_size(second, 2));  // (the voxels at the box's edge hold both)
+  EXPECT_EQ(of_part(with[1], second, 1), part_size(second, 1));
+  EXPECT_FALSE(with[1].colour.near(finst::chromaticity_of_sum(Eigen::Vector4f(kSkin.x(), kSkin.y(), kSkin.z(), 1)), 20.0));
+  for (const auto& [at_edge, to_arm, after] : {std::tuple{true, false, true}, {true, true, false}, {false, true, true}}) {
+    const auto out = run(at_edge, to_arm, after);
+    ASSERT_EQ(out.size(), 2u);
+    EXPECT_EQ(of_part(out[1], second, 2), part_size(second, 2)) << at_edge << to_arm << after;
+    EXPECT_EQ(of_part(out[0], second, 2), 0u);
+  }
 }
 
 TEST(SplitByFeature, LeftoverVoxelsJoinTheNearestPartWithinTheTolerance) {

@@ -35,6 +35,12 @@ struct ImftParams {
   /// the box under it, with that box). false: the tracker's IDs as they are
   /// (the paper).
   bool keep_continuations = true;
+  /// With keep_continuations: an object that continues a remembered one and
+  /// holds at least half of its fullest recent view (kFullViewShare) takes
+  /// the continued ID from a new object the tracker gave it to, which takes
+  /// the object's (the tracker gave a box's ID to a piece beside it, and the
+  /// box a sliver's). false: a new object keeps a continued ID it was given.
+  bool whole_takes_from_new = true;
   void validate() const {
     if (window < 1 || window > 1000) throw std::invalid_argument("finst::ImftParams: window must be in [1, 1000]");
     if (!(distance_floor >= 0) || !std::isfinite(distance_floor))

@@ -85,10 +85,16 @@ struct is_shared_ptr<std::shared_ptr<T>> : std::true_type {};
 /// object k continues (0: none, it is new): two objects each holding the
 /// ID the other continues exchange them (ImftParams::keep_continuations).
 /// A new object holding a continued ID keeps it (a split that gave its
-/// owner's ID to a sliver and made the rest new: the tracker is right).
+/// owner's ID to a sliver and made the rest new: the tracker is right) —
+/// unless the object continuing it is seen whole (`whole[k]`, where given:
+/// it holds at least half the fullest recent view of the object it
+/// continues): then that one takes it, and the new one its ID (the tracker
+/// gave a box's ID to a sliver cut off it, and the box a sliver's).
 /// Returns the positions whose ID changed, in the order they changed.
-inline std::vector<std::size_t> keep_continued_ids(std::vector<std::uint32_t>& ids, const std::vector<std::uint32_t>& continued) {
+inline std::vector<std::size_t> keep_continued_ids(std::vector<std::uint32_t>& ids, const std::vector<std::uint32_t>& continued,
+                                                   const std::vector<char>& whole = {}) {
   if (continued.size() != ids.size()) throw std::invalid_argument("finst::keep_continued_ids: one continued ID per object");
+  if (!whole.empty() && whole.size() != ids.size()) throw std::invalid_argument("finst::keep_continued_ids: one whole flag per object");
   std::vector<std::size_t> changed;
   for (std::size_t k = 0; k < ids.size(); ++k) {
     const std::uint32_t want = continued[k];
@@ -96,7 +102,7 @@ inline std::vector<std::size_t> keep_continued_ids(std::vector<std::uint32_t>& i
     const auto holder = std::find(ids.begin(), ids.end(), want);
     if (holder == ids.end()) continue;
     const auto j = static_cast<std::size_t>(holder - ids.begin());
-    if (continued[j] != ids[k]) continue;
+    if (continued[j] != ids[k] && !(continued[j] == 0 && !whole.empty() && whole[k])) continue;
     std::swap(ids[k], ids[j]);
     changed.push_back(k), changed.push_back(j);
   }
@@ -174,9 +180,14 @@ class Individuator {
     // continues exchange them.
     if (config_.tracker.keep_continuations) {
       std::vector<std::uint32_t> continued(individuals.size(), 0);
-      for (std::size_t k = 0; k < individuals.size(); ++k)
-        if (!individuals[k].born) continued[k] = individuals[k].id;
-      for (const std::size_t k : keep_continued_ids(ids, continued)) live[assignment.ids[k]] = ids[k];
+      std::vector<char> whole(config_.tracker.whole_takes_from_new ? individuals.size() : 0, 0);
+      for (std::size_t k = 0; k < individuals.size(); ++k) {
+        const Individual& o = individuals[k];
+        if (!o.born) continued[k] = o.id;
+        if (!whole.empty() && !o.born && o.full)
+          whole[k] = static_cast<double>(o.points.size()) >= kFullViewShare * static_cast<double>(o.full->points);
+      }
+      for (const std::size_t k : keep_continued_ids(ids, continued, whole)) live[assignment.ids[k]] = ids[k];
     }
     for (std::size_t k = 0; k < individuals.size(); ++k) {
       const std::uint32_t want = individuals[k].id;

@@ -71,6 +71,8 @@ void for_each_field(S& s, Visit&& v) {
         v("join_touching_parts", s.join_touching_parts), v("distinct_colour_parts", s.distinct_colour_parts),
         v("piece_distance", s.piece_distance),
         v("piece_edge_margin", s.piece_edge_margin), v("edge_remembered", s.edge_remembered),
+        v("entry_remembered", s.entry_remembered), v("foreign_to_arm", s.foreign_to_arm),
+        v("colours_after_foreign", s.colours_after_foreign),
         v("contain_mahalanobis", s.contain_mahalanobis);
     v("join_fragments", s.join_fragments), v("min_new_voxels", s.min_new_voxels), v("foreign_voxels", s.foreign_voxels),
         v("inside_mahalanobis", s.inside_mahalanobis);
@@ -92,7 +94,8 @@ void for_each_field(S& s, Visit&& v) {
     v("merge_distance", s.merge_distance), v("respawn_after", s.respawn_after);
   } else if constexpr (std::is_same_v<T, ImftParams>) {
     v("window", s.window), v("distance_floor", s.distance_floor), v("max_distance", s.max_distance);
-    v("min_weight", s.min_weight), v("skip_penalty", s.skip_penalty), v("keep_continuations", s.keep_continuations);
+    v("min_weight", s.min_weight), v("skip_penalty", s.skip_penalty), v("keep_continuations", s.keep_continuations),
+        v("whole_takes_from_new", s.whole_takes_from_new);
   }
 }
 

@@ -54,10 +54,12 @@ struct Individual {
   bool born = true;         ///< it continues no remembered object
   std::optional<ObjectView> full = std::nullopt;  ///< the fullest recent view of the object it continues (none: this one)
   /// It reaches within piece_edge_margin of the workspace's boundary (with
-  /// edge_remembered: it, or an object it continues, once did): something
-  /// that came in from outside, the arm. Found by rectification only in a
-  /// frame where a piece may join, or in every frame with edge_remembered.
+  /// entry_remembered or edge_remembered: it, or an object it continues,
+  /// once did): something that came in from outside, the arm. Found by
+  /// rectification in every frame with either, else only in a frame where a
+  /// piece may join.
   bool entered = false;
+  bool colour_pending = false;  ///< its colours are refreshed once foreign voxels are given away (colours_after_foreign)
 };
 
 /// A segment as a clear individual: its voxels are the memory it leaves.

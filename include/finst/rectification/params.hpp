@@ -88,13 +88,34 @@ struct RectificationParams {
   /// "Pieces join the arm, and foreign points"). 0: any object.
   double piece_edge_margin = 0.03;
   /// With piece_edge_margin: an object that reached the workspace's edge
-  /// once stays one that did (the arm, when the rest of it is out of view),
-  /// and such an object keeps none of its points of another object's
-  /// colours (they are unlabelled). It lifts the reading that scores the
-  /// hand (held-out unstacking +0.012 to +0.033) and costs the one that
+  /// once stays one that did (the arm, when the rest of it is out of view:
+  /// entry_remembered does this alone), and such an object keeps none of
+  /// its points of another object's colours (they are unlabelled). Against
+  /// the defaults before entry_remembered it lifted the reading that scores
+  /// the hand (held-out unstacking +0.012 to +0.033) and cost the one that
   /// does not 0.001-0.002 (docs/results.md, "A lead, not taken: pieces join
   /// an arm that came in from the edge, remembered"): off.
   bool edge_remembered = false;
+  /// With piece_edge_margin: whether an object reaches the workspace's edge
+  /// is found in every frame, and one that did once stays one that did (the
+  /// arm, once only its hand is in view): pieces join it, and with
+  /// foreign_to_arm foreign voxels near it are its. edge_remembered does
+  /// this too, and its colour rule besides. false: found anew in each frame
+  /// where a piece may join (docs/results.md, "The arm remembered, and what
+  /// lies near it").
+  bool entry_remembered = true;
+  /// With foreign_voxels and piece_edge_margin: a foreign voxel (of none of
+  /// its individual's colours) that touches no individual of its colours but
+  /// lies within piece_distance of one that came in from the edge, of its
+  /// colours, is that one's (a fingertip the front end cut off the hand and
+  /// put in a box's segment). false: it touches, or it stays.
+  bool foreign_to_arm = true;
+  /// With growth_chroma: the colours of an object matched one-to-one are
+  /// refreshed from its view only once foreign voxels are given away, found
+  /// against the colours it had (skin the front end put in a box's segment
+  /// is not made a colour of the box: it goes to the hand). false: refreshed
+  /// first, from the whole segment.
+  bool colours_after_foreign = true;
   /// A previous object the ambiguity graph leaves unobserved, whose Gaussian
   /// holds at least min_part_voxels voxels of a matched or merged candidate
   /// within this Mahalanobis distance, is taken to be in that candidate (it

@@ -25,6 +25,7 @@
 #include <numeric>
 #include <optional>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace finst {
@@ -140,23 +141,31 @@ class Rectifier {
       if (!a.separated[p].empty()) merge_separated(cloud, f, voxel_of_point, a, p, out);
     // An object's colours are refreshed from clear views only: one merged or
     // split keeps its parent's (the hand's fingers in a pile's segment must
-    // not make skin a colour of the pile).
+    // not make skin a colour of the pile). With colours_after_foreign a
+    // matched one's are refreshed last, from what it keeps.
     if (params_.growth_chroma > 0)
-      for (auto& o : out)
-        if (o.rectified == Rectified::none || o.colour.empty()) o.colour = colour_signature_of(cloud, o.points);
+      for (auto& o : out) {
+        if (o.colour.empty() || (o.rectified == Rectified::none && !params_.colours_after_foreign))
+          o.colour = colour_signature_of(cloud, o.points);
+        else if (o.rectified == Rectified::none)
+          o.colour_pending = true;  // once its foreign voxels are given away
+      }
     if (params_.recall_frames > 0)
       for (auto& o : out)
         if (o.born) recall(cloud, o);
-    if (params_.piece_edge_margin > 0 && (params_.edge_remembered || std::any_of(out.begin(), out.end(), [](const Individual& o) { return o.born; }))) {
+    const bool remember_entry = params_.edge_remembered || params_.entry_remembered;
+    if (params_.piece_edge_margin > 0 && (remember_entry || std::any_of(out.begin(), out.end(), [](const Individual& o) { return o.born; }))) {
       const auto margin = static_cast<float>(params_.piece_edge_margin);
       for (auto& o : out)
-        if (!(params_.edge_remembered && o.entered)) {  // an object it continues came in from the edge
+        if (!(remember_entry && o.entered)) {  // an object it continues came in from the edge
           const auto at = f.voxels.centroids_of(detail::voxels_of(o.points, voxel_of_point));
           o.entered = std::any_of(at.begin(), at.end(), [&](const Eigen::Vector3f& p) { return f.workspace.near_boundary(p, margin); });
         }
     }
     if (params_.piece_distance > 0 && params_.growth_chroma > 0 && parents > 0) join_born_pieces(cloud, f, voxel_of_point, out);
     if (params_.foreign_voxels && params_.growth_chroma > 0) reassign_foreign(cloud, f, voxel_of_point, out);
+    for (auto& o : out)
+      if (o.colour_pending) o.colour = colour_signature_of(cloud, o.points), o.colour_pending = false;
     return out;
   }
 
@@ -231,6 +240,7 @@ class Rectifier {
     parent.taken = true;
     out.push_back(clear_individual(f, s, Rectified::none, std::move(parent.memory)));
     continue_object(out.back(), parent);
+    if (params_.colours_after_foreign) out.back().colour = parent.colour;  // refreshed once its foreign voxels are given away
   }
 
   // The chromaticities of `points` of `cloud` (none without colour).
@@ -506,6 +516,9 @@ class Rectifier {
     // Given, wave by wave, to a touching individual of their colours.
     const VoxelNeighbours index(f.voxels, [&](std::size_t v) { return owner[v] >= 0; });
     std::vector<char> moved(foreign.size(), 0);
+    const auto piece = static_cast<float>(params_.piece_distance);
+    std::vector<int> reached;  // the voxels given to the arm from afar
+    int reach = params_.foreign_to_arm && params_.piece_edge_margin > 0 && piece > 0 ? cells_within(piece, f.voxels.leaf) : 0;
     for (bool any = true; any;) {
       any = false;
       for (std::size_t e = 0; e < foreign.size(); ++e) {
@@ -520,7 +533,31 @@ class Rectifier {
         if (dest < 0) continue;
         owner[static_cast<std::size_t>(v)] = dest, moved[e] = 1, --left[q], any = true;
       }
+      // None left touching (once): with foreign_to_arm a foreign voxel within
+      // piece_distance of the arm — an individual that came in from the edge —
+      // of its colours is the arm's (a fingertip the front end cut off the
+      // hand and put in a box's segment); then the waves again from it.
+      if (!any && reach > 0) {
+        const int cells = std::exchange(reach, 0);
+        for (std::size_t e = 0; e < foreign.size(); ++e) {
+          const std::size_t q = foreign[e].first, k = foreign[e].second;
+          if (moved[e] || left[q] <= 1) continue;
+          const int v = voxels[q][k];
+          const Eigen::Vector3f at = f.voxels.centroids[static_cast<std::size_t>(v)];
+          int dest = -1;
+          index.for_each_neighbour(f.voxels.cells[static_cast<std::size_t>(v)], cells, [&](int u) {
+            const int to = owner[static_cast<std::size_t>(u)];
+            if (dest < 0 && to >= 0 && to != static_cast<int>(q) && out[static_cast<std::size_t>(to)].entered &&
+                (f.voxels.centroids[static_cast<std::size_t>(u)] - at).norm() <= piece && of_colours(out[static_cast<std::size_t>(to)].colour, chroma[q][k]))
+              dest = to;
+          });
+          if (dest < 0) continue;
+          owner[static_cast<std::size_t>(v)] = dest, moved[e] = 1, --left[q], any = true;
+          reached.push_back(v);
+        }
+      }
     }
+    std::sort(reached.begin(), reached.end());
     // The others, of a hidden object's colours: unlabelled.
     const auto of_hidden = [&](const Eigen::Vector3f& ch) {
       return std::any_of(objects.begin(), objects.end(), [&](const RememberedObject& m) { return !m.taken && of_colours(m.colour, ch); });
@@ -571,6 +608,15 @@ class Rectifier {
         return stay;
       }
     };
+    // Whether point i is of colours `c` (true where no colour tells).
+    const auto of_point_colours = [&](const ColourSignature& c, int i) {
+      if constexpr (!detail::has_rgb_v<std::decay_t<decltype(cloud[0])>>) {
+        return true;
+      } else {
+        const Eigen::Vector3f ch = chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)]));
+        return !ch.allFinite() || of_colours(c, ch);
+      }
+    };
     std::vector<std::vector<int>> points(n);
     std::vector<int> to_of;
     std::vector<char> by_point;
@@ -583,6 +629,8 @@ class Rectifier {
         const int v = voxel_of_point[static_cast<std::size_t>(i)];
         int& to = to_of[j];
         to = v >= 0 && first_owner[static_cast<std::size_t>(v)] == static_cast<int>(q) ? owner[static_cast<std::size_t>(v)] : static_cast<int>(q);
+        if (to >= 0 && to != static_cast<int>(q) && std::binary_search(reached.begin(), reached.end(), v) && !of_point_colours(out[static_cast<std::size_t>(to)].colour, i))
+          to = static_cast<int>(q);  // a point of another colour in a voxel given to the arm from afar stays
         if (to == static_cast<int>(q)) {
           to = by_colour(q, i, v);
           by_point[j] = to != static_cast<int>(q);
