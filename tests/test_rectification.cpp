@@ -432,6 +432,21 @@ TEST(Rectifier, PartsOfDistinctColoursOfAnObjectSeenApartAreDistinctObjects) {
   EXPECT_EQ(alike[0].rectified, finst::Rectified::merged);
 }
 
+// The first frame of `first` — part 0 an arm (skin), part 1 a red box, each
+// a segment — rectified in `workspace` and remembered with IDs 1 (the arm)
+// and 2 (the box), as the tracker gives them. Returns how many of the two
+// came in from the workspace's edge.
+int remember_arm_and_box(finst::Rectifier& rectifier, const Scene& first, const finst::Workspace& workspace, std::uint64_t seed) {
+  finst::FrontEndFrame f1 = frame_of(first, {{0}, {1}});
+  f1.workspace = workspace;
+  auto one = rectifier.rectify(coloured(first, {kSkin, kRed}, seed), f1);
+  EXPECT_EQ(one.size(), 2u);
+  for (auto& o : one) o.id = of_part(o, first, 0) > 0 ? 1 : 2;
+  const auto entered = static_cast<int>(std::count_if(one.begin(), one.end(), [](const auto& o) { return o.entered; }));
+  rectifier.remember(one);
+  return entered;
+}
+
 TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnlabelled) {
   // Frame 1: an arm (skin) and, apart from it, a small red box: two objects
   // (IDs 1 and 2, as the tracker gives them). Frame 2: the hand holds the
@@ -469,15 +484,12 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
     params.foreign_voxels = drop;
     params.edge_remembered = at_edge;
     finst::Rectifier rectifier(params);
-    finst::FrontEndFrame f1 = frame_of(first, {{0}, {1}});
-    if (at_edge) f1.workspace.centre = Eigen::Vector3f(0.1f, 0, 1), f1.workspace.radius = 0.27f;
-    auto one = rectifier.rectify(coloured(first, {kSkin, kRed}, 4), f1);
-    EXPECT_EQ(one.size(), 2u);
-    for (auto& o : one) o.id = of_part(o, first, 0) > 0 ? 1 : 2;
-    rectifier.remember(one);
+    finst::Workspace workspace;
+    if (at_edge) workspace.centre = Eigen::Vector3f(0.1f, 0, 1), workspace.radius = 0.27f;
+    remember_arm_and_box(rectifier, first, workspace, 4);
     const Scene now = red_in_view ? with_box(red_shift) : second;
     finst::FrontEndFrame f2 = frame_of(now, red_in_view ? std::vector<std::vector<int>>{{0, 1, 2}, {3}} : std::vector<std::vector<int>>{{0, 1, 2}});
-    f2.workspace = f1.workspace;
+    f2.workspace = workspace;
     auto out = rectifier.rectify(coloured(now, {kSkin, kRed, kGreen, kRed}, 5), f2);
     EXPECT_EQ(out.size(), red_in_view ? 2u : 1u);  // the slivers are too small to be objects of their own
     std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.points.size() > b.points.size(); });
@@ -562,16 +574,12 @@ TEST(Rectifier, AFingertipInABoxSegmentNearTheArmThatCameInIsTheArms) {
     params.foreign_to_arm = to_arm;
     params.colours_after_foreign = after;
     finst::Rectifier rectifier(params);
-    finst::FrontEndFrame f1 = frame_of(first, {{0}, {1}});
-    f1.workspace.centre = Eigen::Vector3f(0.1f, 0, 1);
-    f1.workspace.radius = at_edge ? 0.27f : 1.0f;
-    auto one = rectifier.rectify(coloured(first, {kSkin, kRed}, 6), f1);
-    EXPECT_EQ(one.size(), 2u);
-    EXPECT_EQ(std::count_if(one.begin(), one.end(), [](const auto& o) { return o.entered; }), at_edge ? 1 : 0);
-    for (auto& o : one) o.id = of_part(o, first, 0) > 0 ? 1 : 2;
-    rectifier.remember(one);
+    finst::Workspace workspace;
+    workspace.centre = Eigen::Vector3f(0.1f, 0, 1);
+    workspace.radius = at_edge ? 0.27f : 1.0f;
+    EXPECT_EQ(remember_arm_and_box(rectifier, first, workspace, 6), at_edge ? 1 : 0);
     finst::FrontEndFrame f2 = frame_of(second, {{0}, {1, 2}});
-    f2.workspace = f1.workspace;
+    f2.workspace = workspace;
     finst::GraphDecision d;
     auto out = rectifier.rectify(coloured(second, {kSkin, kRed, kSkin}, 7), f2, &d);
     EXPECT_EQ(d.clear, 2);
