@@ -395,20 +395,25 @@ pcl::PointCloud<pcl::PointXYZRGBL> pole_frame(int k, finst::sim::Renderer& rende
 TEST(Pipeline, APartOfABoxUncoveredBeyondAGapJoinsIt) {
   finst::sim::Renderer renderer;
   for (const int k : {10, 19}) EXPECT_EQ(finst::sim::analyse_frame(pole_frame(k, renderer)).pieces[1], 2) << "frame " << k;
-  finst::IndividuatorConfig any, off, table, joined;
+  finst::IndividuatorConfig any, off, table, joined, beside;
   any.rectification.piece_edge_margin = 0;  // pieces join any object, not only one reaching the workspace's edge
   off.rectification.piece_distance = 0;     // the paper: the uncovered piece is a new object
+  table.rectification.piece_beside = false;  // only the arm takes pieces
   any.front_end.occlusion.enabled = off.front_end.occlusion.enabled = table.front_end.occlusion.enabled = false;  // two segments
+  beside.front_end.occlusion.enabled = false;
   // The defaults: the front end joins the two pieces across the pole.
-  const auto runs = ids_per_frame({any, off, table, joined}, pole_frame, 20);
+  const auto runs = ids_per_frame({any, off, table, joined, beside}, pole_frame, 20);
   const auto before = ids_of(runs[0], 1, 0, 10);
   EXPECT_EQ(before.size(), 1u);
   EXPECT_EQ(ids_of(runs[0], 1, 10, 20), before);  // both pieces, one ID
   EXPECT_GT(ids_of(runs[1], 1, 10, 20).size(), 1u);
-  // The box lies on the table, far from the workspace's edge: it takes no piece.
+  // The box lies on the table, far from the workspace's edge: only the arm taking pieces, it takes none.
   EXPECT_GT(ids_of(runs[2], 1, 10, 20).size(), 1u);
   EXPECT_EQ(ids_of(runs[3], 1, 0, 10), before);
   EXPECT_EQ(ids_of(runs[3], 1, 10, 20), before);
+  // With piece_beside (the default) the piece, near no arm, joins the box it lies beside.
+  EXPECT_EQ(ids_of(runs[4], 1, 0, 10), before);
+  EXPECT_EQ(ids_of(runs[4], 1, 10, 20), before);
 }
 
 // An arm (label 2, a skin-coloured capsule reaching in from beyond the
@@ -453,6 +458,8 @@ TEST(Pipeline, FingertipsJoinTheArmThatCameInFromTheEdgeAndDrewBackInside) {
   remembered.rectification.edge_remembered = true;
   remembered.rectification.entry_remembered = false;
   forgotten.rectification.entry_remembered = false;
+  // (piece_beside would join the fingertips to the arm beside them as to any object: off, only the arm takes pieces)
+  defaults.rectification.piece_beside = remembered.rectification.piece_beside = forgotten.rectification.piece_beside = false;
   const auto runs = ids_per_frame({defaults, remembered, forgotten}, [](int k, finst::sim::Renderer& r) { return fingers_frame(k, r, true); }, 22);
   for (const int run : {0, 1}) {
     const auto arm = ids_of(runs[static_cast<std::size_t>(run)], 2, 0, 22);

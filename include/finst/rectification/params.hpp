@@ -96,6 +96,12 @@ struct RectificationParams {
   /// does not 0.001-0.002 (docs/results.md, "A lead, not taken: pieces join
   /// an arm that came in from the edge, remembered"): off.
   bool edge_remembered = false;
+  /// With piece_edge_margin: a piece that lies within piece_distance of no
+  /// object that came in from the edge joins an object of its colours it
+  /// lies within piece_distance of directly, on the table too: the part of a
+  /// box that the hand uncovered beside it (docs/results.md, "A piece beside
+  /// an object, away from the arm"). false: only the arm takes pieces.
+  bool piece_beside = true;
   /// With piece_edge_margin: whether an object reaches the workspace's edge
   /// is found in every frame, and one that did once stays one that did (the
   /// arm, once only its hand is in view): pieces join it, and with

@@ -660,8 +660,11 @@ class Rectifier {
   // (a finger the convex front end cut from the hand, beyond the box the
   // hand holds): it joins it — of several, the one fewest touches away,
   // then the one it has most voxels near. With piece_edge_margin only an
-  // individual reaching the workspace's boundary (the arm) takes pieces.
-  // A joined piece is left with no points, then dropped.
+  // individual reaching the workspace's boundary (the arm) takes pieces —
+  // and, with piece_beside, one the piece lies within piece_distance of
+  // directly, where no such individual is that near the piece (the part of
+  // a box the hand uncovered beside it). A joined piece is left with no
+  // points, then dropped.
   template <typename Cloud>
   void join_born_pieces(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, std::vector<Individual>& out) const {
     if (std::none_of(out.begin(), out.end(), [](const Individual& o) { return o.born; })) return;
@@ -685,8 +688,11 @@ class Rectifier {
         for (std::size_t q = 0; q < n; ++q)
           if (hops[q] < 0 && !out[q].points.empty() && contacts[wave[w] * n + q] > 0) hops[q] = hops[wave[w]] + 1, wave.push_back(q);
       std::size_t best = n;
+      bool near_arm = false;  // within piece_distance of an individual that came in from the edge
+      for (std::size_t r = 0; r < n; ++r) near_arm = near_arm || (r != b && out[r].entered && contacts[b * n + r] > 0);
       for (std::size_t q = 0; q < n; ++q) {
-        if (hops[q] <= 0 || out[q].born || out[q].colour.empty() || (params_.piece_edge_margin > 0 && !out[q].entered) || !mostly_of(chromas, out[q].colour)) continue;
+        const bool may = !(params_.piece_edge_margin > 0) || out[q].entered || (params_.piece_beside && !near_arm && hops[q] == 1);
+        if (hops[q] <= 0 || out[q].born || out[q].colour.empty() || !may || !mostly_of(chromas, out[q].colour)) continue;
         if (now[q].empty()) now[q] = colour_signature_of(cloud, out[q].points);
         if (!mostly_of(chromas, now[q])) continue;
         if (best == n || hops[q] < hops[best] || (hops[q] == hops[best] && contacts[b * n + q] > contacts[b * n + best])) best = q;
