@@ -82,10 +82,11 @@ struct RectificationParams {
   double piece_distance = 0.04;
   /// [m] With piece_distance: only an object with a voxel within this of
   /// the workspace's boundary takes a piece in — the arm, reaching in from
-  /// outside, whose fingers the front end cuts off. A piece beside an object
-  /// on the table stays new: in the scenes measured it was more often a box
-  /// in the hand of that object's colours than a part of it (docs/results.md,
-  /// "Pieces join the arm, and foreign points"). 0: any object.
+  /// outside, whose fingers the front end cuts off. A piece near the arm
+  /// beside an object on the table stays new: in the scenes measured it was
+  /// more often a box in the hand of that object's colours than a part of it
+  /// (docs/results.md, "Pieces join the arm, and foreign points"); one near
+  /// no arm joins the object beside it with piece_beside. 0: any object.
   double piece_edge_margin = 0.03;
   /// With piece_edge_margin: an object that reached the workspace's edge
   /// once stays one that did (the arm, when the rest of it is out of view:
