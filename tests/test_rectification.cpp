@@ -601,6 +601,48 @@ TEST(Rectifier, AFingertipInABoxSegmentNearTheArmThatCameInIsTheArms) {
   }
 }
 
+TEST(Rectifier, APieceNearNoArmJoinsTheObjectOfItsColoursBesideItAndOneNearTheArmStaysNew) {
+  // Frame 1: an arm (skin) and, 8 cm beyond its right end, a red box: two
+  // objects. Frame 2: a red piece nobody saw before lies between them, 2.5 cm
+  // from each (a segment of its own, born). Where the arm came in from the
+  // workspace's edge the piece is near the arm — a box in the hand — and
+  // stays new; where the arm did not, piece_beside joins it to the red box
+  // beside it, and without piece_beside it stays new.
+  const V3 arm(0, 0, 1), arm_size(0.30, 0.06, 0.06), red_at(0.25, 0, 1.0), red_size(0.04, 0.04, 0.04);
+  const Scene first = parts({box(arm, arm_size, 51), box(red_at, red_size, 52)});
+  const Scene second = parts({box(arm, arm_size, 53), box(red_at, red_size, 54), box(V3(0.19, 0, 1.0), V3(0.03, 0.03, 0.03), 55)});
+  const auto run = [&](bool at_edge, bool beside) {
+    finst::RectificationParams params;
+    params.join_fragments = false;
+    params.piece_beside = beside;
+    finst::Rectifier rectifier(params);
+    finst::Workspace workspace;
+    workspace.centre = Eigen::Vector3f(0.1f, 0, 1);
+    workspace.radius = at_edge ? 0.27f : 1.0f;
+    EXPECT_EQ(remember_arm_and_box(rectifier, first, workspace, 8), at_edge ? 1 : 0);
+    finst::FrontEndFrame f2 = frame_of(second, {{0}, {1}, {2}});
+    f2.workspace = workspace;
+    finst::GraphDecision d;
+    auto out = rectifier.rectify(coloured(second, {kSkin, kRed, kRed}, 9), f2, &d);
+    EXPECT_EQ(d.clear, 2);  // the premise: the piece is no part of either by location
+    EXPECT_EQ(d.new_objects, 1);
+    return out;
+  };
+  const auto joined = run(false, true);
+  ASSERT_EQ(joined.size(), 2u);
+  const auto& box_object = joined[0].id == 2 ? joined[0] : joined[1];
+  EXPECT_EQ(box_object.id, 2u);
+  EXPECT_EQ(of_part(box_object, second, 2), part_size(second, 2));
+  EXPECT_EQ(box_object.rectified, finst::Rectified::merged);
+  for (const auto& [at_edge, beside] : {std::pair{true, true}, {false, false}}) {
+    const auto out = run(at_edge, beside);
+    ASSERT_EQ(out.size(), 3u) << at_edge << beside;
+    const auto piece = std::find_if(out.begin(), out.end(), [](const auto& o) { return o.born; });
+    ASSERT_NE(piece, out.end());
+    EXPECT_EQ(of_part(*piece, second, 2), part_size(second, 2));
+  }
+}
+
 TEST(SplitByFeature, LeftoverVoxelsJoinTheNearestPartWithinTheTolerance) {
   // Voxels in a row along x, 1 cm apart where they touch: part 0 at x = 0,
   // part 1 at 7 cm; unlabelled at 1, 2, 3 cm (a chain to part 0), 6 cm (beside
