@@ -447,6 +447,15 @@ int remember_arm_and_box(finst::Rectifier& rectifier, const Scene& first, const 
   return entered;
 }
 
+// The workspace of those scenes: with `at_edge` the arm's left end lies at
+// its boundary (the arm came in from outside); else everything lies well inside.
+finst::Workspace arm_workspace(bool at_edge) {
+  finst::Workspace w;
+  w.centre = Eigen::Vector3f(0.1f, 0, 1);
+  w.radius = at_edge ? 0.27f : 1.0f;
+  return w;
+}
+
 TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnlabelled) {
   // Frame 1: an arm (skin) and, apart from it, a small red box: two objects
   // (IDs 1 and 2, as the tracker gives them). Frame 2: the hand holds the
@@ -484,8 +493,7 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
     params.foreign_voxels = drop;
     params.edge_remembered = at_edge;
     finst::Rectifier rectifier(params);
-    finst::Workspace workspace;
-    if (at_edge) workspace.centre = Eigen::Vector3f(0.1f, 0, 1), workspace.radius = 0.27f;
+    const finst::Workspace workspace = arm_workspace(at_edge);
     remember_arm_and_box(rectifier, first, workspace, 4);
     const Scene now = red_in_view ? with_box(red_shift) : second;
     finst::FrontEndFrame f2 = frame_of(now, red_in_view ? std::vector<std::vector<int>>{{0, 1, 2}, {3}} : std::vector<std::vector<int>>{{0, 1, 2}});
@@ -574,9 +582,7 @@ TEST(Rectifier, AFingertipInABoxSegmentNearTheArmThatCameInIsTheArms) {
     params.foreign_to_arm = to_arm;
     params.colours_after_foreign = after;
     finst::Rectifier rectifier(params);
-    finst::Workspace workspace;
-    workspace.centre = Eigen::Vector3f(0.1f, 0, 1);
-    workspace.radius = at_edge ? 0.27f : 1.0f;
+    const finst::Workspace workspace = arm_workspace(at_edge);
     EXPECT_EQ(remember_arm_and_box(rectifier, first, workspace, 6), at_edge ? 1 : 0);
     finst::FrontEndFrame f2 = frame_of(second, {{0}, {1, 2}});
     f2.workspace = workspace;
@@ -616,9 +622,7 @@ TEST(Rectifier, APieceNearNoArmJoinsTheObjectOfItsColoursBesideItAndOneNearTheAr
     params.join_fragments = false;
     params.piece_beside = beside;
     finst::Rectifier rectifier(params);
-    finst::Workspace workspace;
-    workspace.centre = Eigen::Vector3f(0.1f, 0, 1);
-    workspace.radius = at_edge ? 0.27f : 1.0f;
+    const finst::Workspace workspace = arm_workspace(at_edge);
     EXPECT_EQ(remember_arm_and_box(rectifier, first, workspace, 8), at_edge ? 1 : 0);
     finst::FrontEndFrame f2 = frame_of(second, {{0}, {1}, {2}});
     f2.workspace = workspace;
