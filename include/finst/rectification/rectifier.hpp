@@ -518,44 +518,38 @@ class Rectifier {
     std::vector<char> moved(foreign.size(), 0);
     const auto piece = static_cast<float>(params_.piece_distance);
     std::vector<int> reached;  // the voxels given to the arm from afar
-    int reach = params_.foreign_to_arm && params_.piece_edge_margin > 0 && piece > 0 ? cells_within(piece, f.voxels.leaf) : 0;
-    for (bool any = true; any;) {
-      any = false;
+    // One pass over the foreign voxels not yet moved: each goes to the first
+    // other individual of its colours owning a voxel u within `cells` of it
+    // for which `takes(r, u, v)`. Whether any moved.
+    const auto pass = [&](int cells, bool afar, auto&& takes) {
+      bool any = false;
       for (std::size_t e = 0; e < foreign.size(); ++e) {
         const std::size_t q = foreign[e].first, k = foreign[e].second;
         if (moved[e] || left[q] <= 1) continue;
         const int v = voxels[q][k];
         int dest = -1;
-        index.for_each_neighbour(f.voxels.cells[static_cast<std::size_t>(v)], 1, [&](int u) {
+        index.for_each_neighbour(f.voxels.cells[static_cast<std::size_t>(v)], cells, [&](int u) {
           const int r = owner[static_cast<std::size_t>(u)];
-          if (dest < 0 && r >= 0 && r != static_cast<int>(q) && of_colours(out[static_cast<std::size_t>(r)].colour, chroma[q][k])) dest = r;
+          if (dest < 0 && r >= 0 && r != static_cast<int>(q) && of_colours(out[static_cast<std::size_t>(r)].colour, chroma[q][k]) && takes(r, u, v)) dest = r;
         });
         if (dest < 0) continue;
         owner[static_cast<std::size_t>(v)] = dest, moved[e] = 1, --left[q], any = true;
+        if (afar) reached.push_back(v);
       }
-      // None left touching (once): with foreign_to_arm a foreign voxel within
-      // piece_distance of the arm — an individual that came in from the edge —
-      // of its colours is the arm's (a fingertip the front end cut off the
-      // hand and put in a box's segment); then the waves again from it.
-      if (!any && reach > 0) {
-        const int cells = std::exchange(reach, 0);
-        for (std::size_t e = 0; e < foreign.size(); ++e) {
-          const std::size_t q = foreign[e].first, k = foreign[e].second;
-          if (moved[e] || left[q] <= 1) continue;
-          const int v = voxels[q][k];
-          const Eigen::Vector3f at = f.voxels.centroids[static_cast<std::size_t>(v)];
-          int dest = -1;
-          index.for_each_neighbour(f.voxels.cells[static_cast<std::size_t>(v)], cells, [&](int u) {
-            const int to = owner[static_cast<std::size_t>(u)];
-            if (dest < 0 && to >= 0 && to != static_cast<int>(q) && out[static_cast<std::size_t>(to)].entered &&
-                (f.voxels.centroids[static_cast<std::size_t>(u)] - at).norm() <= piece && of_colours(out[static_cast<std::size_t>(to)].colour, chroma[q][k]))
-              dest = to;
-          });
-          if (dest < 0) continue;
-          owner[static_cast<std::size_t>(v)] = dest, moved[e] = 1, --left[q], any = true;
-          reached.push_back(v);
-        }
-      }
+      return any;
+    };
+    // With foreign_to_arm, once none is left touching: a foreign voxel within
+    // piece_distance of the arm — an individual that came in from the edge —
+    // is the arm's (a fingertip the front end cut off the hand and put in a
+    // box's segment); then the waves again from it.
+    const auto near_arm = [&](int r, int u, int v) {
+      return out[static_cast<std::size_t>(r)].entered &&
+             (f.voxels.centroids[static_cast<std::size_t>(u)] - f.voxels.centroids[static_cast<std::size_t>(v)]).norm() <= piece;
+    };
+    int reach = params_.foreign_to_arm && params_.piece_edge_margin > 0 && piece > 0 ? cells_within(piece, f.voxels.leaf) : 0;
+    for (bool any = true; any;) {
+      any = pass(1, false, [](int, int, int) { return true; });
+      if (!any && reach > 0) any = pass(std::exchange(reach, 0), true, near_arm);
     }
     std::sort(reached.begin(), reached.end());
     // The others, of a hidden object's colours: unlabelled.
