@@ -413,6 +413,19 @@ TEST(CutStacks, AFlushPileOfOneColourIsCutAtItsLedge) {
   EXPECT_EQ(cut(pile, demanding).regions.size(), 1u);
 }
 
+TEST(CutStacks, APileFlushOnTheLeftAndBehindIsCutAtItsLedge) {
+  // The upper box flush with the lower one on the left and at the back:
+  // 2 cm of the lower top shows in front and on the right only, an L whose
+  // hull holds the upper box's front right half, not its left or back.
+  const Scene pile = boxes({{V3(-0.05f, 0, 0), V3(0.05f, 0.10f, 0.05f)}, {V3(-0.05f, 0.02f, 0.05f), V3(0.03f, 0.10f, 0.10f)}});
+  ASSERT_EQ(segment(pile).regions.size(), 1u);
+  expect_objects(cut(pile), 2);
+  // Asking that half of the upper box lie within that hull leaves it whole.
+  finst::StackCut half;
+  half.min_cover = 0.5f;
+  EXPECT_EQ(cut(pile, half).regions.size(), 1u);
+}
+
 TEST(CutStacks, NotCutInTheAirOrWhereTheLedgeIsToOneSide) {
   // The same pile 10 cm above the table (a hand holding it, say): its lower
   // part stands on nothing.

@@ -38,9 +38,9 @@ struct StackCut {
   std::size_t min_creases = 4;
   /// share of the upper part's voxels, at least, whose footprint on the
   /// table lies within the convex hull of the ledge's (the lower one's top
-  /// shows around the upper one; a step of one object, or a taller object
+  /// shows around the upper one, on two sides at least; a step of one object, or a taller object
   /// beside a lower one, has its ledge to one side)
-  float min_cover = 0.5f;
+  float min_cover = 0.2f;
   /// [m] the lower part of a region's first cut reaches down to within this
   /// of the table: the stack stands on it (a hand in the air is no stack)
   float max_base = 0.03f;
