@@ -213,7 +213,7 @@ PYBIND11_MODULE(finst, m) {
            "xyz: N×3 or H×W×3 float array (NaN: no depth); rgb: uint8 array of the same shape, or None.\n"
            "Returns (labels, objects): a uint32 array of xyz's shape without its last axis (0 = background,\n"
            "else the object's ID) and per object a dict: id, centroid, covariance, points (flat indices),\n"
-           "state ('new', 'tracked', 'reappeared'), rectified.")
+           "state ('new', 'tracked', 'reappeared', 'glimpsed'), rectified.")
       .def("state", &PyIndividuator::state, "What the instance holds between frames.")
       .def("reset", &PyIndividuator::reset, "Starts a new sequence: IDs start again at 1.")
       .def_property_readonly("method", &PyIndividuator::method);

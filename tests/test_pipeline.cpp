@@ -374,6 +374,57 @@ pcl::PointCloud<pcl::PointXYZRGBL> cupped_frame(int k, finst::sim::Renderer& ren
   return render(scene, 7000 + static_cast<std::uint64_t>(k), renderer);
 }
 
+// The box of hidden_frame behind a board that leaves its right end in view
+// in frames 10–39: a strip too small to be a segment, a fragment.
+pcl::PointCloud<pcl::PointXYZRGBL> glimpsed_frame(int k, finst::sim::Renderer& renderer) {
+  finst::sim::Scene scene;
+  scene.primitives.push_back(Primitive::box(V3(0.0, 0.05, 0.03), Eigen::Matrix3d::Identity(), V3(0.10, 0.08, 0.06), 1, {200, 40, 40}));
+  if (k >= 10 && k < 40)
+    scene.primitives.push_back(Primitive::box(V3(-0.048, -0.03, 0.175), Eigen::Matrix3d::Identity(), V3(0.17, 0.015, 0.35), 2, {40, 200, 40}));
+  return render(scene, 6100 + static_cast<std::uint64_t>(k), renderer);
+}
+
+TEST(Pipeline, AGlimpseOfAHiddenBoxCarriesItsId) {
+  finst::IndividuatorConfig off;
+  off.rectification.glimpse_mahalanobis = 0;
+  finst::Individuator<pcl::PointXYZRGBL> on_run{finst::IndividuatorConfig{}}, off_run{off};
+  finst::sim::Renderer renderer;
+  std::uint32_t box = 0;
+  int glimpsed = 0;
+  for (int k = 0; k < 45; ++k) {
+    const auto cloud = glimpsed_frame(k, renderer);
+    const finst::FrameResult on = on_run.process(cloud), without = off_run.process(cloud);
+    std::map<std::uint32_t, std::size_t> ids, ids_off;  // of the box's points
+    std::size_t shown = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if (cloud[i].label == 1) ++shown, ++ids[on.labels[i]], ++ids_off[without.labels[i]];
+    if (k < 10) {  // in view: one ID holds it
+      ids.erase(0);
+      ASSERT_FALSE(ids.empty()) << "frame " << k;
+      const auto most = std::max_element(ids.begin(), ids.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+      box = box ? box : most->first;
+      EXPECT_GE(ids[box], shown * 9 / 10) << "frame " << k;
+      continue;
+    }
+    if (k >= 40) {  // uncovered: the box itself again
+      EXPECT_GE(ids[box], shown * 9 / 10) << "frame " << k;
+      continue;
+    }
+    ASSERT_GE(shown, 10u) << "frame " << k;
+    ASSERT_LT(shown, 600u) << "frame " << k;  // a strip of the box
+    // Without glimpses the strip is no object: unlabelled.
+    EXPECT_EQ(ids_off[0], shown) << "frame " << k;
+    // With them it carries the box's ID, a glimpsed object of the frame.
+    EXPECT_GE(ids[box], shown * 8 / 10) << "frame " << k;
+    const auto it = std::find_if(on.objects.begin(), on.objects.end(), [&](const finst::TrackedObject& o) { return o.id == box; });
+    ASSERT_NE(it, on.objects.end()) << "frame " << k;
+    EXPECT_EQ(it->state, finst::ObjectState::glimpsed);
+    EXPECT_EQ(std::count(on.occluded.begin(), on.occluded.end(), box), 0);
+    glimpsed += it->state == finst::ObjectState::glimpsed;
+  }
+  EXPECT_EQ(glimpsed, 30);
+}
+
 TEST(Pipeline, ABoxTakenIntoTheHandsSegmentUnseenComesOutWithItsId) {
   const auto run = expect_back_with_its_id(cupped_frame, {20, 30, 39}, 50, 60);
   EXPECT_EQ(ids_of(run, 2, 0, 60).size(), 1u);  // and the hand is one track throughout

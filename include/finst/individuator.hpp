@@ -27,13 +27,19 @@
 namespace finst {
 
 /// What happened to an object this frame.
-enum class ObjectState { new_object, tracked, reappeared };
+enum class ObjectState {
+  new_object,  ///< a new track
+  tracked,     ///< its track continues from the last frame
+  reappeared,  ///< its track continues from an earlier frame (or from memory)
+  glimpsed,    ///< mostly hidden: what shows of it is too little to track (a Glimpse); labelled with its ID, not tracked this frame
+};
 
 inline const char* to_string(ObjectState s) {
   switch (s) {
     case ObjectState::new_object: return "new";
     case ObjectState::tracked: return "tracked";
     case ObjectState::reappeared: return "reappeared";
+    case ObjectState::glimpsed: return "glimpsed";
   }
   return "?";
 }
@@ -151,7 +157,7 @@ class Individuator {
   std::vector<Individual> individuate(const Cloud& cloud, FrontEndFrame& f, GraphDecision& decision) {
     switch (config_.method) {
       case Method::location_only: return as_individuals(f);
-      case Method::proposed: return rectifier_.rectify(cloud, f, &decision);
+      case Method::proposed: return rectifier_.rectify(cloud, f, &decision, &glimpses_);
       case Method::feature_only: return feature_only_.individuate(cloud, f);
     }
     return {};
@@ -214,8 +220,11 @@ class Individuator {
     alias_ = std::move(live);
   }
 
-  // Every input point the ID of its object; the objects largest first.
-  static void label(std::size_t points, std::vector<Individual>& individuals, const typename Imft<double>::Assignment& assignment, FrameResult& r) {
+  // Every input point the ID of its object, and those of a glimpse of an
+  // object whose ID no object of the frame holds the glimpsed one's; the
+  // objects largest first.
+  static void label(std::size_t points, std::vector<Individual>& individuals, const typename Imft<double>::Assignment& assignment,
+                    std::vector<Glimpse>& glimpses, FrameResult& r) {
     r.labels.assign(points, 0);
     for (std::size_t k = 0; k < individuals.size(); ++k) {
       const std::uint32_t id = assignment.ids[k];
@@ -228,6 +237,16 @@ class Individuator {
                                         individuals[k].rectified});
     }
     r.occluded = assignment.unseen;
+    for (auto& g : glimpses) {
+      const auto held = [&](std::uint32_t id) {
+        return std::any_of(r.objects.begin(), r.objects.end(), [id](const TrackedObject& o) { return o.id == id; });
+      };
+      if (g.id == 0 || held(g.id)) continue;
+      for (const int i : g.points) r.labels[static_cast<std::size_t>(i)] = g.id;
+      r.occluded.erase(std::remove(r.occluded.begin(), r.occluded.end(), g.id), r.occluded.end());
+      r.objects.push_back(TrackedObject{g.id, std::move(g.gaussian), std::move(g.points), ObjectState::glimpsed, Rectified::none});
+    }
+    glimpses.clear();
     std::sort(r.objects.begin(), r.objects.end(), [](const TrackedObject& a, const TrackedObject& b) {
       return a.points.size() != b.points.size() ? a.points.size() > b.points.size() : a.id < b.id;
     });
@@ -240,6 +259,7 @@ class Individuator {
   FeatureOnly feature_only_;
   Imft<double> tracker_;
   std::unordered_map<std::uint32_t, std::uint32_t> alias_;  // tracker's track ID → reported ID (recalled objects)
+  std::vector<Glimpse> glimpses_;  // the frame's, from rectification to the labels (kept for its buffer only)
 };
 
 // Defined outside the class, so not inline: an `extern template` of it (as in
@@ -263,7 +283,7 @@ FrameResult Individuator<PointT>::process(const Cloud& cloud) {
     identify(individuals, assignment);
     if (config_.method == Method::proposed) rectifier_.remember(individuals);
     if (config_.method == Method::feature_only) feature_only_.remember(individuals);
-    label(cloud.size(), individuals, assignment, r);
+    label(cloud.size(), individuals, assignment, glimpses_, r);
     const auto t3 = detail::Clock::now();
     r.timings = {detail::ms_between(t0, t1), detail::ms_between(t1, t2), detail::ms_between(t2, t3), detail::ms_between(t0, t3), f.timings};
     return r;

@@ -73,7 +73,8 @@ void for_each_field(S& s, Visit&& v) {
         v("piece_edge_margin", s.piece_edge_margin), v("edge_remembered", s.edge_remembered), v("piece_beside", s.piece_beside),
         v("entry_remembered", s.entry_remembered), v("foreign_to_arm", s.foreign_to_arm),
         v("colours_after_foreign", s.colours_after_foreign),
-        v("contain_mahalanobis", s.contain_mahalanobis);
+        v("contain_mahalanobis", s.contain_mahalanobis), v("glimpse_mahalanobis", s.glimpse_mahalanobis),
+        v("min_glimpse_points", s.min_glimpse_points);
     v("join_fragments", s.join_fragments), v("min_new_voxels", s.min_new_voxels), v("foreign_voxels", s.foreign_voxels),
         v("inside_mahalanobis", s.inside_mahalanobis);
     v("edge_margin", s.edge_margin), v("growth_chroma", s.growth_chroma);

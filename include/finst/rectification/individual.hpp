@@ -62,6 +62,18 @@ struct Individual {
   bool colour_pending = false;  ///< its colours are refreshed once foreign voxels are given away (colours_after_foreign)
 };
 
+/// What shows of a remembered object that no individual of this frame
+/// continues, where it is too little to be a segment or was left out of one
+/// (a box's edge between the fingers that hold it, a sliver beside the box
+/// in front of it): points of its colours within its Gaussian's reach
+/// (RectificationParams::glimpse_mahalanobis). They carry its ID; it is not
+/// an object of the frame, and the memory of it stays as it was.
+struct Glimpse {
+  std::uint32_t id = 0;        ///< the remembered object's track ID
+  std::vector<int> points;     ///< input indices, ascending
+  Gaussian<double, 3> gaussian;  ///< of their voxels
+};
+
 /// A segment as a clear individual: its voxels are the memory it leaves.
 inline Individual clear_individual(const FrontEndFrame& f, Segment& s, Rectified how, FeatureMemory memory) {
   memory.observe_clear(f.voxels.centroids_of(s.voxels));

@@ -129,6 +129,18 @@ struct RectificationParams {
   /// went into another object's segment beyond the graph's gate: a box at
   /// the hand's fingers). 0: off.
   double contain_mahalanobis = 3.0;
+  /// Points of object voxels that no individual holds (fragments that
+  /// joined no segment, foreign points left unlabelled), of the colours of a
+  /// remembered object that no individual of the frame continues and within
+  /// this Mahalanobis distance of its last or its fullest view, are a
+  /// glimpse of it (Glimpse): the Individuator labels them with its ID
+  /// where no object of the frame holds that ID. No glimpse where an object
+  /// of the frame is of its colours (the rest of it, seen under another ID).
+  /// Neither the graph nor the tracker sees them. Clouds with colour and
+  /// growth_chroma only. 0: off.
+  double glimpse_mahalanobis = 3.0;
+  /// A glimpse has at least this many points (fewer stay unlabelled).
+  int min_glimpse_points = 10;
   /// Clusters of object voxels too small to be segments (below
   /// clustering.min_size, dropped as clutter by location-only) enter the
   /// ambiguity graph as fragments: one that is a part of a previous object
@@ -204,6 +216,9 @@ struct RectificationParams {
       throw std::invalid_argument("finst::RectificationParams: max_split_growth must be >= 1");
     if (!(inside_mahalanobis >= 0) || !std::isfinite(inside_mahalanobis))
       throw std::invalid_argument("finst::RectificationParams: inside_mahalanobis must be finite and >= 0");
+    if (!(glimpse_mahalanobis >= 0) || !std::isfinite(glimpse_mahalanobis))
+      throw std::invalid_argument("finst::RectificationParams: glimpse_mahalanobis must be finite and >= 0");
+    if (min_glimpse_points < 1) throw std::invalid_argument("finst::RectificationParams: min_glimpse_points must be >= 1");
     if (!(contain_mahalanobis >= 0) || !std::isfinite(contain_mahalanobis))
       throw std::invalid_argument("finst::RectificationParams: contain_mahalanobis must be finite and >= 0");
     if (!(edge_margin >= 0) || !std::isfinite(edge_margin))

@@ -109,9 +109,11 @@ class Rectifier {
 
   /// The individuals of frame `f` of `cloud` (whose segments it may grow by
   /// fragments and move from). `decision`, when given, receives what the
-  /// graph decided.
+  /// graph decided; `glimpses`, when given, what shows of remembered objects
+  /// that no individual continues (glimpse_mahalanobis).
   template <typename Cloud>
-  std::vector<Individual> rectify(const Cloud& cloud, FrontEndFrame& f, GraphDecision* decision = nullptr) {
+  std::vector<Individual> rectify(const Cloud& cloud, FrontEndFrame& f, GraphDecision* decision = nullptr,
+                                  std::vector<Glimpse>* glimpses = nullptr) {
     auto& previous = memory_.objects();
     const std::size_t segments = f.segments.size();
     // The graph's parents: the objects of the last keep_unobserved + 1 frames
@@ -166,6 +168,7 @@ class Rectifier {
     if (params_.foreign_voxels && params_.growth_chroma > 0) reassign_foreign(cloud, f, voxel_of_point, out);
     for (auto& o : out)
       if (o.colour_pending) o.colour = colour_signature_of(cloud, o.points), o.colour_pending = false;
+    if (glimpses) *glimpses = glimpses_of(cloud, f, voxel_of_point, out);
     return out;
   }
 
@@ -437,6 +440,61 @@ class Rectifier {
     const double clear = widest(detail::voxel_gaussian(memory.clear_points, leaf).covariance());
     const double s = params_.max_fragment_spread;
     return widest(whole.covariance()) > s * s * clear;
+  }
+
+  // The glimpses of the remembered objects no individual of this frame
+  // continues: each point of an object voxel that no individual in `out`
+  // holds, of a colour of such an object and within glimpse_mahalanobis of
+  // its last or its fullest view (its voxel's centroid), is the nearest
+  // one's; an object with at least min_glimpse_points of them is glimpsed.
+  template <typename Cloud>
+  std::vector<Glimpse> glimpses_of(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point,
+                                   const std::vector<Individual>& out) const {
+    std::vector<Glimpse> found;
+    if constexpr (detail::has_rgb_v<std::decay_t<decltype(cloud[0])>>) {
+      if (!(params_.glimpse_mahalanobis > 0) || !(params_.growth_chroma > 0)) return found;
+      const auto& objects = memory_.objects();
+      std::vector<std::size_t> hidden;
+      for (std::size_t r = 0; r < objects.size(); ++r)
+        if (!objects[r].taken && objects[r].id != 0 && !objects[r].colour.empty()) hidden.push_back(r);
+      if (hidden.empty()) return found;
+      std::vector<char> held(cloud.size(), 0), object_voxel(f.voxels.size(), 0);
+      for (const auto& o : out)
+        for (const int i : o.points) held[static_cast<std::size_t>(i)] = 1;
+      for (const int v : f.object_voxels) object_voxel[static_cast<std::size_t>(v)] = 1;
+      const double r2 = params_.glimpse_mahalanobis * params_.glimpse_mahalanobis;
+      std::vector<std::vector<int>> points(hidden.size());
+      for (const int i : f.voxels.points) {
+        const int v = voxel_of_point[static_cast<std::size_t>(i)];
+        if (held[static_cast<std::size_t>(i)] || v < 0 || !object_voxel[static_cast<std::size_t>(v)]) continue;
+        const Eigen::Vector3f ch = chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)]));
+        if (!ch.allFinite()) continue;
+        const Eigen::Vector3d x = f.voxels.centroids[static_cast<std::size_t>(v)].cast<double>();
+        int best = -1;
+        double best_d2 = r2;
+        for (std::size_t h = 0; h < hidden.size(); ++h) {
+          const RememberedObject& m = objects[hidden[h]];
+          if (!m.colour.near(ch, params_.growth_chroma)) continue;
+          const double d2 = std::min(double(m.gaussian.mahalanobis_squared(x)), double(m.full.gaussian.mahalanobis_squared(x)));
+          if (d2 <= best_d2) best = static_cast<int>(h), best_d2 = d2;
+        }
+        if (best >= 0) points[static_cast<std::size_t>(best)].push_back(i);
+      }
+      for (std::size_t h = 0; h < hidden.size(); ++h) {
+        if (points[h].size() < static_cast<std::size_t>(params_.min_glimpse_points)) continue;
+        std::sort(points[h].begin(), points[h].end());
+        const std::vector<int> voxels = detail::voxels_of(points[h], voxel_of_point);
+        Gaussian<double, 3> g = detail::voxel_gaussian(f.voxels.centroids_of(voxels), f.voxels.leaf);
+        // An individual of the frame of the glimpse's colours may be the
+        // rest of the object, seen under another ID (a box an arm cuts in
+        // two, tracked as two): no glimpse. Only an object whose colours are
+        // nowhere in view is glimpsed.
+        const std::vector<Eigen::Vector3f> chromas = chromas_of(cloud, points[h]);
+        const bool seen = std::any_of(out.begin(), out.end(), [&](const Individual& o) { return !o.colour.empty() && mostly_of(chromas, o.colour); });
+        if (!seen) found.push_back(Glimpse{objects[hidden[h]].id, std::move(points[h]), std::move(g)});
+      }
+    }
+    return found;
   }
 
   // A born individual `o` that is a remembered object no individual of this
