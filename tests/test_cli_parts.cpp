@@ -7,13 +7,13 @@
 #include "frame_image.hpp"
 #include "image.hpp"
 #include "svg_plot.hpp"
+#include "scratch_folder.hpp"
 
 #include "finst/io/pcd_sequence.hpp"
 #include "finst/parameter_table.hpp"
 
 #include <gtest/gtest.h>
 #include <png.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
@@ -29,12 +29,7 @@ namespace {
 namespace fs = std::filesystem;
 using finst::cli::Rgb;
 
-fs::path fresh_folder(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("finst_test_cli_" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path fresh_folder(const std::string& name) { return finst::testing::scratch_folder("cli/" + name); }
 
 // Runs a subcommand as `finst <args>` would, minus the process.
 int run_subcommand(finst::cli::Runner (*add)(CLI::App&), std::vector<std::string> args) {

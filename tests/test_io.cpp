@@ -5,6 +5,7 @@
 #include "finst/io/pcd_sequence.hpp"
 #include "finst/io/sequence_info.hpp"
 #include "../src/io/pcd_parser.hpp"
+#include "scratch_folder.hpp"
 
 #include <gtest/gtest.h>
 
@@ -18,12 +19,7 @@ namespace {
 namespace fs = std::filesystem;
 
 // A fresh folder under the test's temporary directory.
-fs::path scratch(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("finst_test_io_" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p;
-}
+fs::path scratch(const std::string& name) { return finst::testing::scratch_folder("io/" + name); }
 
 template <typename PointT>
 pcl::PointCloud<PointT> organized_cloud(std::uint32_t w, std::uint32_t h, unsigned seed) {
