@@ -486,12 +486,13 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
     return now;
   };
   // With `at_edge` the arm's left end lies at the workspace's boundary (it came in from
-  // outside), and edge_remembered is on.
-  const auto run = [&](bool drop, bool red_in_view = false, double red_shift = 0.05, bool at_edge = false) {
+  // outside), and edge_remembered is on — or, with `off_arm`, foreign_off_arm instead.
+  const auto run = [&](bool drop, bool red_in_view = false, double red_shift = 0.05, bool at_edge = false, bool off_arm = false) {
     finst::RectificationParams params;
     params.join_fragments = false;
     params.foreign_voxels = drop;
-    params.edge_remembered = at_edge;
+    params.edge_remembered = at_edge && !off_arm;
+    params.foreign_off_arm = off_arm;
     finst::Rectifier rectifier(params);
     const finst::Workspace workspace = arm_workspace(at_edge);
     remember_arm_and_box(rectifier, first, workspace, 4);
@@ -544,6 +545,20 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
   EXPECT_EQ(of_part(entered[0], with_box(0.05), 1), 0u);
   EXPECT_EQ(of_part(entered[0], with_box(0.05), 2), part_size(second, 2));
   EXPECT_GE(of_part(entered[0], with_box(0.05), 0), 0.97 * part_size(second, 0));
+  // With foreign_off_arm the arm that came in from the edge keeps nothing of none of its
+  // colours that is of another object's and that object does not take: neither the red
+  // sliver, the red box in view apart from it, nor the two red points among its own. The
+  // green print, of no object's colours, stays. An arm that never reached the edge keeps
+  // them all.
+  const auto off_arm = run(true, true, 0.05, true, true);
+  ASSERT_EQ(off_arm.size(), 2u);
+  EXPECT_EQ(of_part(off_arm[0], with_box(0.05), 1), 0u);
+  EXPECT_EQ(of_part(off_arm[0], with_box(0.05), 2), part_size(second, 2));
+  EXPECT_GE(of_part(off_arm[0], with_box(0.05), 0), 0.97 * part_size(second, 0));
+  const auto off_inside = run(true, true, 0.05, false, true);
+  ASSERT_EQ(off_inside.size(), 2u);
+  EXPECT_EQ(of_part(off_inside[0], with_box(0.05), 1), part_size(second, 1));
+  EXPECT_EQ(of_part(off_inside[0], with_box(0.05), 2), part_size(second, 2));
   const auto touching = run(true, true, -0.005);  // the box from x = 0.175, where the sliver ends
   ASSERT_EQ(touching.size(), 2u);
   // (The box's own points come after the second frame's in the cloud.)

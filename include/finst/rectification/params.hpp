@@ -117,6 +117,14 @@ struct RectificationParams {
   /// colours, is that one's (a fingertip the front end cut off the hand and
   /// put in a box's segment). false: it touches, or it stays.
   bool foreign_to_arm = true;
+  /// With foreign_voxels and piece_edge_margin: the foreign voxels (and, in
+  /// the voxels it keeps, the points) of an individual that came in from the
+  /// edge — the arm — that are of the colours of another individual, which
+  /// does not take them, are unlabelled, as those of a hidden object's
+  /// colours are: what the hand holds that is no object of the frame (a box
+  /// lifted off the pile whose segment it was part of). A colour no other
+  /// individual has (a print) stays the arm's. false: they stay the arm's.
+  bool foreign_off_arm = true;
   /// With growth_chroma: the colours of an object matched one-to-one are
   /// refreshed from its view only once foreign voxels are given away, found
   /// against the colours it had (skin the front end put in a box's segment

@@ -610,15 +610,22 @@ class Rectifier {
       if (!any && reach > 0) any = pass(std::exchange(reach, 0), true, near_arm);
     }
     std::sort(reached.begin(), reached.end());
-    // The others, of a hidden object's colours: unlabelled.
+    // The others, of a hidden object's colours, or in the arm with
+    // foreign_off_arm of another individual's: unlabelled.
     const auto of_hidden = [&](const Eigen::Vector3f& ch) {
       return std::any_of(objects.begin(), objects.end(), [&](const RememberedObject& m) { return !m.taken && of_colours(m.colour, ch); });
+    };
+    // Whether `ch` is of the colours of an individual other than q.
+    const auto of_another = [&](std::size_t q, const Eigen::Vector3f& ch) {
+      for (std::size_t r = 0; r < n; ++r)
+        if (r != q && of_colours(out[r].colour, ch)) return true;
+      return false;
     };
     std::vector<char> shows_hidden(n, 0);
     for (std::size_t e = 0; e < foreign.size(); ++e) {
       const std::size_t q = foreign[e].first, k = foreign[e].second;
       if (moved[e] || left[q] <= 1) continue;
-      if (of_hidden(chroma[q][k])) owner[static_cast<std::size_t>(voxels[q][k])] = -2, --left[q], shows_hidden[q] = 1;
+      if (of_hidden(chroma[q][k]) || (params_.foreign_off_arm && out[q].entered && of_another(q, chroma[q][k]))) owner[static_cast<std::size_t>(voxels[q][k])] = -2, --left[q], shows_hidden[q] = 1;
     }
     // Per voxel, the other individuals (two at most) that own a neighbouring voxel.
     std::vector<std::array<int, 2>> beside(f.voxels.size(), {-1, -1});
@@ -639,7 +646,9 @@ class Rectifier {
     // Where point i of individual q, in its own voxel v (or none: −1), goes
     // by its colour when that is none of q's: unlabelled (−2) when of a hidden
     // object's that q shows, or, in the arm with edge_remembered, of any other
-    // individual's; the neighbouring individual's whose colour it is; else q.
+    // individual's; the neighbouring individual's whose colour it is; else,
+    // of another individual's, in the arm with foreign_off_arm where it shows
+    // something, unlabelled; else q.
     const auto by_colour = [&](std::size_t q, int i, int v) -> int {
       const int stay = static_cast<int>(q);
       if constexpr (!detail::has_rgb_v<std::decay_t<decltype(cloud[0])>>) {
@@ -654,10 +663,8 @@ class Rectifier {
         if (beside_another)
           for (const int r : beside[static_cast<std::size_t>(v)])
             if (r >= 0 && of_colours(out[static_cast<std::size_t>(r)].colour, ch)) return r;
-        if (in_arm)
-          for (std::size_t r = 0; r < n; ++r)
-            if (r != q && of_colours(out[r].colour, ch)) return -2;
-        return stay;
+        const bool off_arm = params_.foreign_off_arm && shows_hidden[q] && out[q].entered;
+        return (in_arm || off_arm) && of_another(q, ch) ? -2 : stay;
       }
     };
     // Whether point i is of colours `c` (true where no colour tells).
