@@ -220,9 +220,9 @@ class Individuator {
     alias_ = std::move(live);
   }
 
-  // Every input point the ID of its object, and those of a glimpse of an
-  // object whose ID no object of the frame holds the glimpsed one's; the
-  // objects largest first.
+  // Every input point the ID of its object, and the points of a glimpse the
+  // glimpsed object's ID where no object of the frame holds it (the object
+  // then reported as glimpsed); the objects largest first.
   static void label(std::size_t points, std::vector<Individual>& individuals, const typename Imft<double>::Assignment& assignment,
                     std::vector<Glimpse>& glimpses, FrameResult& r) {
     r.labels.assign(points, 0);
@@ -237,10 +237,10 @@ class Individuator {
                                         individuals[k].rectified});
     }
     r.occluded = assignment.unseen;
+    const auto held = [&](std::uint32_t id) {
+      return std::any_of(r.objects.begin(), r.objects.end(), [id](const TrackedObject& o) { return o.id == id; });
+    };
     for (auto& g : glimpses) {
-      const auto held = [&](std::uint32_t id) {
-        return std::any_of(r.objects.begin(), r.objects.end(), [id](const TrackedObject& o) { return o.id == id; });
-      };
       if (g.id == 0 || held(g.id)) continue;
       for (const int i : g.points) r.labels[static_cast<std::size_t>(i)] = g.id;
       r.occluded.erase(std::remove(r.occluded.begin(), r.occluded.end(), g.id), r.occluded.end());

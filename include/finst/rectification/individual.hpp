@@ -66,8 +66,10 @@ struct Individual {
 /// continues, where it is too little to be a segment or was left out of one
 /// (a box's edge between the fingers that hold it, a sliver beside the box
 /// in front of it): points of its colours within its Gaussian's reach
-/// (RectificationParams::glimpse_mahalanobis). They carry its ID; it is not
-/// an object of the frame, and the memory of it stays as it was.
+/// (RectificationParams::glimpse_mahalanobis). They carry its ID, and the
+/// Individuator reports it as glimpsed; it is no individual of the frame
+/// (neither the tracker nor the next frame's graph sees it), and the memory
+/// of it stays as it was.
 struct Glimpse {
   std::uint32_t id = 0;        ///< the remembered object's track ID
   std::vector<int> points;     ///< input indices, ascending
