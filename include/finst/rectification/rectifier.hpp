@@ -253,9 +253,14 @@ class Rectifier {
     std::vector<Eigen::Vector3f> chromas;
     if constexpr (detail::has_rgb_v<Point>) {
       chromas.reserve(points.size());
-      for (const int i : points) chromas.push_back(chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)])));
+      for (const int i : points) chromas.push_back(chroma_of(cloud, i));
     }
     return chromas;
+  }
+  // The chromaticity of point i of `cloud` (a cloud with colour).
+  template <typename Cloud>
+  static Eigen::Vector3f chroma_of(const Cloud& cloud, int i) {
+    return chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)]));
   }
   // The per-point colour signature of `points` of `cloud` (empty without colour).
   template <typename Cloud>
@@ -464,10 +469,11 @@ class Rectifier {
       for (const int v : f.object_voxels) object_voxel[static_cast<std::size_t>(v)] = 1;
       const double r2 = params_.glimpse_mahalanobis * params_.glimpse_mahalanobis;
       std::vector<std::vector<int>> points(hidden.size());
+      std::vector<std::vector<Eigen::Vector3f>> chromas(hidden.size());  // of those points
       for (const int i : f.voxels.points) {
         const int v = voxel_of_point[static_cast<std::size_t>(i)];
         if (held[static_cast<std::size_t>(i)] || v < 0 || !object_voxel[static_cast<std::size_t>(v)]) continue;
-        const Eigen::Vector3f ch = chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)]));
+        const Eigen::Vector3f ch = chroma_of(cloud, i);
         if (!ch.allFinite()) continue;
         const Eigen::Vector3d x = f.voxels.centroids[static_cast<std::size_t>(v)].cast<double>();
         int best = -1;
@@ -478,7 +484,7 @@ class Rectifier {
           const double d2 = std::min(double(m.gaussian.mahalanobis_squared(x)), double(m.full.gaussian.mahalanobis_squared(x)));
           if (d2 <= best_d2) best = static_cast<int>(h), best_d2 = d2;
         }
-        if (best >= 0) points[static_cast<std::size_t>(best)].push_back(i);
+        if (best >= 0) points[static_cast<std::size_t>(best)].push_back(i), chromas[static_cast<std::size_t>(best)].push_back(ch);
       }
       for (std::size_t h = 0; h < hidden.size(); ++h) {
         if (points[h].size() < static_cast<std::size_t>(params_.min_glimpse_points)) continue;
@@ -489,8 +495,7 @@ class Rectifier {
         // rest of the object, seen under another ID (a box an arm cuts in
         // two, tracked as two): no glimpse. Only an object whose colours are
         // nowhere in view is glimpsed.
-        const std::vector<Eigen::Vector3f> chromas = chromas_of(cloud, points[h]);
-        const bool seen = std::any_of(out.begin(), out.end(), [&](const Individual& o) { return !o.colour.empty() && mostly_of(chromas, o.colour); });
+        const bool seen = std::any_of(out.begin(), out.end(), [&](const Individual& o) { return !o.colour.empty() && mostly_of(chromas[h], o.colour); });
         if (!seen) found.push_back(Glimpse{objects[hidden[h]].id, std::move(points[h]), std::move(g)});
       }
     }
@@ -657,7 +662,7 @@ class Rectifier {
         const bool in_arm = arm_holds_own && out[q].entered;
         const bool beside_another = v >= 0 && beside[static_cast<std::size_t>(v)][0] >= 0;
         if (out[q].colour.empty() || !(in_arm || shows_hidden[q] || beside_another)) return stay;
-        const Eigen::Vector3f ch = chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)]));
+        const Eigen::Vector3f ch = chroma_of(cloud, i);
         if (!ch.allFinite() || out[q].colour.near(ch, params_.growth_chroma)) return stay;
         if (shows_hidden[q] && of_hidden(ch)) return -2;
         if (beside_another)
@@ -672,7 +677,7 @@ class Rectifier {
       if constexpr (!detail::has_rgb_v<std::decay_t<decltype(cloud[0])>>) {
         return true;
       } else {
-        const Eigen::Vector3f ch = chromaticity_of_sum(detail::colour_of(cloud[static_cast<std::size_t>(i)]));
+        const Eigen::Vector3f ch = chroma_of(cloud, i);
         return !ch.allFinite() || of_colours(c, ch);
       }
     };
