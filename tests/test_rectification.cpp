@@ -432,6 +432,46 @@ TEST(Rectifier, PartsOfDistinctColoursOfAnObjectSeenApartAreDistinctObjects) {
   EXPECT_EQ(alike[0].rectified, finst::Rectified::merged);
 }
 
+TEST(Rectifier, AnObjectNoneOfWhoseColoursAFalselyMergedSegmentHoldsIsGivenNoPartOfIt) {
+  // Frame 1: a flat blue box lying on a red one, two segments, two objects.
+  // Frame 2: the blue box is gone (lifted out of view) and the red one is
+  // seen whole, its top uncovered where the blue one lay. By location the
+  // ambiguity graph finds both objects in that segment (falsely merged), and
+  // the split gives the blue box the top of the red one. With
+  // owners_by_colour the segment holds no voxel of the blue box's colour:
+  // it is the red box's alone, matched to it, and the blue box is unobserved.
+  const V3 low(0, 0, 1), low_size(0.10, 0.08, 0.04), high(0, 0, 0.97), high_size(0.08, 0.06, 0.02);
+  Scene first;
+  first.add(box(low, low_size, 41, {0, 1, 2, 3}), 0);  // its top hidden under the blue box
+  first.add(box(high, high_size, 42), 1);
+  const Scene second = parts({box(low, low_size, 43)});
+  const auto run = [&](bool by_colour) {
+    finst::RectificationParams params;
+    params.growth_chroma = 20.0;
+    params.join_fragments = false;
+    params.recall_frames = 0;
+    params.owners_by_colour = by_colour;
+    finst::Rectifier rectifier(params);
+    finst::FrontEndFrame f1 = frame_of(first, {{0}, {1}});
+    auto one = rectifier.rectify(coloured(first, {kRed, kBlue}, 4), f1);
+    EXPECT_EQ(one.size(), 2u);
+    for (auto& o : one) o.id = of_part(o, first, 0) > 0 ? 1 : 2;
+    rectifier.remember(one);
+    finst::FrontEndFrame f2 = frame_of(second, {{0}});
+    finst::GraphDecision d;
+    auto out = rectifier.rectify(coloured(second, {kRed}, 5), f2, &d);
+    EXPECT_EQ(d.falsely_merged, 1);  // the premise: by location both are in it
+    return out;
+  };
+  const auto by_location = run(false);
+  ASSERT_EQ(by_location.size(), 2u);  // the blue box's ID on red points
+  for (const auto& o : by_location) EXPECT_GT(o.points.size(), 0u);
+  const auto by_colour = run(true);
+  ASSERT_EQ(by_colour.size(), 1u);
+  EXPECT_EQ(by_colour[0].id, 1u);
+  EXPECT_EQ(by_colour[0].points.size(), second.cloud.size());
+}
+
 // The first frame of `first` — part 0 an arm (skin), part 1 a red box, each
 // a segment — rectified in `workspace` and remembered with IDs 1 (the arm)
 // and 2 (the box), as the tracker gives them. Returns how many of the two
@@ -760,6 +800,43 @@ TEST(Fragments, AFragmentItsSegmentHidesDoesNotJoin) {
 // The full view an object is remembered with: a view holding at least
 // kFullViewShare of the full view's points replaces it, a smaller one (the
 // hand over the object) does not; the unseen are kept for `keep` frames.
+TEST(ObjectMemory, TheLargestViewDoesNotShrinkWithAnObjectCoveredALittleMoreEveryFrame) {
+  // An object seen with 100 points, then 5 % fewer every frame (a hand
+  // closing over it): each view holds more than kFullViewShare of the one
+  // before, so the full view walks down with it; the largest view stays at
+  // 100 until a larger view comes, or until it is kLargestViewRule.max_age
+  // frames old.
+  const auto individual = [](std::size_t points, const finst::ObjectMemory& from) {
+    finst::Individual o{finst::Gaussian<double, 3>(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity()), std::vector<int>(points, 0),
+                        finst::Rectified::none, {}, {}};
+    if (!from.empty()) finst::continue_object(o, from.objects().front());
+    return o;
+  };
+  finst::ObjectMemory memory;
+  double points = 100;
+  for (int k = 0; k < 20; ++k, points *= 0.95) {
+    std::vector<finst::Individual> frame{individual(static_cast<std::size_t>(points), memory)};
+    memory.remember(frame, 2);
+  }
+  const auto& o = memory.objects().front();
+  EXPECT_LT(o.full.points, 40u);  // 100 · 0.95^19 ≈ 38
+  EXPECT_EQ(o.full.points, o.points);
+  EXPECT_EQ(o.largest.points, 100u);
+  EXPECT_EQ(o.largest.age, 19);
+  std::vector<finst::Individual> frame{individual(101, memory)};
+  memory.remember(frame, 2);
+  EXPECT_EQ(memory.objects().front().largest.points, 101u);
+  EXPECT_EQ(memory.objects().front().largest.age, 0);
+  for (int k = 0; k < finst::kLargestViewRule.max_age; ++k) {
+    frame = {individual(30, memory)};
+    memory.remember(frame, 2);
+  }
+  EXPECT_EQ(memory.objects().front().largest.points, 101u);
+  frame = {individual(30, memory)};
+  memory.remember(frame, 2);
+  EXPECT_EQ(memory.objects().front().largest.points, 30u);  // too old: this view replaced it
+}
+
 TEST(ObjectMemory, KeepsTheFullViewThroughPartialViewsAndForgetsAfterKeepFrames) {
   const auto individual = [](std::size_t points, double spread, const finst::ObjectMemory& from) {
     finst::Individual o{finst::Gaussian<double, 3>(Eigen::Vector3d::Zero(), spread * Eigen::Matrix3d::Identity()),

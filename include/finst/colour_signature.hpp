@@ -48,6 +48,21 @@ class ColourSignature {
     return s;
   }
 
+  /// The bins of the signature for whose centre chromaticity (r, g, b)
+  /// `keep(chroma)` holds.
+  template <typename Keep>
+  ColourSignature kept_if(Keep keep) const {
+    ColourSignature s;
+    for (int r = 0; r < kBins; ++r)
+      for (int g = 0; g < kBins; ++g) {
+        const auto b = static_cast<std::size_t>(r * kBins + g);
+        if (!bins_.test(b)) continue;
+        const float cr = (static_cast<float>(r) + 0.5f) * kBinWidth, cg = (static_cast<float>(g) + 0.5f) * kBinWidth;
+        if (keep(Eigen::Vector3f(cr, cg, 255.0f - cr - cg))) s.bins_.set(b);
+      }
+    return s;
+  }
+
   /// Whether `chroma` lies within `distance` of a bin of the signature (of
   /// the bin's nearest point). False for NaN and for an empty signature.
   bool near(const Eigen::Vector3f& chroma, double distance) const {

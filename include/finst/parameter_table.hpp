@@ -66,18 +66,18 @@ void for_each_field(S& s, Visit&& v) {
     v("edge_band", s.edge_band), v("edge_merge_deg", s.edge_merge_deg);
   } else if constexpr (std::is_same_v<T, RectificationParams>) {
     v("graph", s.graph), v("gmm", s.gmm), v("registration", s.registration), v("gsf", s.gsf);
-    v("keep_unobserved", s.keep_unobserved), v("recall_frames", s.recall_frames), v("min_part_voxels", s.min_part_voxels), v("max_change_kl", s.max_change_kl);
+    v("keep_unobserved", s.keep_unobserved), v("recall_frames", s.recall_frames), v("recall_last_view", s.recall_last_view), v("full_view_share", s.full_view_share), v("full_view_frames", s.full_view_frames), v("min_part_voxels", s.min_part_voxels), v("owners_by_colour", s.owners_by_colour), v("max_change_kl", s.max_change_kl);
     v("max_split_growth", s.max_split_growth), v("max_fragment_spread", s.max_fragment_spread),
         v("join_touching_parts", s.join_touching_parts), v("distinct_colour_parts", s.distinct_colour_parts),
         v("piece_distance", s.piece_distance),
         v("piece_edge_margin", s.piece_edge_margin), v("edge_remembered", s.edge_remembered), v("piece_beside", s.piece_beside),
         v("entry_remembered", s.entry_remembered), v("foreign_to_arm", s.foreign_to_arm), v("foreign_off_arm", s.foreign_off_arm),
-        v("colours_after_foreign", s.colours_after_foreign),
+        v("colours_after_foreign", s.colours_after_foreign), v("colours_from_full_views", s.colours_from_full_views), v("colours_not_of_others", s.colours_not_of_others),
         v("contain_mahalanobis", s.contain_mahalanobis), v("glimpse_mahalanobis", s.glimpse_mahalanobis),
         v("min_glimpse_points", s.min_glimpse_points);
     v("join_fragments", s.join_fragments), v("min_new_voxels", s.min_new_voxels), v("foreign_voxels", s.foreign_voxels),
         v("inside_mahalanobis", s.inside_mahalanobis);
-    v("edge_margin", s.edge_margin), v("growth_chroma", s.growth_chroma);
+    v("edge_margin", s.edge_margin), v("growth_chroma", s.growth_chroma), v("colour_share", s.colour_share);
   } else if constexpr (std::is_same_v<T, AmbiguityParams>) {
     v("gate", s.gate), v("alpha", s.alpha), v("parent_is_larger", s.parent_is_larger), v("rescue_lost", s.rescue_lost);
   } else if constexpr (std::is_same_v<T, GmmParams>) {

@@ -39,6 +39,7 @@ inline const char* to_string(Rectified r) {
 struct ObjectView {
   Gaussian<double, 3> gaussian;
   std::size_t points = 0;
+  int age = 0;  ///< frames since it was the object's view
 };
 
 /// An object of this frame before its track ID is known.
@@ -53,6 +54,7 @@ struct Individual {
   std::uint32_t id = 0;
   bool born = true;         ///< it continues no remembered object
   std::optional<ObjectView> full = std::nullopt;  ///< the fullest recent view of the object it continues (none: this one)
+  std::optional<ObjectView> largest = std::nullopt;  ///< its largest recent view (RememberedObject::largest; none: this one)
   /// It reaches within piece_edge_margin of the workspace's boundary (with
   /// entry_remembered or edge_remembered: it, or an object it continues,
   /// once did): something that came in from outside, the arm. Found by
@@ -113,20 +115,38 @@ struct RememberedObject {
   std::size_t points = 0;  ///< input points it had then
   ColourSignature colour;  ///< its points' colours then (rectification.growth_chroma only)
   std::uint32_t id = 0;    ///< its track ID (0: not known)
-  ObjectView full;         ///< its fullest recent view: refreshed by views of at least kFullViewShare of it
+  ObjectView full;         ///< its fullest recent view (ObjectMemory::remember)
   bool entered = false;    ///< it came in from the workspace's edge (Individual::entered)
+  /// Its largest recent view: replaced only by a view of nearly as many
+  /// points, or when old (ObjectMemory::remember), so that it does not
+  /// shrink with an object the hand covers a little more every frame.
+  ObjectView largest;
 };
 
-/// An object's view replaces its full view when it holds at least this share
-/// of the full view's points (a view losing more is a partial one: the hand
-/// over it, a box set on it).
+/// A view of an object that holds less than this share of its full view's
+/// points is a partial one (the hand over it, a box set on it).
 inline constexpr double kFullViewShare = 0.5;
+
+/// When an object's view of this frame becomes its full view.
+struct FullViewRule {
+  /// It holds at least this share of the full view's points (0.5 =
+  /// kFullViewShare: any view that is not partial, so that an object hidden
+  /// a little more every frame walks its full view down with it) …
+  double refresh_share = 0.5;
+  /// … or the full view is older than this many frames (0: never too old).
+  int max_age = 0;
+};
+
+/// The rule of an object's largest recent view: only a view of at least 90 %
+/// of its points replaces it, or one 2 s (60 frames at 30 Hz) newer.
+inline constexpr FullViewRule kLargestViewRule{1.0, 60};
 
 /// Individual `o` continues remembered object `parent`: its ID and full view.
 inline void continue_object(Individual& o, const RememberedObject& parent) {
   o.id = parent.id;
   o.born = false;
   o.full = parent.full;
+  o.largest = parent.largest;
   o.entered = o.entered || parent.entered;
 }
 
@@ -147,13 +167,26 @@ class ObjectMemory {
   /// The frame is done: its individuals are the objects now (their feature
   /// memories are moved out, their Gaussians and point counts copied); the
   /// remembered objects no individual came from age by one frame.
-  void remember(std::vector<Individual>& individuals, int keep) {
+  /// An individual's full view is its own view where `full_rule` says so,
+  /// else the one of the object it continues, a frame older; its largest
+  /// view likewise by `largest_rule`.
+  void remember(std::vector<Individual>& individuals, int keep, const FullViewRule& full_rule = {},
+                const FullViewRule& largest_rule = kLargestViewRule) {
     std::vector<RememberedObject> next;
     next.reserve(individuals.size() + objects_.size());
+    const auto view_by = [](const Individual& o, const std::optional<ObjectView>& kept, const FullViewRule& rule) {
+      ObjectView view{o.gaussian, o.points.size(), 0};
+      if (kept && static_cast<double>(view.points) < rule.refresh_share * static_cast<double>(kept->points) &&
+          (rule.max_age <= 0 || kept->age < rule.max_age)) {
+        view = *kept;
+        ++view.age;
+      }
+      return view;
+    };
     for (auto& o : individuals) {
-      const ObjectView view{o.gaussian, o.points.size()};
-      const bool partial = o.full && static_cast<double>(view.points) < kFullViewShare * static_cast<double>(o.full->points);
-      next.push_back(RememberedObject{o.gaussian, std::move(o.memory), 0, false, o.points.size(), o.colour, o.id, partial ? *o.full : view, o.entered});
+      ObjectView full = view_by(o, o.full, full_rule), largest = view_by(o, o.largest, largest_rule);
+      next.push_back(RememberedObject{o.gaussian, std::move(o.memory), 0, false, o.points.size(), o.colour, o.id, std::move(full), o.entered,
+                                      std::move(largest)});
     }
     for (auto& old : objects_)
       if (!old.taken && old.unseen + 1 <= keep) {

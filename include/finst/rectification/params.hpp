@@ -35,7 +35,27 @@ struct RectificationParams {
   /// the hand, that comes out again keeps its ID. They are never parents in
   /// the graph (they split or merge nothing). 0: off (the paper).
   int recall_frames = 60;
+  /// With recall_frames: a candidate within the gate of a remembered
+  /// object's last view (not only its fullest) may recall it: the fullest
+  /// view may be from before the hand moved it. false: the fullest only.
+  bool recall_last_view = true;
+  /// An object's fullest recent view (its Gaussian and point count: what
+  /// recall, glimpses and colours_from_full_views compare against) is
+  /// replaced by its view of a frame that holds at least this share of its
+  /// points, or once it is older than full_view_frames. 0.5: by every view
+  /// that is not partial (kFullViewShare), so that an object the hand covers
+  /// a little more every frame walks it down to the sliver left.
+  double full_view_share = 0.9;
+  int full_view_frames = 60;  ///< … frames (0: never too old)
   int min_part_voxels = 5;   ///< an object given fewer voxels of the segment is occluded there
+  /// With growth_chroma: an object the graph finds in a falsely merged
+  /// segment that holds fewer than min_part_voxels voxels of its colours is
+  /// not in it and is given no part (a box lifted off another beyond the
+  /// graph's gate, whose old place the uncovered top of the one below now
+  /// fills); it is unobserved there, for recall. Where one object is left,
+  /// the segment is matched to it. false: every object the graph names is
+  /// given a part by the split (the paper).
+  bool owners_by_colour = true;
   /// An object "does not change substantially" between frames (constraint 1)
   /// while dKL(now ‖ before) is at most this. Falsely separated parts whose
   /// union is farther from the object they came from are individuals (a pile
@@ -131,6 +151,17 @@ struct RectificationParams {
   /// is not made a colour of the box: it goes to the hand). false: refreshed
   /// first, from the whole segment.
   bool colours_after_foreign = true;
+  /// With colours_after_foreign: a matched object seen with less than
+  /// kFullViewShare of the points of its fullest recent view (the hand over
+  /// it) keeps the colours it had. In a partial view the few points of its
+  /// neighbour that its segment holds (a band of the box below) weigh more,
+  /// and would become a colour of it. false: refreshed from every view.
+  bool colours_from_full_views = true;
+  /// With colours_after_foreign: a colour a matched object did not have,
+  /// near a colour another object of the frame had, does not become its own
+  /// (the skin of the fingers over a box in the hand, the band of the box
+  /// beside it). false: its colours are those of its points.
+  bool colours_not_of_others = false;
   /// A previous object the ambiguity graph leaves unobserved, whose Gaussian
   /// holds at least min_part_voxels voxels of a matched or merged candidate
   /// within this Mahalanobis distance, is taken to be in that candidate (it
@@ -186,6 +217,9 @@ struct RectificationParams {
   /// 0.85 -> 0.87 and 0.75 -> 0.75; occluding scored 0.82 -> 0.95; stacking
   /// level (held out -0.0006).
   double growth_chroma = 20.0;
+  /// With growth_chroma: a chromaticity (a bin of ColourSignature) is a
+  /// colour of an object when at least this share of its points have it.
+  double colour_share = 0.1;
   int min_new_voxels = 30;  ///< outlier voxels form a new candidate from this many (per cluster) …
   /// With growth_chroma: the voxels of an object that are of none of its
   /// colours but of another's are no part of it. Those touching another
@@ -212,6 +246,11 @@ struct RectificationParams {
       throw std::invalid_argument("finst::RectificationParams: keep_unobserved must be in [0, 100000]");
     if (recall_frames < 0 || recall_frames > 100000)
       throw std::invalid_argument("finst::RectificationParams: recall_frames must be in [0, 100000]");
+    if (!(full_view_share >= 0 && full_view_share <= 1))
+      throw std::invalid_argument("finst::RectificationParams: full_view_share must be in [0, 1]");
+    if (full_view_frames < 0 || full_view_frames > 100000)
+      throw std::invalid_argument("finst::RectificationParams: full_view_frames must be in [0, 100000]");
+    if (!(colour_share > 0 && colour_share <= 1)) throw std::invalid_argument("finst::RectificationParams: colour_share must be in (0, 1]");
     if (min_part_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_part_voxels must be >= 1");
     if (!(max_fragment_spread == 0 || (max_fragment_spread >= 1 && std::isfinite(max_fragment_spread))))
       throw std::invalid_argument("finst::RectificationParams: max_fragment_spread must be 0 (off) or finite and >= 1");

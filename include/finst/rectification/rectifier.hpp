@@ -22,6 +22,7 @@
 #include <algorithm>
 #include <array>
 #include <iterator>
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <type_traits>
@@ -134,7 +135,11 @@ class Rectifier {
         case CandidateKind::merged: {
           std::vector<RememberedObject*> owners;
           for (const int p : cand.parts) owners.push_back(&previous[static_cast<std::size_t>(p)]);
-          split(cloud, f, voxel_of_point, f.segments[c], owners, out);
+          if (params_.owners_by_colour && params_.growth_chroma > 0) keep_owners_of_its_colours(cloud, f, voxel_of_point, f.segments[c], owners);
+          if (owners.size() == 1)
+            matched(cloud, f, voxel_of_point, f.segments[c], *owners.front(), out);
+          else
+            split(cloud, f, voxel_of_point, f.segments[c], owners, out);
           break;
         }
       }
@@ -166,15 +171,36 @@ class Rectifier {
     }
     if (params_.piece_distance > 0 && params_.growth_chroma > 0 && parents > 0) join_born_pieces(cloud, f, voxel_of_point, out);
     if (params_.foreign_voxels && params_.growth_chroma > 0) reassign_foreign(cloud, f, voxel_of_point, out);
-    for (auto& o : out)
-      if (o.colour_pending) o.colour = colour_signature_of(cloud, o.points), o.colour_pending = false;
+    std::vector<ColourSignature> had(out.size());  // the colours the objects had (their parents')
+    if (params_.colours_not_of_others)
+      for (std::size_t q = 0; q < out.size(); ++q) had[q] = out[q].colour;
+    for (std::size_t q = 0; q < out.size(); ++q) {
+      Individual& o = out[q];
+      if (!o.colour_pending) continue;
+      o.colour_pending = false;
+      // A partial view (less than kFullViewShare of its largest) keeps the
+      // colours it had: what covers the rest of it is not its colour.
+      if (params_.colours_from_full_views && o.largest &&
+          static_cast<double>(o.points.size()) < kFullViewShare * static_cast<double>(o.largest->points))
+        continue;
+      ColourSignature now = colour_signature_of(cloud, o.points);
+      if (params_.colours_not_of_others)  // a colour it did not have, that another object of the frame has, is that one's
+        now = now.kept_if([&](const Eigen::Vector3f& c) {
+          if (had[q].near(c, 0.0)) return true;
+          for (std::size_t r = 0; r < out.size(); ++r)
+            if (r != q && had[r].near(c, params_.growth_chroma)) return false;
+          return true;
+        });
+      if (!now.empty()) o.colour = std::move(now);
+    }
     if (glimpses) *glimpses = glimpses_of(cloud, f, voxel_of_point, out);
     return out;
   }
 
   /// The frame is done: its individuals are the true objects the next frame is tested against.
   void remember(std::vector<Individual>& individuals) {
-    memory_.remember(individuals, std::max(params_.keep_unobserved, params_.recall_frames));
+    memory_.remember(individuals, std::max(params_.keep_unobserved, params_.recall_frames),
+                     FullViewRule{params_.full_view_share, params_.full_view_frames});
   }
   /// Forgets every object: a new sequence.
   void reset() { memory_.clear(); }
@@ -196,6 +222,28 @@ class Rectifier {
         [&](std::size_t c) { return c < segments ? f.voxels.centroids_of(f.segments[c].voxels) : std::vector<Eigen::Vector3f>{}; },
         params_.contain_mahalanobis, params_.min_part_voxels, a);
     return a;
+  }
+
+  // The owners of a falsely merged segment `s` of which it holds fewer than
+  // min_part_voxels voxels of their colours are not in it (a box lifted off
+  // another beyond the graph's gate, whose old place the one below now fills
+  // with its uncovered top): they leave `owners`, unobserved here, to be
+  // recalled or glimpsed. Owners without colours stay; so do all of them
+  // where none would.
+  template <typename Cloud>
+  void keep_owners_of_its_colours(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, const Segment& s,
+                                  std::vector<RememberedObject*>& owners) const {
+    const std::vector<Eigen::Vector4f> colour = detail::voxel_colour_sums(cloud, voxel_of_point, f.voxels, s.voxels, s.points);
+    if (colour.empty()) return;
+    std::vector<Eigen::Vector3f> chromas;
+    for (const auto& sum : colour)
+      if (const Eigen::Vector3f ch = chromaticity_of_sum(sum); ch.allFinite()) chromas.push_back(ch);
+    std::vector<RememberedObject*> kept;
+    for (auto* o : owners) {
+      const auto of_it = std::count_if(chromas.begin(), chromas.end(), [&](const Eigen::Vector3f& ch) { return o->colour.near(ch, params_.growth_chroma); });
+      if (o->colour.empty() || of_it >= params_.min_part_voxels) kept.push_back(o);
+    }
+    if (!kept.empty()) owners = std::move(kept);
   }
 
   // Splits segment `s` among `owners` by their features.
@@ -264,10 +312,9 @@ class Rectifier {
   }
   // The per-point colour signature of `points` of `cloud` (empty without colour).
   template <typename Cloud>
-  static ColourSignature colour_signature_of(const Cloud& cloud, const std::vector<int>& points) {
-    return ColourSignature::of(chromas_of(cloud, points), kSignatureShare);
+  ColourSignature colour_signature_of(const Cloud& cloud, const std::vector<int>& points) const {
+    return ColourSignature::of(chromas_of(cloud, points), params_.colour_share);
   }
-  static constexpr double kSignatureShare = 0.1;  // a colour of the signature: at least 10 % of the points
 
   // Segment `s` of an object of colours `colours`: its voxels of colours
   // farther than growth_chroma from every one of them, in clusters of at
@@ -395,7 +442,7 @@ class Rectifier {
     std::vector<ColourSignature> colours(n);
     for (std::size_t i = 0; i < n; ++i) {
       chromas[i] = chromas_of(cloud, f.segments[static_cast<std::size_t>(children[i])].points);
-      colours[i] = ColourSignature::of(chromas[i], kSignatureShare);
+      colours[i] = ColourSignature::of(chromas[i], params_.colour_share);
       if (colours[i].empty()) return false;  // no colour to tell them apart
     }
     std::vector<std::pair<std::size_t, std::size_t>> alike;
@@ -504,7 +551,9 @@ class Rectifier {
 
   // A born individual `o` that is a remembered object no individual of this
   // frame continues (one the graph left unobserved, or one older than its
-  // parents): within the gate of its full view and, where both have colours,
+  // parents): within the gate of its full view (or, with recall_last_view,
+  // of its last view: the full one may be from before the hand moved it)
+  // and, where both have colours,
   // with at least half of its points of the object's colours; of several,
   // the one its Gaussian is closest to (eq 8). `o` then continues it: its ID,
   // and its models where `o` is a partial view of it.
@@ -519,9 +568,12 @@ class Rectifier {
     for (std::size_t r = 0; r < objects.size(); ++r) {
       const RememberedObject& m = objects[r];
       if (m.taken) continue;
-      if (double(mean_gate(m.full.gaussian, o.gaussian)) > params_.graph.alpha) continue;
+      const bool near_full = double(mean_gate(m.full.gaussian, o.gaussian)) <= params_.graph.alpha;
+      const bool near_last = params_.recall_last_view && double(mean_gate(m.gaussian, o.gaussian)) <= params_.graph.alpha;
+      if (!near_full && !near_last) continue;
       if (colours && !m.colour.empty() && !mostly_of(chromas, m.colour)) continue;
-      const double cost = kl_divergence(o.gaussian, m.full.gaussian);
+      const double cost = std::min(near_full ? double(kl_divergence(o.gaussian, m.full.gaussian)) : std::numeric_limits<double>::infinity(),
+                                   near_last ? double(kl_divergence(o.gaussian, m.gaussian)) : std::numeric_limits<double>::infinity());
       if (best < 0 || cost < best_cost) best = static_cast<int>(r), best_cost = cost;
     }
     if (best < 0) return;
