@@ -472,6 +472,90 @@ TEST(Rectifier, AnObjectNoneOfWhoseColoursAFalselyMergedSegmentHoldsIsGivenNoPar
   EXPECT_EQ(by_colour[0].points.size(), second.cloud.size());
 }
 
+TEST(Rectifier, AnObjectSeenInPartKeepsTheColoursItHad) {
+  // Frame 1: a red box, seen whole, one object. Frame 2: the same box with
+  // fewer than half of its points (every face sampled more sparsely: its
+  // Gaussian the same, a clear match, as when the hand's shadow thins it
+  // out), and along one edge of its front face, among its points, blue ones
+  // of no object's colour (a band of something else the front end put in
+  // its voxels): a fifth of the segment's points. Refreshed from that view,
+  // blue would become a colour of the red box; with colours_from_full_views
+  // a view of less than half its largest one keeps the colours it had.
+  const V3 centre(0, 0, 1), size(0.10, 0.06, 0.04);
+  const Scene first = parts({box(centre, size, 51)});
+  Scene second;
+  finst::Rng sparse(52);
+  second.add(finst_test::box_surface(centre, size, 0.005, sparse, {0, 1, 2, 3, 4}), 0);
+  second.add(box(V3(0, 0.02, 0.98), V3(0.10, 0.02, 0.0), 53, {4}), 1);  // on the front face (z = 0.98)
+  const auto run = [&](bool from_full_views) {
+    finst::RectificationParams params;
+    params.growth_chroma = 20.0;
+    params.join_fragments = false;
+    params.colours_from_full_views = from_full_views;
+    finst::Rectifier rectifier(params);
+    finst::FrontEndFrame f1 = frame_of(first, {{0}});
+    auto one = rectifier.rectify(coloured(first, {kRed}, 4), f1);
+    EXPECT_EQ(one.size(), 1u);
+    rectifier.remember(one);
+    finst::FrontEndFrame f2 = frame_of(second, {{0, 1}});
+    finst::GraphDecision d;
+    auto out = rectifier.rectify(coloured(second, {kRed, kBlue}, 5), f2, &d);
+    EXPECT_EQ(d.clear, 1);
+    EXPECT_EQ(out.size(), 1u);
+    // The premise: a partial view, the strip over colour_share of it.
+    EXPECT_LT(out.at(0).points.size(), finst::kFullViewShare * one[0].points.size());
+    EXPECT_GT(of_part(out.at(0), second, 1), params.colour_share * out.at(0).points.size());
+    return out.at(0).colour;
+  };
+  const auto blue = kBlue / kBlue.sum() * 255.0f, red = kRed / kRed.sum() * 255.0f;
+  const auto refreshed = run(false);
+  EXPECT_TRUE(refreshed.near(blue, 1.0));
+  const auto kept = run(true);
+  EXPECT_FALSE(kept.near(blue, 1.0));
+  EXPECT_TRUE(kept.near(red, 1.0));
+}
+
+TEST(Rectifier, AColourAnotherObjectOfTheFrameHadDoesNotBecomeAnObjectsOwn) {
+  // Frame 1: an arm (skin) and, well apart from it, a red box: two objects.
+  // Frame 2: both again, the box seen whole, and on its front face, among
+  // its points, skin (fingertips the front end put in its voxels, away from
+  // the arm's): a seventh of its segment's points. Refreshed from that view,
+  // skin would become a colour of the box; with colours_not_of_others a
+  // colour it did not have, that another object of the frame had, is not.
+  const V3 arm(-0.25, 0, 1), arm_size(0.20, 0.06, 0.06), centre(0.1, 0, 1), size(0.10, 0.06, 0.04);
+  const Scene first = parts({box(arm, arm_size, 61), box(centre, size, 62)});
+  Scene second = parts({box(arm, arm_size, 63), box(centre, size, 64)});
+  finst::Rng dense(65);  // on the front face (z = 0.98), too few voxels to be an object of their own (min_new_voxels)
+  second.add(finst_test::box_surface(V3(0.1, 0.02, 0.98), V3(0.08, 0.015, 0.0), 0.002, dense, {4}), 2);
+  const auto run = [&](bool not_of_others) {
+    finst::RectificationParams params;
+    params.growth_chroma = 20.0;
+    params.join_fragments = false;
+    params.colours_not_of_others = not_of_others;
+    finst::Rectifier rectifier(params);
+    finst::FrontEndFrame f1 = frame_of(first, {{0}, {1}});
+    auto one = rectifier.rectify(coloured(first, {kSkin, kRed}, 4), f1);
+    EXPECT_EQ(one.size(), 2u);
+    rectifier.remember(one);
+    finst::FrontEndFrame f2 = frame_of(second, {{0}, {1, 2}});
+    finst::GraphDecision d;
+    auto out = rectifier.rectify(coloured(second, {kSkin, kRed, kSkin}, 5), f2, &d);
+    EXPECT_EQ(d.clear, 2);
+    EXPECT_EQ(out.size(), 2u);
+    const auto& box_object = of_part(out.at(0), second, 1) > 0 ? out.at(0) : out.at(1);
+    EXPECT_EQ(box_object.rectified, finst::Rectified::none);  // a clear view: its colours refreshed
+    // The premise: the skin is the box's, over colour_share of it.
+    EXPECT_GT(of_part(box_object, second, 2), params.colour_share * box_object.points.size());
+    return box_object.colour;
+  };
+  const auto skin = kSkin / kSkin.sum() * 255.0f, red = kRed / kRed.sum() * 255.0f;
+  const auto refreshed = run(false);
+  EXPECT_TRUE(refreshed.near(skin, 1.0));
+  const auto kept = run(true);
+  EXPECT_FALSE(kept.near(skin, 1.0));
+  EXPECT_TRUE(kept.near(red, 1.0));
+}
+
 // The first frame of `first` — part 0 an arm (skin), part 1 a red box, each
 // a segment — rectified in `workspace` and remembered with IDs 1 (the arm)
 // and 2 (the box), as the tracker gives them. Returns how many of the two

@@ -161,7 +161,7 @@ struct RectificationParams {
   /// near a colour another object of the frame had, does not become its own
   /// (the skin of the fingers over a box in the hand, the band of the box
   /// beside it). false: its colours are those of its points.
-  bool colours_not_of_others = false;
+  bool colours_not_of_others = true;
   /// A previous object the ambiguity graph leaves unobserved, whose Gaussian
   /// holds at least min_part_voxels voxels of a matched or merged candidate
   /// within this Mahalanobis distance, is taken to be in that candidate (it
