@@ -786,6 +786,49 @@ TEST(Rectifier, APieceNearNoArmJoinsTheObjectOfItsColoursBesideItAndOneNearTheAr
   }
 }
 
+TEST(Rectifier, APieceKeptApartForTheArmNearItIsTheObjectsWhenTheyAreOneSegmentSoonAfter) {
+  // The scene of the test before, with the arm come in from the edge: in
+  // frame 2 the red piece between them is born, kept apart from the red box
+  // beside it only because the arm is near. Frame 3: the piece and the box
+  // are one segment (more of the box's top uncovered), which the graph finds
+  // falsely merged of the two. With held_piece_frames the piece, born within
+  // that many frames as a piece of the box, is no part of it: the segment is
+  // the box's, whole. Without, the split gives the piece its share.
+  const V3 arm(0, 0, 1), arm_size(0.30, 0.06, 0.06), red_at(0.25, 0, 1.0), red_size(0.04, 0.04, 0.04), piece_at(0.19, 0, 1.0);
+  const Scene first = parts({box(arm, arm_size, 51), box(red_at, red_size, 52)});
+  const Scene second = parts({box(arm, arm_size, 53), box(red_at, red_size, 54), box(piece_at, V3(0.03, 0.03, 0.03), 55)});
+  const Scene third = parts({box(arm, arm_size, 56), box(red_at, red_size, 57), box(piece_at, V3(0.03, 0.03, 0.03), 58)});
+  const auto run = [&](int held_piece_frames) {
+    finst::RectificationParams params;
+    params.join_fragments = false;
+    params.held_piece_frames = held_piece_frames;
+    finst::Rectifier rectifier(params);
+    const finst::Workspace workspace = arm_workspace(true);
+    EXPECT_EQ(remember_arm_and_box(rectifier, first, workspace, 8), 1);
+    finst::FrontEndFrame f2 = frame_of(second, {{0}, {1}, {2}});
+    f2.workspace = workspace;
+    auto two = rectifier.rectify(coloured(second, {kSkin, kRed, kRed}, 9), f2);
+    EXPECT_EQ(two.size(), 3u);  // the piece is born (the test before)
+    for (auto& o : two)
+      if (o.born) o.id = 3;
+    rectifier.remember(two);
+    finst::FrontEndFrame f3 = frame_of(third, {{0}, {1, 2}});
+    f3.workspace = workspace;
+    finst::GraphDecision d;
+    auto out = rectifier.rectify(coloured(third, {kSkin, kRed, kRed}, 10), f3, &d);
+    EXPECT_EQ(d.falsely_merged, 1);  // the premise: by location both are in the segment
+    return out;
+  };
+  const auto held = run(30);
+  ASSERT_EQ(held.size(), 2u);
+  const auto& box_object = held[0].id == 2 ? held[0] : held[1];
+  EXPECT_EQ(box_object.id, 2u);
+  EXPECT_EQ(of_part(box_object, third, 1) + of_part(box_object, third, 2), part_size(third, 1) + part_size(third, 2));
+  const auto split = run(0);
+  ASSERT_EQ(split.size(), 3u);
+  EXPECT_TRUE(std::any_of(split.begin(), split.end(), [](const auto& o) { return o.id == 3 && !o.points.empty(); }));
+}
+
 TEST(SplitByFeature, LeftoverVoxelsJoinTheNearestPartWithinTheTolerance) {
   // Voxels in a row along x, 1 cm apart where they touch: part 0 at x = 0,
   // part 1 at 7 cm; unlabelled at 1, 2, 3 cm (a chain to part 0), 6 cm (beside

@@ -62,6 +62,11 @@ struct Individual {
   /// piece may join.
   bool entered = false;
   bool colour_pending = false;  ///< its colours are refreshed once foreign voxels are given away (colours_after_foreign)
+  /// Frames since the object it continues was born (0: born this frame).
+  int age = 0;
+  /// The ID of the object it was born a piece of, kept apart only because
+  /// the arm was near (RectificationParams::held_piece_frames; 0: none).
+  std::uint32_t piece_of = 0;
 };
 
 /// What shows of a remembered object that no individual of this frame
@@ -121,6 +126,8 @@ struct RememberedObject {
   /// points, or when old (ObjectMemory::remember), so that it does not
   /// shrink with an object the hand covers a little more every frame.
   ObjectView largest;
+  int age = 0;                 ///< frames since it was born (Individual::age)
+  std::uint32_t piece_of = 0;  ///< Individual::piece_of
 };
 
 /// A view of an object that holds less than this share of its full view's
@@ -148,6 +155,8 @@ inline void continue_object(Individual& o, const RememberedObject& parent) {
   o.full = parent.full;
   o.largest = parent.largest;
   o.entered = o.entered || parent.entered;
+  o.age = parent.age + 1;
+  o.piece_of = parent.piece_of;
 }
 
 /// The true objects of the last frame, and those of earlier frames not seen
@@ -186,7 +195,7 @@ class ObjectMemory {
     for (auto& o : individuals) {
       ObjectView full = view_by(o, o.full, full_rule), largest = view_by(o, o.largest, largest_rule);
       next.push_back(RememberedObject{o.gaussian, std::move(o.memory), 0, false, o.points.size(), o.colour, o.id, std::move(full), o.entered,
-                                      std::move(largest)});
+                                      std::move(largest), o.age, o.piece_of});
     }
     for (auto& old : objects_)
       if (!old.taken && old.unseen + 1 <= keep) {

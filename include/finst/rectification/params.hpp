@@ -123,6 +123,13 @@ struct RectificationParams {
   /// box that the hand uncovered beside it (docs/results.md, "A piece beside
   /// an object, away from the arm"). false: only the arm takes pieces.
   bool piece_beside = true;
+  /// With piece_beside: a piece that would have joined the object beside it
+  /// but for the arm near it is born, remembered as a piece of that object;
+  /// when within this many frames of its birth the two are one segment, a
+  /// falsely merged one to the graph, it is no part of it: the segment is
+  /// the object's (the top of a box the hand uncovered, beside the hand,
+  /// that then grows into the box's segment). 0: off.
+  int held_piece_frames = 30;
   /// With piece_edge_margin: whether an object reaches the workspace's edge
   /// is found in every frame, and one that did once stays one that did (the
   /// arm, once only its hand is in view): pieces join it, and with
@@ -251,6 +258,8 @@ struct RectificationParams {
     if (full_view_frames < 0 || full_view_frames > 100000)
       throw std::invalid_argument("finst::RectificationParams: full_view_frames must be in [0, 100000]");
     if (!(colour_share > 0 && colour_share <= 1)) throw std::invalid_argument("finst::RectificationParams: colour_share must be in (0, 1]");
+    if (held_piece_frames < 0 || held_piece_frames > 100000)
+      throw std::invalid_argument("finst::RectificationParams: held_piece_frames must be in [0, 100000]");
     if (min_part_voxels < 1) throw std::invalid_argument("finst::RectificationParams: min_part_voxels must be >= 1");
     if (!(max_fragment_spread == 0 || (max_fragment_spread >= 1 && std::isfinite(max_fragment_spread))))
       throw std::invalid_argument("finst::RectificationParams: max_fragment_spread must be 0 (off) or finite and >= 1");

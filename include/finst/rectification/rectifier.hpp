@@ -136,6 +136,7 @@ class Rectifier {
           std::vector<RememberedObject*> owners;
           for (const int p : cand.parts) owners.push_back(&previous[static_cast<std::size_t>(p)]);
           if (params_.owners_by_colour && params_.growth_chroma > 0) keep_owners_of_its_colours(cloud, f, voxel_of_point, f.segments[c], owners);
+          if (params_.held_piece_frames > 0) drop_held_pieces(owners);
           if (owners.size() == 1)
             matched(cloud, f, voxel_of_point, f.segments[c], *owners.front(), out);
           else
@@ -243,6 +244,20 @@ class Rectifier {
       const auto of_it = std::count_if(chromas.begin(), chromas.end(), [&](const Eigen::Vector3f& ch) { return o->colour.near(ch, params_.growth_chroma); });
       if (o->colour.empty() || of_it >= params_.min_part_voxels) kept.push_back(o);
     }
+    if (!kept.empty()) owners = std::move(kept);
+  }
+
+  // An owner of a falsely merged segment born at most held_piece_frames ago
+  // as a piece of another owner (RectificationParams::held_piece_frames) is
+  // that one's: it leaves `owners`.
+  void drop_held_pieces(std::vector<RememberedObject*>& owners) const {
+    const auto held = [&](const RememberedObject* o) {
+      return o->piece_of != 0 && o->age <= params_.held_piece_frames &&
+             std::any_of(owners.begin(), owners.end(), [&](const RememberedObject* x) { return x != o && x->id == o->piece_of; });
+    };
+    std::vector<RememberedObject*> kept;
+    for (auto* o : owners)
+      if (!held(o)) kept.push_back(o);
     if (!kept.empty()) owners = std::move(kept);
   }
 
@@ -803,16 +818,20 @@ class Rectifier {
       for (std::size_t w = 0; w < wave.size(); ++w)
         for (std::size_t q = 0; q < n; ++q)
           if (hops[q] < 0 && !out[q].points.empty() && contacts[wave[w] * n + q] > 0) hops[q] = hops[wave[w]] + 1, wave.push_back(q);
-      std::size_t best = n;
+      std::size_t best = n, held = n;  // held: the one it would join beside, but for the arm near
       bool near_arm = false;  // within piece_distance of an individual that came in from the edge
       for (std::size_t r = 0; r < n; ++r) near_arm = near_arm || (r != b && out[r].entered && contacts[b * n + r] > 0);
       for (std::size_t q = 0; q < n; ++q) {
-        const bool may = !(params_.piece_edge_margin > 0) || out[q].entered || (params_.piece_beside && !near_arm && hops[q] == 1);
-        if (hops[q] <= 0 || out[q].born || out[q].colour.empty() || !may || !mostly_of(chromas, out[q].colour)) continue;
+        const bool beside = params_.piece_beside && hops[q] == 1;
+        const bool may = !(params_.piece_edge_margin > 0) || out[q].entered || (beside && !near_arm);
+        const bool held_back = !may && beside && params_.held_piece_frames > 0;
+        if (hops[q] <= 0 || out[q].born || out[q].colour.empty() || !(may || held_back) || !mostly_of(chromas, out[q].colour)) continue;
         if (now[q].empty()) now[q] = colour_signature_of(cloud, out[q].points);
         if (!mostly_of(chromas, now[q])) continue;
-        if (best == n || hops[q] < hops[best] || (hops[q] == hops[best] && contacts[b * n + q] > contacts[b * n + best])) best = q;
+        std::size_t& pick = may ? best : held;
+        if (pick == n || hops[q] < hops[pick] || (hops[q] == hops[pick] && contacts[b * n + q] > contacts[b * n + pick])) pick = q;
       }
+      if (best == n && held != n) out[b].piece_of = out[held].id;
       if (best == n) continue;
       Individual& into = out[best];
       std::vector<int> points;
