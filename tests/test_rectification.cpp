@@ -311,6 +311,26 @@ std::pair<std::vector<finst::Individual>, finst::GraphDecision> second_frame(con
   return {std::move(out), d};
 }
 
+// Frame `first` (segments `s1`, colours `c1`: one per part) and then
+// `second` through one Rectifier of `params`; the second frame's
+// individuals and what the graph decided there.
+std::pair<std::vector<finst::Individual>, finst::GraphDecision> two_frames(const finst::RectificationParams& params, const Scene& first,
+                                                                          const std::vector<std::vector<int>>& s1,
+                                                                          const std::vector<Eigen::Vector3f>& c1, const Scene& second,
+                                                                          const std::vector<std::vector<int>>& s2,
+                                                                          const std::vector<Eigen::Vector3f>& c2) {
+  finst::Rectifier rectifier(params);
+  finst::FrontEndFrame f1 = frame_of(first, s1);
+  auto one = rectifier.rectify(coloured(first, c1, 4), f1);
+  EXPECT_EQ(one.size(), s1.size());
+  for (auto& o : one) o.id = 1 + static_cast<std::uint32_t>(&o - one.data());  // as the tracker gives them
+  rectifier.remember(one);
+  finst::FrontEndFrame f2 = frame_of(second, s2);
+  finst::GraphDecision d;
+  auto out = rectifier.rectify(coloured(second, c2, 5), f2, &d);
+  return {std::move(out), d};
+}
+
 TEST(Rectifier, ABoxOfAnotherColourInAMatchedSegmentIsAnObjectOfItsOwn) {
   // Frame 1: an arm (a long skin-coloured box), one object. Frame 2: a small
   // red box nobody saw before touches its end, one segment with it, matched
@@ -451,15 +471,7 @@ TEST(Rectifier, AnObjectNoneOfWhoseColoursAFalselyMergedSegmentHoldsIsGivenNoPar
     params.join_fragments = false;
     params.recall_frames = 0;
     params.owners_by_colour = by_colour;
-    finst::Rectifier rectifier(params);
-    finst::FrontEndFrame f1 = frame_of(first, {{0}, {1}});
-    auto one = rectifier.rectify(coloured(first, {kRed, kBlue}, 4), f1);
-    EXPECT_EQ(one.size(), 2u);
-    for (auto& o : one) o.id = of_part(o, first, 0) > 0 ? 1 : 2;
-    rectifier.remember(one);
-    finst::FrontEndFrame f2 = frame_of(second, {{0}});
-    finst::GraphDecision d;
-    auto out = rectifier.rectify(coloured(second, {kRed}, 5), f2, &d);
+    const auto [out, d] = two_frames(params, first, {{0}, {1}}, {kRed, kBlue}, second, {{0}}, {kRed});  // the red box is ID 1
     EXPECT_EQ(d.falsely_merged, 1);  // the premise: by location both are in it
     return out;
   };
@@ -470,6 +482,18 @@ TEST(Rectifier, AnObjectNoneOfWhoseColoursAFalselyMergedSegmentHoldsIsGivenNoPar
   ASSERT_EQ(by_colour.size(), 1u);
   EXPECT_EQ(by_colour[0].id, 1u);
   EXPECT_EQ(by_colour[0].points.size(), second.cloud.size());
+}
+
+// `run(rule)`: an object's colours after a frame, with a colour rule on or
+// off. Off, they hold `foreign` (a colour of some of its points); on, not,
+// and they hold `own`.
+template <typename Run>
+void expect_colour_kept_out(Run run, const Eigen::Vector3f& foreign, const Eigen::Vector3f& own) {
+  const auto chroma = [](const Eigen::Vector3f& c) { return Eigen::Vector3f(c / c.sum() * 255.0f); };
+  EXPECT_TRUE(run(false).near(chroma(foreign), 1.0));
+  const auto kept = run(true);
+  EXPECT_FALSE(kept.near(chroma(foreign), 1.0));
+  EXPECT_TRUE(kept.near(chroma(own), 1.0));
 }
 
 TEST(Rectifier, AnObjectSeenInPartKeepsTheColoursItHad) {
@@ -492,27 +516,15 @@ TEST(Rectifier, AnObjectSeenInPartKeepsTheColoursItHad) {
     params.growth_chroma = 20.0;
     params.join_fragments = false;
     params.colours_from_full_views = from_full_views;
-    finst::Rectifier rectifier(params);
-    finst::FrontEndFrame f1 = frame_of(first, {{0}});
-    auto one = rectifier.rectify(coloured(first, {kRed}, 4), f1);
-    EXPECT_EQ(one.size(), 1u);
-    rectifier.remember(one);
-    finst::FrontEndFrame f2 = frame_of(second, {{0, 1}});
-    finst::GraphDecision d;
-    auto out = rectifier.rectify(coloured(second, {kRed, kBlue}, 5), f2, &d);
+    const auto [out, d] = two_frames(params, first, {{0}}, {kRed}, second, {{0, 1}}, {kRed, kBlue});
     EXPECT_EQ(d.clear, 1);
     EXPECT_EQ(out.size(), 1u);
     // The premise: a partial view, the strip over colour_share of it.
-    EXPECT_LT(out.at(0).points.size(), finst::kFullViewShare * one[0].points.size());
+    EXPECT_LT(out.at(0).points.size(), finst::kFullViewShare * first.cloud.size());
     EXPECT_GT(of_part(out.at(0), second, 1), params.colour_share * out.at(0).points.size());
     return out.at(0).colour;
   };
-  const auto blue = kBlue / kBlue.sum() * 255.0f, red = kRed / kRed.sum() * 255.0f;
-  const auto refreshed = run(false);
-  EXPECT_TRUE(refreshed.near(blue, 1.0));
-  const auto kept = run(true);
-  EXPECT_FALSE(kept.near(blue, 1.0));
-  EXPECT_TRUE(kept.near(red, 1.0));
+  expect_colour_kept_out(run, kBlue, kRed);
 }
 
 TEST(Rectifier, AColourAnotherObjectOfTheFrameHadDoesNotBecomeAnObjectsOwn) {
@@ -532,14 +544,7 @@ TEST(Rectifier, AColourAnotherObjectOfTheFrameHadDoesNotBecomeAnObjectsOwn) {
     params.growth_chroma = 20.0;
     params.join_fragments = false;
     params.colours_not_of_others = not_of_others;
-    finst::Rectifier rectifier(params);
-    finst::FrontEndFrame f1 = frame_of(first, {{0}, {1}});
-    auto one = rectifier.rectify(coloured(first, {kSkin, kRed}, 4), f1);
-    EXPECT_EQ(one.size(), 2u);
-    rectifier.remember(one);
-    finst::FrontEndFrame f2 = frame_of(second, {{0}, {1, 2}});
-    finst::GraphDecision d;
-    auto out = rectifier.rectify(coloured(second, {kSkin, kRed, kSkin}, 5), f2, &d);
+    const auto [out, d] = two_frames(params, first, {{0}, {1}}, {kSkin, kRed}, second, {{0}, {1, 2}}, {kSkin, kRed, kSkin});
     EXPECT_EQ(d.clear, 2);
     EXPECT_EQ(out.size(), 2u);
     const auto& box_object = of_part(out.at(0), second, 1) > 0 ? out.at(0) : out.at(1);
@@ -548,12 +553,7 @@ TEST(Rectifier, AColourAnotherObjectOfTheFrameHadDoesNotBecomeAnObjectsOwn) {
     EXPECT_GT(of_part(box_object, second, 2), params.colour_share * box_object.points.size());
     return box_object.colour;
   };
-  const auto skin = kSkin / kSkin.sum() * 255.0f, red = kRed / kRed.sum() * 255.0f;
-  const auto refreshed = run(false);
-  EXPECT_TRUE(refreshed.near(skin, 1.0));
-  const auto kept = run(true);
-  EXPECT_FALSE(kept.near(skin, 1.0));
-  EXPECT_TRUE(kept.near(red, 1.0));
+  expect_colour_kept_out(run, kSkin, kRed);
 }
 
 // The first frame of `first` — part 0 an arm (skin), part 1 a red box, each
