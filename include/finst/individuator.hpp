@@ -191,7 +191,7 @@ class Individuator {
         const Individual& o = individuals[k];
         if (!o.born) continued[k] = o.id;
         if (!whole.empty() && !o.born && o.full)
-          whole[k] = static_cast<double>(o.points.size()) >= kFullViewShare * static_cast<double>(o.full->points);
+          whole[k] = !partial_of(o.points.size(), *o.full);
       }
       for (const std::size_t k : keep_continued_ids(ids, continued, whole)) live[assignment.ids[k]] = ids[k];
     }

@@ -122,8 +122,8 @@ struct RememberedObject {
   std::uint32_t id = 0;    ///< its track ID (0: not known)
   ObjectView full;         ///< its fullest recent view (ObjectMemory::remember)
   bool entered = false;    ///< it came in from the workspace's edge (Individual::entered)
-  /// Its largest recent view: replaced only by a view of nearly as many
-  /// points, or when old (ObjectMemory::remember), so that it does not
+  /// Its largest recent view: replaced only by a view of at least as many
+  /// points, or when old (kLargestViewRule), so that it does not
   /// shrink with an object the hand covers a little more every frame.
   ObjectView largest;
   int age = 0;                 ///< frames since it was born (Individual::age)
@@ -133,6 +133,11 @@ struct RememberedObject {
 /// A view of an object that holds less than this share of its full view's
 /// points is a partial one (the hand over it, a box set on it).
 inline constexpr double kFullViewShare = 0.5;
+
+/// Whether a view of `points` points is a partial view of `view` (kFullViewShare).
+inline bool partial_of(std::size_t points, const ObjectView& view) {
+  return static_cast<double>(points) < kFullViewShare * static_cast<double>(view.points);
+}
 
 /// When an object's view of this frame becomes its full view.
 struct FullViewRule {
@@ -144,8 +149,8 @@ struct FullViewRule {
   int max_age = 0;
 };
 
-/// The rule of an object's largest recent view: only a view of at least 90 %
-/// of its points replaces it, or one 2 s (60 frames at 30 Hz) newer.
+/// The rule of an object's largest recent view: only a view of at least as
+/// many points replaces it, or any view once it is 2 s (60 frames at 30 Hz) old.
 inline constexpr FullViewRule kLargestViewRule{1.0, 60};
 
 /// Individual `o` continues remembered object `parent`: its ID and full view.

@@ -40,7 +40,7 @@ struct RectificationParams {
   /// view may be from before the hand moved it. false: the fullest only.
   bool recall_last_view = true;
   /// An object's fullest recent view (its Gaussian and point count: what
-  /// recall, glimpses and colours_from_full_views compare against) is
+  /// recall, glimpses and tracker.whole_takes_from_new compare against) is
   /// replaced by its view of a frame that holds at least this share of its
   /// points, or once it is older than full_view_frames. 0.5: by every view
   /// that is not partial (kFullViewShare), so that an object the hand covers
@@ -159,8 +159,8 @@ struct RectificationParams {
   /// first, from the whole segment.
   bool colours_after_foreign = true;
   /// With colours_after_foreign: a matched object seen with less than
-  /// kFullViewShare of the points of its fullest recent view (the hand over
-  /// it) keeps the colours it had. In a partial view the few points of its
+  /// kFullViewShare of the points of its largest view of the last 60 frames
+  /// (kLargestViewRule; the hand over it) keeps the colours it had. In a partial view the few points of its
   /// neighbour that its segment holds (a band of the box below) weigh more,
   /// and would become a colour of it. false: refreshed from every view.
   bool colours_from_full_views = true;

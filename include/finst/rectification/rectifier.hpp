@@ -172,18 +172,16 @@ class Rectifier {
     }
     if (params_.piece_distance > 0 && params_.growth_chroma > 0 && parents > 0) join_born_pieces(cloud, f, voxel_of_point, out);
     if (params_.foreign_voxels && params_.growth_chroma > 0) reassign_foreign(cloud, f, voxel_of_point, out);
-    std::vector<ColourSignature> had(out.size());  // the colours the objects had (their parents')
+    std::vector<ColourSignature> had;  // with colours_not_of_others: the colours the objects had (their parents')
     if (params_.colours_not_of_others)
-      for (std::size_t q = 0; q < out.size(); ++q) had[q] = out[q].colour;
+      for (const auto& o : out) had.push_back(o.colour);
     for (std::size_t q = 0; q < out.size(); ++q) {
       Individual& o = out[q];
       if (!o.colour_pending) continue;
       o.colour_pending = false;
       // A partial view (less than kFullViewShare of its largest) keeps the
       // colours it had: what covers the rest of it is not its colour.
-      if (params_.colours_from_full_views && o.largest &&
-          static_cast<double>(o.points.size()) < kFullViewShare * static_cast<double>(o.largest->points))
-        continue;
+      if (params_.colours_from_full_views && o.largest && partial_of(o.points.size(), *o.largest)) continue;
       ColourSignature now = colour_signature_of(cloud, o.points);
       if (params_.colours_not_of_others)  // a colour it did not have, that another object of the frame has, is that one's
         now = now.kept_if([&](const Eigen::Vector3f& c) {
@@ -239,25 +237,28 @@ class Rectifier {
     std::vector<Eigen::Vector3f> chromas;
     for (const auto& sum : colour)
       if (const Eigen::Vector3f ch = chromaticity_of_sum(sum); ch.allFinite()) chromas.push_back(ch);
-    std::vector<RememberedObject*> kept;
-    for (auto* o : owners) {
+    keep_owners_if(owners, [&](const RememberedObject* o) {
       const auto of_it = std::count_if(chromas.begin(), chromas.end(), [&](const Eigen::Vector3f& ch) { return o->colour.near(ch, params_.growth_chroma); });
-      if (o->colour.empty() || of_it >= params_.min_part_voxels) kept.push_back(o);
-    }
-    if (!kept.empty()) owners = std::move(kept);
+      return o->colour.empty() || of_it >= params_.min_part_voxels;
+    });
   }
 
   // An owner of a falsely merged segment born at most held_piece_frames ago
   // as a piece of another owner (RectificationParams::held_piece_frames) is
   // that one's: it leaves `owners`.
   void drop_held_pieces(std::vector<RememberedObject*>& owners) const {
-    const auto held = [&](const RememberedObject* o) {
-      return o->piece_of != 0 && o->age <= params_.held_piece_frames &&
-             std::any_of(owners.begin(), owners.end(), [&](const RememberedObject* x) { return x != o && x->id == o->piece_of; });
-    };
+    keep_owners_if(owners, [&](const RememberedObject* o) {
+      return o->piece_of == 0 || o->age > params_.held_piece_frames ||
+             std::none_of(owners.begin(), owners.end(), [&](const RememberedObject* x) { return x != o && x->id == o->piece_of; });
+    });
+  }
+
+  // The owners for which `keep` holds, unless it holds for none: then all.
+  template <typename Keep>
+  static void keep_owners_if(std::vector<RememberedObject*>& owners, Keep keep) {
     std::vector<RememberedObject*> kept;
     for (auto* o : owners)
-      if (!held(o)) kept.push_back(o);
+      if (keep(o)) kept.push_back(o);
     if (!kept.empty()) owners = std::move(kept);
   }
 
@@ -595,7 +596,7 @@ class Rectifier {
     RememberedObject& m = objects[static_cast<std::size_t>(best)];
     m.taken = true;
     continue_object(o, m);
-    if (static_cast<double>(o.points.size()) < kFullViewShare * static_cast<double>(m.full.points)) {
+    if (partial_of(o.points.size(), m.full)) {
       o.memory = std::move(m.memory);  // a partial view: the models of the fuller one stay
       o.colour = m.colour;
     }
