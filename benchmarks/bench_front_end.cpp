@@ -280,9 +280,13 @@ void BM_Shape(benchmark::State& state) {
   params.segmentation = method == 1 ? finst::Segmentation::convex : finst::Segmentation::euclidean;
   finst::LocationFrontEnd kept(params);
   std::size_t k = 0, segments = 0;
+  double centre = 0, vox = 0, plane = 0, seg = 0, rest = 0;  // finst's stages
   for (auto _ : state) {
     if (stream) {
-      segments += kept.process(*d.frames[k]).segments.size();
+      const auto& f = kept.process(*d.frames[k]);
+      centre += f.timings.workspace_ms, vox += f.timings.voxel_ms, plane += f.timings.plane_ms;
+      seg += f.timings.cluster_ms, rest += f.timings.segment_ms;
+      segments += f.segments.size();
     } else if (method == 3) {
       const auto objects = pcl_remove_table(pcl_voxels(pcl_crop<pcl::PointXYZRGBA>(*d.frames[k], d.centres[k], 0.5f)));
       const auto labels = finst::testing::lccp_segments<pcl::PointXYZRGBA>(objects);
@@ -290,6 +294,8 @@ void BM_Shape(benchmark::State& state) {
     } else {
       finst::LocationFrontEnd fe(params);
       const auto f = fe.process(*d.frames[k]);
+      centre += f.timings.workspace_ms, vox += f.timings.voxel_ms, plane += f.timings.plane_ms;
+      seg += f.timings.cluster_ms, rest += f.timings.segment_ms;
       if (method == 2) {
         const auto labels = finst::testing::lccp_labels(*d.frames[k], f);
         segments += std::set<std::uint32_t>(labels.begin(), labels.end()).size() - 1;
@@ -299,7 +305,15 @@ void BM_Shape(benchmark::State& state) {
     }
     k = (k + 1) % d.frames.size();
   }
-  state.counters["segments"] = static_cast<double>(segments) / static_cast<double>(state.iterations());
+  const double n = static_cast<double>(state.iterations());
+  state.counters["segments"] = static_cast<double>(segments) / n;
+  if (method < 2) {
+    state.counters["centre_ms"] = centre / n;
+    state.counters["crop_voxel_ms"] = vox / n;
+    state.counters["plane_ms"] = plane / n;
+    state.counters["cluster_ms"] = seg / n;
+    state.counters["segment_ms"] = rest / n;
+  }
   static const char* names[] = {"finst euclidean", "finst convex", "pcl lccp on finst's front end", "pcl voxel grid + plane + lccp"};
   state.SetLabel(std::string(names[method]) + (stream ? " in-stream" : " fresh"));
 }
