@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstddef>
+#include <limits>
 #include <numeric>
 #include <tuple>
 #include <utility>
@@ -927,6 +928,105 @@ TEST(Fragments, AFragmentItsSegmentHidesDoesNotJoin) {
 // The full view an object is remembered with: a view holding at least
 // kFullViewShare of the full view's points replaces it, a smaller one (the
 // hand over the object) does not; the unseen are kept for `keep` frames.
+TEST(SightDepths, APointIsFreeSpaceHiddenOrAtTheSurfaceSeenAlongItsLineOfSight) {
+  // What the sensor at the origin sees: a wall at z = 1 m, x and y within
+  // ±0.2 m, every 5 mm. Along the line of sight to a point in front of the
+  // wall it sees past the point (free space); to a point behind it, the
+  // wall in front; to a point on it, the wall itself; where nothing was
+  // seen, nothing is known.
+  std::vector<Eigen::Vector3f> wall;
+  for (int i = -40; i <= 40; ++i)
+    for (int j = -40; j <= 40; ++j) wall.emplace_back(0.005f * static_cast<float>(i), 0.005f * static_cast<float>(j), 1.0f);
+  const Eigen::Vector3f eye = Eigen::Vector3f::Zero();
+  const finst::SightDepths seen(wall, eye, Eigen::Vector3f(0, 0, 1), 0.01f);
+  EXPECT_EQ(seen.sight(Eigen::Vector3f(0.02f, -0.03f, 0.5f), 0.02f), finst::Sight::beyond);
+  EXPECT_EQ(seen.sight(Eigen::Vector3f(0.02f, -0.03f, 1.5f), 0.02f), finst::Sight::in_front);
+  EXPECT_EQ(seen.sight(Eigen::Vector3f(0.1f, 0.1f, 1.01f), 0.02f), finst::Sight::at);
+  // Within the margin of the wall's distance along the ray, not its z.
+  const Eigen::Vector3f on_ray = Eigen::Vector3f(0.15f, 0.15f, 1.0f).normalized() * (Eigen::Vector3f(0.15f, 0.15f, 1.0f).norm() + 0.03f);
+  EXPECT_EQ(seen.sight(on_ray, 0.02f), finst::Sight::in_front);
+  EXPECT_EQ(seen.sight(Eigen::Vector3f(1.0f, 1.0f, 1.0f), 0.02f), finst::Sight::unknown);   // beside the wall
+  EXPECT_EQ(seen.sight(Eigen::Vector3f(0.0f, 0.0f, -1.0f), 0.02f), finst::Sight::unknown);  // behind the sensor
+  // Degenerate set-ups know nothing, and do not fail.
+  EXPECT_EQ(finst::SightDepths({}, eye, Eigen::Vector3f(0, 0, 1), 0.01f).sight(Eigen::Vector3f(0, 0, 1), 0.02f), finst::Sight::unknown);
+  EXPECT_EQ(finst::SightDepths(wall, eye, eye, 0.01f).sight(Eigen::Vector3f(0, 0, 1), 0.02f), finst::Sight::unknown);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(seen.sight(Eigen::Vector3f(nan, 0, 1), 0.02f), finst::Sight::unknown);
+  // Points spread over a huge angle take coarser bins, not unbounded memory.
+  std::vector<Eigen::Vector3f> wide = wall;
+  wide.emplace_back(1000.0f, 1000.0f, 1e-3f);
+  EXPECT_EQ(finst::SightDepths(wide, eye, Eigen::Vector3f(0, 0, 1), 0.01f).sight(Eigen::Vector3f(0, 0, 0.5f), 0.02f), finst::Sight::beyond);
+}
+
+// Frames through one Rectifier of `params`, each a scene and its segments
+// (lists of parts), the individuals numbered as a tracker would (one that
+// continues an object keeps its ID, a new one takes the next); the last
+// frame's individuals and what the graph decided in each frame.
+std::pair<std::vector<finst::Individual>, std::vector<finst::GraphDecision>> frames_through(
+    const finst::RectificationParams& params, const std::vector<std::pair<Scene, std::vector<std::vector<int>>>>& frames) {
+  finst::Rectifier rectifier(params);
+  std::uint32_t next_id = 1;
+  std::vector<finst::Individual> out;
+  std::vector<finst::GraphDecision> decisions;
+  for (const auto& [scene, segments] : frames) {
+    finst::FrontEndFrame f = frame_of(scene, segments);
+    f.workspace.centre = Eigen::Vector3f(0, 0, 1);
+    decisions.emplace_back();
+    out = rectifier.rectify(scene.cloud, f, &decisions.back());
+    for (auto& o : out)
+      if (o.id == 0) o.id = next_id++;
+    auto kept = out;
+    rectifier.remember(kept);
+  }
+  return {std::move(out), std::move(decisions)};
+}
+
+TEST(Rectifier, AnObjectHiddenAndSeenAgainInTwoPiecesAtItsPlaceIsOneObjectWithItsID) {
+  // Boxes A (ID 1) and B (ID 2), seen from above, 20 cm apart, for 31
+  // frames (B is older than unobserved_min_age). For 10 frames a board in
+  // front hides B (B unseen: its place has the board in front, so it is no
+  // parent). Then the board is gone and a pole in front of B's middle cuts
+  // it into two segments: B's place is seen again, B is a parent of the
+  // graph, and its two pieces are one object, B. The paper's graph (the
+  // last frame's objects only) has no B: the pieces are new, and recall
+  // can give B's ID to one of them only.
+  const V3 a_at(-0.1, 0, 1), b_at(0.1, 0, 1), size(0.10, 0.06, 0.04);
+  const auto top = [&](const V3& centre, std::uint64_t seed) { return box(centre, size, seed, {4}); };
+  Points left, right;  // B's top but for the 2 cm behind the pole
+  for (const auto& p : top(b_at, 3))
+    if (std::abs(p.x() - b_at.x()) > 0.01) (p.x() < b_at.x() ? left : right).push_back(p);
+  const Scene both = parts({top(a_at, 1), top(b_at, 2)});
+  const Scene hidden = parts({top(a_at, 1), box(V3(0.1, 0, 0.9), V3(0.14, 0.10, 0.004), 4, {4})});
+  const Scene cut = parts({top(a_at, 1), left, right, box(V3(0.1, 0, 0.9), V3(0.02, 0.10, 0.004), 5, {4})});
+  std::vector<std::pair<Scene, std::vector<std::vector<int>>>> frames(31, {both, {{0}, {1}}});
+  for (int k = 0; k < 10; ++k) frames.push_back({hidden, {{0}, {1}}});
+  frames.push_back({cut, {{0}, {1}, {2}, {3}}});
+  const auto run = [&](int keep) {
+    finst::RectificationParams params;
+    params.growth_chroma = 0;  // by location alone
+    params.join_fragments = false;
+    params.keep_unobserved = keep;
+    return frames_through(params, frames);
+  };
+  const std::size_t b_points = part_size(cut, 1) + part_size(cut, 2);
+  {
+    const auto [out, decisions] = run(60);
+    EXPECT_EQ(decisions[31].previous_objects, 2);  // A and B: the board is not B
+    EXPECT_EQ(decisions[32].previous_objects, 2);  // A and the board: B hidden behind it
+    EXPECT_EQ(decisions.back().previous_objects, 3);  // B's place seen again
+    EXPECT_EQ(decisions.back().falsely_separated, 1);
+    const auto b = std::find_if(out.begin(), out.end(), [](const finst::Individual& o) { return o.id == 2; });
+    ASSERT_NE(b, out.end());
+    EXPECT_EQ(b->points.size(), b_points);
+    EXPECT_EQ(b->rectified, finst::Rectified::merged);
+  }
+  {
+    const auto [out, decisions] = run(0);
+    EXPECT_EQ(decisions.back().previous_objects, 2);
+    for (const auto& o : out) EXPECT_TRUE(of_part(o, cut, 1) == 0 || of_part(o, cut, 2) == 0);  // no object holds both pieces
+  }
+}
+
 TEST(ObjectMemory, TheLargestViewDoesNotShrinkWithAnObjectCoveredALittleMoreEveryFrame) {
   // An object seen with 100 points, then 5 % fewer every frame (a hand
   // closing over it): each view holds more than kFullViewShare of the one

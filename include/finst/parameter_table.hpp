@@ -66,7 +66,7 @@ void for_each_field(S& s, Visit&& v) {
     v("edge_band", s.edge_band), v("edge_merge_deg", s.edge_merge_deg);
   } else if constexpr (std::is_same_v<T, RectificationParams>) {
     v("graph", s.graph), v("gmm", s.gmm), v("registration", s.registration), v("gsf", s.gsf);
-    v("keep_unobserved", s.keep_unobserved), v("recall_frames", s.recall_frames), v("recall_last_view", s.recall_last_view), v("full_view_share", s.full_view_share), v("full_view_frames", s.full_view_frames), v("min_part_voxels", s.min_part_voxels), v("owners_by_colour", s.owners_by_colour), v("max_change_kl", s.max_change_kl);
+    v("keep_unobserved", s.keep_unobserved), v("unobserved_min_age", s.unobserved_min_age), v("recall_frames", s.recall_frames), v("recall_last_view", s.recall_last_view), v("full_view_share", s.full_view_share), v("full_view_frames", s.full_view_frames), v("min_part_voxels", s.min_part_voxels), v("owners_by_colour", s.owners_by_colour), v("max_change_kl", s.max_change_kl);
     v("max_split_growth", s.max_split_growth), v("max_fragment_spread", s.max_fragment_spread),
         v("join_touching_parts", s.join_touching_parts), v("distinct_colour_parts", s.distinct_colour_parts),
         v("piece_distance", s.piece_distance),

@@ -25,6 +25,7 @@ class FeatureOnly {
   explicit FeatureOnly(RectificationParams params = {}) : params_(std::move(params)) {
     params_.validate();
     params_.growth_chroma = 0;
+    params_.keep_unobserved = 0;  // the last frame's objects only, as the paper
   }
 
   const ObjectMemory& memory() const { return memory_; }

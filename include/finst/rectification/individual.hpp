@@ -12,6 +12,7 @@
 #include "finst/location_front_end.hpp"
 #include "finst/rectification/feature_memory.hpp"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -176,6 +177,16 @@ class ObjectMemory {
     std::size_t n = 0;
     while (n < objects_.size() && objects_[n].unseen <= frames) ++n;
     return n;
+  }
+
+  /// Puts the objects unseen for at most `frames` frames for which
+  /// `eligible(o)` holds first (in their order; the others after them, in
+  /// theirs) and returns how many there are: the parents of a frame's graph.
+  template <typename Eligible>
+  std::size_t parents_first(int frames, Eligible&& eligible) {
+    const auto end = std::stable_partition(objects_.begin(), objects_.end(),
+                                           [&](const RememberedObject& o) { return o.unseen <= frames && eligible(o); });
+    return static_cast<std::size_t>(end - objects_.begin());
   }
 
   /// The frame is done: its individuals are the objects now (their feature

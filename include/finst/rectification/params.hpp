@@ -21,19 +21,35 @@ struct RectificationParams {
   GmmParams gmm;                     ///< object models (K from the object's size)
   RegistrationParams registration;  ///< robust GMM registration
   GsfParams gsf;                     ///< pose filter
-  /// Objects not seen stay known to the ambiguity graph for this many frames
-  /// (with their last Gaussian and model): one hidden under the hand is found
-  /// again when the hand's segment takes it in. 0 (the paper): only the last
-  /// frame's. Measured on stacking: 30 lifts seed 4 from 0.13 to 0.85 but
-  /// costs 0.15-0.17 on seeds 2 and 3 (docs/results.md, Table I).
-  int keep_unobserved = 0;
+  /// Objects not seen stay parents of the ambiguity graph for up to this
+  /// many frames (2 s at 30 Hz) — a candidate can be matched with them,
+  /// split or merged against them — in a frame where:
+  /// - their place is seen again: a surface lies at the distance of at
+  ///   least half of the voxels of their last clear view, within two voxels
+  ///   along the line of sight (one whose place the sensor sees past has
+  ///   gone, one behind something is hidden: neither is in a segment there);
+  /// - their place is not taken: no object of the last frame has their ID
+  ///   or lies within their gate (graph.alpha);
+  /// - they are at least unobserved_min_age frames old.
+  /// Their model is their fullest recent view, not the last one the hand
+  /// shrank; a candidate matched with one alone is it coming back into
+  /// view (not split by its last view's model); the graph's rescues
+  /// (graph.rescue_lost, contain_mahalanobis) take in the last frame's
+  /// objects only. 0 (the paper): the last frame's objects only. Each
+  /// condition traced and measured (docs/results.md, "Remembered objects
+  /// as parents of the graph").
+  int keep_unobserved = 60;
+  /// With keep_unobserved: only an object at least this many frames old
+  /// (1 s at 30 Hz) is a parent while unseen; a piece born a frame ago and
+  /// gone the next was a piece of what is there now.
+  int unobserved_min_age = 30;
   /// Objects not seen are remembered for this many frames beyond those
   /// (default 2 s at 30 Hz) with their fullest recent view, ID and colours:
   /// a candidate that would be a new object is first recalled as one of them
   /// when it lies within the gate (graph.alpha) of the remembered view and,
   /// with colour, mostly has its colours — a box hidden under a board, or in
-  /// the hand, that comes out again keeps its ID. They are never parents in
-  /// the graph (they split or merge nothing). 0: off (the paper).
+  /// the hand, that comes out again keeps its ID. They are parents of the
+  /// graph only as keep_unobserved says. 0: off (the paper).
   int recall_frames = 60;
   /// With recall_frames: a candidate within the gate of a remembered
   /// object's last view (not only its fullest) may recall it: the fullest
@@ -251,6 +267,8 @@ struct RectificationParams {
     gsf.validate();
     if (keep_unobserved < 0 || keep_unobserved > 100000)
       throw std::invalid_argument("finst::RectificationParams: keep_unobserved must be in [0, 100000]");
+    if (unobserved_min_age < 0 || unobserved_min_age > 100000)
+      throw std::invalid_argument("finst::RectificationParams: unobserved_min_age must be in [0, 100000]");
     if (recall_frames < 0 || recall_frames > 100000)
       throw std::invalid_argument("finst::RectificationParams: recall_frames must be in [0, 100000]");
     if (!(full_view_share >= 0 && full_view_share <= 1))

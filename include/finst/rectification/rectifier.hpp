@@ -11,6 +11,7 @@
 
 #include "finst/ambiguity_graph.hpp"
 #include "finst/location_front_end.hpp"
+#include "finst/occlusion.hpp"
 #include "finst/rectification/fragments.hpp"
 #include "finst/rectification/individual.hpp"
 #include "finst/rectification/params.hpp"
@@ -21,6 +22,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <iterator>
 #include <limits>
 #include <numeric>
@@ -117,11 +119,32 @@ class Rectifier {
                                   std::vector<Glimpse>* glimpses = nullptr) {
     auto& previous = memory_.objects();
     const std::size_t segments = f.segments.size();
-    // The graph's parents: the objects of the last keep_unobserved + 1 frames
-    // (a prefix); the older ones can only be recalled (below).
-    const std::size_t parents = memory_.seen_within(params_.keep_unobserved);
+    // The graph's parents: the objects of the last frame and, with
+    // keep_unobserved, the unseen ones whose place is seen again (a prefix
+    // of the memory); the others can only be recalled (below).
+    std::size_t parents = memory_.seen_within(0);
+    if (params_.keep_unobserved > 0) {
+      std::optional<SightDepths> seen;  // made when an unseen object needs it
+      // An unseen object whose ID a seen one has lives on in that one; one
+      // within the gate of a seen one has its place taken (by itself under
+      // another ID, or by another object).
+      std::vector<std::pair<std::uint32_t, Gaussian<double, 3>>> last;  // copies: the memory is reordered below
+      for (const auto& o : previous)
+        if (o.unseen == 0) last.emplace_back(o.id, o.gaussian);
+      const auto place_free = [&](const RememberedObject& o) {
+        return std::none_of(last.begin(), last.end(), [&](const auto& s) {
+          return (o.id != 0 && s.first == o.id) || double(mean_gate(s.second, o.full.gaussian)) <= params_.graph.alpha;
+        });
+      };
+      parents = memory_.parents_first(params_.keep_unobserved, [&](const RememberedObject& o) {
+        if (o.unseen == 0) return true;
+        if (o.age < params_.unobserved_min_age || !place_free(o)) return false;
+        if (!seen) seen.emplace(f.voxels.centroids, sensor_.eye(), sight_axis(f), f.voxels.leaf);
+        return place_seen_again(*seen, o, f.voxels.leaf);
+      });
+    }
     std::vector<Gaussian<double, 3>> before;
-    for (std::size_t p = 0; p < parents; ++p) before.push_back(previous[p].gaussian);
+    for (std::size_t p = 0; p < parents; ++p) before.push_back(model_of(previous[p]));
     const Ambiguity a = ambiguity(f, before);
     if (decision) *decision = decision_of(a, before.size(), segments);
     const std::vector<int> voxel_of_point = f.voxels.voxel_of_points(cloud.size());
@@ -214,14 +237,50 @@ class Rectifier {
     std::vector<Gaussian<double, 3>> now;
     for (const auto& s : f.segments) now.push_back(s.gaussian);
     for (const auto& s : fragments) now.push_back(s.gaussian);
-    Ambiguity a = ambiguity_test(before, now, params_.graph);
+    const AmbiguityArcs first = build_ambiguity_arcs(before, now, params_.graph);
+    Ambiguity a = classify(second_cut(first));
+    // The rescues take in the objects of the last frame only: an unseen
+    // one is in a segment by its own arcs or not at all.
+    const auto rescue = [&](auto&& step) {
+      std::vector<std::size_t> hidden;
+      for (std::size_t p = 0; p < a.unobserved.size(); ++p)
+        if (a.unobserved[p] && memory_.objects()[p].unseen > 0) a.unobserved[p] = false, hidden.push_back(p);
+      step();
+      for (const std::size_t p : hidden) a.unobserved[p] = true;
+    };
+    if (params_.graph.rescue_lost) rescue([&] { rescue_lost(first, a); });
     if (!fragments.empty()) join_fragments(f, fragments, sensor_.eye(), a);
-    rescue_contained(
-        before,
-        [&](std::size_t c) { return c < segments ? f.voxels.centroids_of(f.segments[c].voxels) : std::vector<Eigen::Vector3f>{}; },
-        params_.contain_mahalanobis, params_.min_part_voxels, a);
+    rescue([&] {
+      rescue_contained(
+          before,
+          [&](std::size_t c) { return c < segments ? f.voxels.centroids_of(f.segments[c].voxels) : std::vector<Eigen::Vector3f>{}; },
+          params_.contain_mahalanobis, params_.min_part_voxels, a);
+    });
     return a;
   }
+
+  // Where the sensor looks: the workspace's centre, else the voxels' mean.
+  static Eigen::Vector3f sight_axis(const FrontEndFrame& f) {
+    if (f.workspace.centre) return *f.workspace.centre;
+    Eigen::Vector3f sum = Eigen::Vector3f::Zero();
+    for (const auto& c : f.voxels.centroids) sum += c;
+    return f.voxels.size() > 0 ? Eigen::Vector3f(sum / static_cast<float>(f.voxels.size())) : Eigen::Vector3f(0, 0, 1);
+  }
+  // Whether an unseen object's place is seen again this frame: a surface
+  // lies at the distance of at least half of its last clear view's voxels
+  // (within two voxels). Where the sensor sees past them it has gone (in
+  // the hand, say); where something is in front it is hidden: in neither
+  // case is it in a segment there.
+  static bool place_seen_again(const SightDepths& seen, const RememberedObject& o, float leaf) {
+    const auto& at = o.memory.clear_points;
+    std::size_t surface = 0;
+    for (const auto& x : at) surface += seen.sight(x, 2 * leaf) == Sight::at;
+    return !at.empty() && 2 * surface >= at.size();
+  }
+
+  // A remembered object's model as a parent of the graph: an unseen one's
+  // fullest recent view, else its last view.
+  static const Gaussian<double, 3>& model_of(const RememberedObject& o) { return o.unseen > 0 ? o.full.gaussian : o.gaussian; }
 
   // The owners of a falsely merged segment `s` of which it holds fewer than
   // min_part_voxels voxels of their colours are not in it (a box lifted off
@@ -288,6 +347,9 @@ class Rectifier {
   // With growth_chroma, a candidate holding a cluster of voxels (at least
   // min_new_voxels) of colours its parent did not have holds something else
   // (a box in the hand): those clusters are new, the rest is the parent.
+  // A candidate matched with an object unseen last frame (keep_unobserved)
+  // is that object coming back into view, however little of it shows: it is
+  // not split by a model of its last view.
   template <typename Cloud>
   void matched(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, Segment& s, RememberedObject& parent,
                std::vector<Individual>& out) const {
@@ -298,7 +360,7 @@ class Rectifier {
       continue_object(out.back(), parent);
       return;
     }
-    if (kl_divergence(s.gaussian, parent.gaussian) > params_.max_change_kl &&
+    if (parent.unseen == 0 && kl_divergence(s.gaussian, parent.gaussian) > params_.max_change_kl &&
         static_cast<double>(s.points.size()) <= params_.max_split_growth * static_cast<double>(parent.points) &&
         !parent.memory.clear_points.empty()) {
       split(cloud, f, voxel_of_point, s, {&parent}, out);
@@ -419,7 +481,7 @@ class Rectifier {
     std::sort(points.begin(), points.end());
     Gaussian<double, 3> whole = detail::voxel_gaussian(pts, f.voxels.leaf);
     parent.taken = true;
-    const bool same = kl_divergence(whole, parent.gaussian) <= params_.max_change_kl ||
+    const bool same = kl_divergence(whole, model_of(parent)) <= params_.max_change_kl ||
                       (params_.join_touching_parts && detail::connected(parts, f.clustering.tolerance));
     if (same && !spreads_beyond(whole, parent.memory, f.voxels.leaf)) {
       // The parts of an occluded object are not a clear view of it: its model stays.
