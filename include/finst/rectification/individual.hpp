@@ -166,13 +166,15 @@ inline void continue_object(Individual& o, const RememberedObject& parent) {
 }
 
 /// The true objects of the last frame, and those of earlier frames not seen
-/// for at most `keep` frames, newest first (unseen ascending).
+/// for at most `keep` frames: the last frame's first, then the older ones
+/// (unseen ascending, unless parents_first put some of them ahead).
 class ObjectMemory {
  public:
   std::vector<RememberedObject>& objects() { return objects_; }
   const std::vector<RememberedObject>& objects() const { return objects_; }
   bool empty() const { return objects_.empty(); }
-  /// How many of the objects (a prefix) were unseen for at most `frames` frames.
+  /// How many of the objects (a prefix) were unseen for at most `frames`
+  /// frames (for `frames` > 0: before parents_first reordered them).
   std::size_t seen_within(int frames) const {
     std::size_t n = 0;
     while (n < objects_.size() && objects_[n].unseen <= frames) ++n;
