@@ -20,6 +20,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -222,16 +223,23 @@ inline bool take_into(Ambiguity& a, int c, int p) {
   return true;
 }
 
+/// The rescues' default: every previous object may be rescued.
+struct AnyPrevious {
+  bool operator()(std::size_t) const { return true; }
+};
+
 /// `rescue_lost`: every previous object `a` calls unobserved that has an arc
 /// from a candidate in `first_cut` (the arcs before the second cut) becomes
 /// a part of the candidate of the cheapest such arc, when that candidate is
 /// matched (it becomes merged, of its parent and this object) or merged;
 /// the arc is restored in `a.arcs`. Objects taken from candidates of other
-/// kinds stay unobserved.
-inline void rescue_lost(const AmbiguityArcs& first_cut, Ambiguity& a) {
+/// kinds stay unobserved. `may_rescue(p)` says whether object p may be
+/// rescued at all (every one by default).
+template <typename MayRescue = AnyPrevious>
+void rescue_lost(const AmbiguityArcs& first_cut, Ambiguity& a, MayRescue&& may_rescue = {}) {
   const double inf = AmbiguityArcs::none();
   for (Eigen::Index p = 0; p < first_cut.previous(); ++p) {
-    if (!a.unobserved[static_cast<std::size_t>(p)]) continue;
+    if (!a.unobserved[static_cast<std::size_t>(p)] || !may_rescue(static_cast<std::size_t>(p))) continue;
     Eigen::Index best = -1;
     for (Eigen::Index c = 0; c < first_cut.current(); ++c)
       if (first_cut.up(c, p) < inf && (best < 0 || first_cut.up(c, p) < first_cut.up(best, p))) best = c;
@@ -257,14 +265,14 @@ inline void rescue_lost(const AmbiguityArcs& first_cut, Ambiguity& a) {
 /// candidate within Mahalanobis distance `mahalanobis` becomes a part of the
 /// candidate holding the most (take_into): it went into another object's
 /// segment beyond the first cut's gate. `points_of(c)` gives candidate c's
-/// points (a range of Eigen 3-vectors).
-template <typename Scalar, typename PointsOf>
+/// points (a range of Eigen 3-vectors); `may_rescue(p)` as for rescue_lost.
+template <typename Scalar, typename PointsOf, typename MayRescue = AnyPrevious>
 void rescue_contained(const std::vector<Gaussian<Scalar, 3>>& previous, PointsOf&& points_of, double mahalanobis, int min_points,
-                      Ambiguity& a) {
+                      Ambiguity& a, MayRescue&& may_rescue = {}) {
   const double r2 = mahalanobis * mahalanobis;
   if (!(r2 > 0)) return;
   for (std::size_t p = 0; p < previous.size() && p < a.unobserved.size(); ++p) {
-    if (!a.unobserved[p]) continue;
+    if (!a.unobserved[p] || !may_rescue(p)) continue;
     int best = -1, most = min_points - 1;
     for (std::size_t c = 0; c < a.candidates.size(); ++c) {
       const CandidateKind kind = a.candidates[c].kind;
@@ -278,13 +286,13 @@ void rescue_contained(const std::vector<Gaussian<Scalar, 3>>& previous, PointsOf
 }
 
 /// The whole ambiguity test: arcs, first cut, second cut, classification
-/// (and `rescue_lost` when set).
-template <typename Scalar>
+/// (and `rescue_lost` when set, of the objects `may_rescue` allows).
+template <typename Scalar, typename MayRescue = AnyPrevious>
 Ambiguity ambiguity_test(const std::vector<Gaussian<Scalar, 3>>& previous, const std::vector<Gaussian<Scalar, 3>>& current,
-                         const AmbiguityParams& params = {}) {
+                         const AmbiguityParams& params = {}, MayRescue&& may_rescue = {}) {
   const AmbiguityArcs first = build_ambiguity_arcs(previous, current, params);
   Ambiguity a = classify(second_cut(first));
-  if (params.rescue_lost) rescue_lost(first, a);
+  if (params.rescue_lost) rescue_lost(first, a, may_rescue);
   return a;
 }
 

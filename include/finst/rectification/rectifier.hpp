@@ -237,25 +237,15 @@ class Rectifier {
     std::vector<Gaussian<double, 3>> now;
     for (const auto& s : f.segments) now.push_back(s.gaussian);
     for (const auto& s : fragments) now.push_back(s.gaussian);
-    const AmbiguityArcs first = build_ambiguity_arcs(before, now, params_.graph);
-    Ambiguity a = classify(second_cut(first));
     // The rescues take in the objects of the last frame only: an unseen
     // one is in a segment by its own arcs or not at all.
-    const auto rescue = [&](auto&& step) {
-      std::vector<std::size_t> hidden;
-      for (std::size_t p = 0; p < a.unobserved.size(); ++p)
-        if (a.unobserved[p] && memory_.objects()[p].unseen > 0) a.unobserved[p] = false, hidden.push_back(p);
-      step();
-      for (const std::size_t p : hidden) a.unobserved[p] = true;
-    };
-    if (params_.graph.rescue_lost) rescue([&] { rescue_lost(first, a); });
+    const auto last_frame_only = [&](std::size_t p) { return memory_.objects()[p].unseen == 0; };
+    Ambiguity a = ambiguity_test(before, now, params_.graph, last_frame_only);
     if (!fragments.empty()) join_fragments(f, fragments, sensor_.eye(), a);
-    rescue([&] {
-      rescue_contained(
-          before,
-          [&](std::size_t c) { return c < segments ? f.voxels.centroids_of(f.segments[c].voxels) : std::vector<Eigen::Vector3f>{}; },
-          params_.contain_mahalanobis, params_.min_part_voxels, a);
-    });
+    rescue_contained(
+        before,
+        [&](std::size_t c) { return c < segments ? f.voxels.centroids_of(f.segments[c].voxels) : std::vector<Eigen::Vector3f>{}; },
+        params_.contain_mahalanobis, params_.min_part_voxels, a, last_frame_only);
     return a;
   }
 
