@@ -383,6 +383,46 @@ TEST(ConvexRegions, AColourEdgeWithoutACreaseCutsAStackNotAPrint) {
   EXPECT_EQ(r.regions[0].size(), r.grid.size());
 }
 
+TEST(ConvexRegions, APrintRuleJudgesTheFaceASliverBelongsTo) {
+  // Voxels made by hand, normals set: a wall facing the eye (−y), 10 cells
+  // wide, of a lower box (yellow, rows z 0–3) and an upper one (blue, rows
+  // 4–8). The upper box's bottom row (4) has the wall's normal, its rows
+  // above lean 10° down: a gentle concave crease between row 4 and row 5,
+  // within one colour. Rows 4–8 span x 0–5; beside them, on the lower box's
+  // top (z 3, one cell behind the wall), a ledge facing up at x 7–9.
+  finst::VoxelGrid grid;
+  grid.leaf = 0.01f;
+  std::vector<V3> normals, colours;
+  std::vector<int> object;  // 0 the lower box, 1 the upper one
+  const float lean = 10.0f * 3.14159265f / 180.0f;
+  const auto add = [&](int x, int y, int z, const V3& n, const V3& c, int o) {
+    grid.cells.emplace_back(x, y, z);
+    grid.centroids.push_back(0.01f * (V3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) + V3::Constant(0.5f)));
+    grid.counts.push_back(1);
+    normals.push_back(n), colours.push_back(c), object.push_back(o);
+  };
+  const V3 yellow(170, 190, 20), blue(30, 110, 200), wall(0, -1, 0), leaning(0, -std::cos(lean), -std::sin(lean));
+  for (int z = 0; z < 4; ++z)
+    for (int x = 0; x < 10; ++x) add(x, 0, z, wall, yellow, 0);
+  for (int x = 7; x < 10; ++x) add(x, 1, 3, V3::UnitZ(), yellow, 0);
+  for (int z = 4; z < 9; ++z)
+    for (int x = 0; x < 6; ++x) add(x, 0, z, z == 4 ? wall : leaning, blue, 1);
+  std::vector<int> voxels(grid.size());
+  std::iota(voxels.begin(), voxels.end(), 0);
+  finst::ConvexParams params;
+  params.min_region = 5;
+  // The print rule alone would join the lower box and the blue row (a colour
+  // edge without a crease, the row no higher than the box's top): judged
+  // after the gentle crease joins the row to the upper box, the boundary is
+  // a stack's (the upper box rises above the ledge) and stands.
+  const auto regions = finst::convex_regions(grid, voxels, normals, {voxels}, params, 2, colours, nullptr, V3::UnitZ());
+  ASSERT_EQ(regions.size(), 2u);
+  for (const auto& r : regions)
+    for (const int k : r) EXPECT_EQ(object[static_cast<std::size_t>(k)], object[static_cast<std::size_t>(r[0])]);
+  params.gentle_first = false;
+  EXPECT_EQ(finst::convex_regions(grid, voxels, normals, {voxels}, params, 2, colours, nullptr, V3::UnitZ()).size(), 1u);
+}
+
 // The regions of `s` (shape alone, as `segment` finds them) with stacks cut
 // at their ledge; the table is z = −`raised` (0: the scenes stand on it).
 Segmented cut(const Scene& s, const finst::StackCut& params = {}, float raised = 0) {
@@ -424,6 +464,29 @@ TEST(CutStacks, APileFlushOnTheLeftAndBehindIsCutAtItsLedge) {
   finst::StackCut half;
   half.min_cover = 0.5f;
   EXPECT_EQ(cut(pile, half).regions.size(), 1u);
+}
+
+TEST(CutStacks, APileOnABasePartedFromItIsCutAtItsLedge) {
+  // A pile of one colour on a base 2 cm wider all round: the base's top
+  // shows around the pile, a crease all along, and convexity parts the base;
+  // the pile's upper box is set back 1 cm, too little for convexity to part
+  // it, and 2 cm of the lower top shows left, right and behind it. The
+  // pile's bottom is 4 cm above the table, but it rests on the base.
+  const auto on_base = [](float raised) {
+    return boxes({{V3(-0.08f, -0.02f, raised), V3(0.08f, 0.14f, raised + 0.04f)},
+                  {V3(-0.06f, 0, raised + 0.04f), V3(0.06f, 0.12f, raised + 0.09f)},
+                  {V3(-0.04f, 0.01f, raised + 0.09f), V3(0.04f, 0.10f, raised + 0.13f)}});
+  };
+  const Scene pile = on_base(0);
+  ASSERT_EQ(segment(pile).regions.size(), 2u);
+  expect_objects(cut(pile), 3);
+  finst::StackCut table_only;
+  table_only.on_regions = false;
+  EXPECT_EQ(cut(pile, table_only).regions.size(), 2u);
+  // The same on a base that itself stands on nothing (all held 10 cm up).
+  const Scene held = on_base(0.10f);
+  ASSERT_EQ(segment(held).regions.size(), 2u);
+  EXPECT_EQ(cut(held).regions.size(), 2u);
 }
 
 TEST(CutStacks, NotCutInTheAirOrWhereTheLedgeIsToOneSide) {
@@ -605,3 +668,4 @@ TEST(VoxelNormals, APlaneGivesItsNormalTurnedToTheEye) {
 }
 
 }  // namespace
+

@@ -113,6 +113,10 @@ struct ConvexParams {
   /// is a crease, not an object: it joins the region it touches most.
   /// 1: only `min_region` decides.
   float max_border_share = 0.8f;
+  /// Boundaries of no crease on average (crease_deg) are joined before the
+  /// print rule (min_crease_share) judges the regions they make; false:
+  /// both rules judge the regions as convexity left them, in one pass.
+  bool gentle_first = true;
   ColourJoin colour;
   void validate() const {
     normals.validate();
@@ -437,13 +441,17 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
     return ledge[a] != 0;
   };
   // Boundaries between two regions that are no crease on average are joined.
-  if (!cuts.empty()) {
+  // Each cut between the roots of its two regions; cuts inside one region
+  // decide nothing.
+  const auto between_roots = [&] {
     for (auto& c : cuts) {
       c.a = detail::find_root(parent, c.a), c.b = detail::find_root(parent, c.b);
       if (c.a > c.b) std::swap(c.a, c.b);
     }
-    // Cuts inside one region decide nothing.
     cuts.erase(std::remove_if(cuts.begin(), cuts.end(), [](const Cut& c) { return c.a == c.b; }), cuts.end());
+  };
+  if (!cuts.empty()) {
+    between_roots();
     // With `gentle_alike`, each region's mean colour, as the components
     // left it (so that the joins below do not depend on their order).
     std::vector<Eigen::Vector3f> region_colour;
@@ -462,20 +470,39 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       return region_colour.empty() ||
              no_colour_edge(region_colour[static_cast<std::size_t>(x)], region_colour[static_cast<std::size_t>(y)]);
     };
-    detail::for_each_region_pair(cuts, [&](auto first, auto last) {
-      std::size_t concave = 0;
-      double sum = 0;
-      for (auto c = first; c != last; ++c)
-        if (c->concave) sum += static_cast<double>(detail::degrees_of_cosine(c->cos_beta)), ++concave;
-      // A boundary mostly of colour edges (few creases along it) cuts
-      // nothing unless one region is stacked on the other, and neither does
-      // a gentle one (creases below crease_deg on average) between regions
-      // of alike colour.
-      const auto all = static_cast<double>(last - first);
-      if ((static_cast<double>(concave) < static_cast<double>(params.min_crease_share) * all && !stacked(first->a, first->b)) ||
-          (sum < static_cast<double>(params.crease_deg) * static_cast<double>(concave) && alike(first->a, first->b)))
-        detail::unite(parent, first->a, first->b);
-    });
+    // A boundary mostly of colour edges (few creases along it) cuts nothing
+    // unless one region is stacked on the other (the print rule), and
+    // neither does a gentle one (creases below crease_deg on average)
+    // between regions of alike colour. With `gentle_first`, the gentle
+    // boundaries are joined first and the print rule then judges the
+    // regions they make, so that a sliver along a gentle crease (the bottom
+    // row of a box's face) is judged as the face it belongs to.
+    enum class Rule { both, gentle, print };
+    const auto join_boundaries = [&](Rule rule) {
+      detail::for_each_region_pair(cuts, [&](auto first, auto last) {
+        std::size_t concave = 0;
+        double sum = 0;
+        for (auto c = first; c != last; ++c)
+          if (c->concave) sum += static_cast<double>(detail::degrees_of_cosine(c->cos_beta)), ++concave;
+        const auto all = static_cast<double>(last - first);
+        const auto print = [&] {
+          return static_cast<double>(concave) < static_cast<double>(params.min_crease_share) * all && !stacked(first->a, first->b);
+        };
+        const auto gentle = [&] {
+          return sum < static_cast<double>(params.crease_deg) * static_cast<double>(concave) && alike(first->a, first->b);
+        };
+        if ((rule != Rule::gentle && print()) || (rule != Rule::print && gentle())) detail::unite(parent, first->a, first->b);
+      });
+    };
+    if (!params.gentle_first) {
+      join_boundaries(Rule::both);
+    } else {
+      join_boundaries(Rule::gentle);
+      between_roots();
+      measure_heights();  // of the joined regions, and their ledges found anew
+      ledges_found = false;
+      join_boundaries(Rule::print);
+    }
   }
   // Two regions that only a band of mixed voxels parts are cut apart there
   // only where the band runs along a crease as well (min_crease_share of

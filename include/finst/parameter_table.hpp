@@ -47,7 +47,7 @@ void for_each_field(S& s, Visit&& v) {
     v("tolerance", s.tolerance), v("min_size", s.min_size), v("max_size", s.max_size);
   } else if constexpr (std::is_same_v<T, ConvexParams>) {
     v("normals", s.normals), v("concavity_deg", s.concavity_deg), v("sanity", s.sanity), v("min_region", s.min_region);
-    v("crease_deg", s.crease_deg), v("min_crease_share", s.min_crease_share), v("max_border_share", s.max_border_share);
+    v("crease_deg", s.crease_deg), v("min_crease_share", s.min_crease_share), v("max_border_share", s.max_border_share), v("gentle_first", s.gentle_first);
     v("colour", s.colour);
   } else if constexpr (std::is_same_v<T, ColourJoin>) {
     v("enabled", s.enabled), v("max_rgb", s.max_rgb), v("max_chroma", s.max_chroma), v("min_contacts", s.min_contacts);
@@ -58,7 +58,7 @@ void for_each_field(S& s, Visit&& v) {
     v("max_angle_deg", s.max_angle_deg), v("max_offset", s.max_offset), v("offset_slope", s.offset_slope), v("margin", s.margin);
     v("side", s.side);
   } else if constexpr (std::is_same_v<T, StackCut>) {
-    v("enabled", s.enabled), v("margin", s.margin), v("min_creases", s.min_creases), v("min_cover", s.min_cover), v("max_base", s.max_base), v("max_depth", s.max_depth);
+    v("enabled", s.enabled), v("margin", s.margin), v("min_creases", s.min_creases), v("min_cover", s.min_cover), v("max_base", s.max_base), v("on_regions", s.on_regions), v("max_depth", s.max_depth);
   } else if constexpr (std::is_same_v<T, NormalParams>) {
     v("from_points", s.from_points), v("passes", s.passes), v("own_points", s.own_points), v("min_planarity", s.min_planarity);
   } else if constexpr (std::is_same_v<T, BandRecovery>) {

@@ -44,6 +44,11 @@ struct StackCut {
   /// [m] the lower part of a region's first cut reaches down to within this
   /// of the table: the stack stands on it (a hand in the air is no stack)
   float max_base = 0.03f;
+  /// Or it rests on another region that reaches down so (a stack on a base
+  /// that colour or convexity parted from it): at least half of its lowest
+  /// voxels (within margin of its bottom) have a voxel of such a region
+  /// below them, within one cell.
+  bool on_regions = true;
   /// cuts of one region, at most (a stack of depth + 1 objects)
   int max_depth = 3;
   void validate() const {
@@ -97,6 +102,39 @@ inline std::vector<std::vector<int>> cut_stacks(const VoxelGrid& grid, const std
   const auto upright = [&](int k) { return std::abs(u.dot(normals[static_cast<std::size_t>(k)])) <= sin_upright; };
   const auto footprint = [&](int k) { return Eigen::Vector2f(e1.dot(at(k)), e2.dot(at(k))); };
   std::vector<int> stamp(voxels.size(), -1);  // the region being looked at, per position
+  // Per position its input region, and per input region whether it reaches
+  // down to within max_base of the table (for on_regions).
+  std::vector<int> region_of;
+  std::vector<char> region_stands;
+  if (params.on_regions) {
+    region_of.assign(voxels.size(), -1);
+    region_stands.assign(regions.size(), 0);
+    for (std::size_t i = 0; i < regions.size(); ++i)
+      for (const int k : regions[i]) {
+        region_of[static_cast<std::size_t>(k)] = static_cast<int>(i);
+        if (heights[static_cast<std::size_t>(k)] <= params.max_base) region_stands[i] = 1;
+      }
+  }
+  // The lower part `lower` (of a region whose voxels are stamped `id`, its
+  // bottom at `base`) rests on a region that stands: at least half of its
+  // lowest voxels have a voxel of such a region below them, within one cell
+  // (a box held just above a pile touches it at a corner or two).
+  const auto rests = [&](const std::vector<int>& lower, float base, int id) {
+    if (!params.on_regions) return false;
+    std::size_t lowest = 0, supported = 0;
+    for (const int k : lower) {
+      if (height(k) > base + params.margin) continue;
+      ++lowest;
+      bool found = false;
+      index->for_each_neighbour(grid.cells[static_cast<std::size_t>(voxels[static_cast<std::size_t>(k)])], 1, [&](int v) {
+        const int j = position[static_cast<std::size_t>(v)];
+        if (found || j < 0 || stamp[static_cast<std::size_t>(j)] == id || region_of[static_cast<std::size_t>(j)] < 0) return;
+        found = region_stands[static_cast<std::size_t>(region_of[static_cast<std::size_t>(j)])] && height(j) < height(k);
+      });
+      supported += found;
+    }
+    return lowest > 0 && 2 * supported >= lowest;
+  };
   int serial = 0;
   std::vector<std::vector<int>> out;
   const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -170,7 +208,7 @@ inline std::vector<std::vector<int>> cut_stacks(const VoxelGrid& grid, const std
           if (std::abs(h - ledge) <= params.margin && normals[static_cast<std::size_t>(k)].allFinite() && facing_up(k))
             ledge_foot.push_back(footprint(k));
         }
-        if (upper.size() >= min_size && lower.size() >= min_size && (depth > 0 || base <= params.max_base)) {
+        if (upper.size() >= min_size && lower.size() >= min_size && (depth > 0 || base <= params.max_base || rests(lower, base, id))) {
           // The hull of the ledge from its extremes across each strip one
           // voxel wide: the same hull to within a voxel, of a few dozen points.
           float lo = std::numeric_limits<float>::infinity();
