@@ -334,6 +334,26 @@ TEST(ConvexRegions, MixedVoxelsDoNotBridgeAColourEdgeWhereOnlyConcaveConnections
   EXPECT_EQ(segment(s, mixed, colours).regions.size(), 1u);
 }
 
+// The same pile in two oranges whose chromaticities are 39 apart (the two
+// lower boxes of unstacking seed 178, one segment from frame 0 at 20, are
+// 37 apart), above edge_chroma (30): a voxel of the front's colour edge that holds the
+// two half and half spreads by 19.5 and lies 19.5 from either side. The
+// default (16) leaves it out and the pile is two objects; at 20 it is no
+// mixed voxel, bridges the edge and the pile is one region.
+TEST(ConvexRegions, AVoxelBlendingTwoColoursJustOverAColourEdgeApartIsMixed) {
+  const Scene s = boxes({{V3(-0.08f, 0, 0), V3(0.08f, 0.12f, 0.065f)}, {V3(-0.05f, 0, 0.065f), V3(0.05f, 0.12f, 0.125f)}});
+  const std::vector<V3> colours{V3(178, 61, 27), V3(215, 130, 32)};
+  const V3 a = colours[0] * (255.0f / colours[0].sum()), b = colours[1] * (255.0f / colours[1].sum());
+  const float d = (a - b).norm();
+  ASSERT_NEAR(d, 39.0f, 0.1f);
+  ASSERT_GT(d, finst::ColourJoin{}.edge_chroma);
+  ASSERT_GT(d / 2, finst::ColourJoin{}.mixed_chroma);
+  expect_objects(segment(s, {}, colours), 2);
+  finst::ConvexParams old;
+  old.colour.mixed_chroma = 20;
+  EXPECT_EQ(segment(s, old, colours).regions.size(), 1u);
+}
+
 TEST(ConvexRegions, AGentleBoundaryJoinsOnlyRegionsOfAlikeColour) {
   // A box on a box 1 cm wider (5 mm of the lower top around the upper box):
   // the strip's voxels hold points of both boxes' faces, their normals blend

@@ -47,9 +47,9 @@ struct ColourJoin {
   /// (two boxes of different colours stacked face-flush): it joins no
   /// neighbour until the regions are made, then the region it touches most —
   /// its blended colour no longer bridges the colour edge. Two colours d
-  /// apart blended half and half spread by d/2: at 20, a boundary between
-  /// colours 40 or more apart. 0: off.
-  float mixed_chroma = 20.0f;
+  /// apart blended half and half spread by d/2: at 16, a boundary between
+  /// colours 32 or more apart, just over edge_chroma (30). 0: off.
+  float mixed_chroma = 16.0f;
   /// A gentle boundary between two regions (crease_deg) joins them only
   /// where their mean colours are alike (within edge_rgb and edge_chroma):
   /// the top of a lower box, a voxel or two wide around the box on it, has
