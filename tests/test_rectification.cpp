@@ -612,12 +612,14 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
   };
   // With `at_edge` the arm's left end lies at the workspace's boundary (it came in from
   // outside), and edge_remembered is on — or, with `off_arm`, foreign_off_arm instead.
-  const auto run = [&](bool drop, bool red_in_view = false, double red_shift = 0.05, bool at_edge = false, bool off_arm = false) {
+  const auto run = [&](bool drop, bool red_in_view = false, double red_shift = 0.05, bool at_edge = false, bool off_arm = false,
+                       bool arm_points = false) {
     finst::RectificationParams params;
     params.join_fragments = false;
     params.foreign_voxels = drop;
     params.edge_remembered = at_edge && !off_arm;
     params.foreign_off_arm = off_arm;
+    params.foreign_points_off_arm = arm_points;
     finst::Rectifier rectifier(params);
     const finst::Workspace workspace = arm_workspace(at_edge);
     remember_arm_and_box(rectifier, first, workspace, 4);
@@ -695,6 +697,19 @@ TEST(Rectifier, ForeignVoxelsAreTheTouchingObjectsOfTheirColourOrOfAHiddenOneUnl
   const Scene touching_scene = with_box(-0.005);
   EXPECT_EQ(of_part(touching[0], touching_scene, 1), 2u);
   EXPECT_EQ(of_part(touching[1], touching_scene, 1), part_size(second, 1) - 2);
+  // So they do in the arm that came in from the edge with foreign_off_arm alone: it shows
+  // no foreign voxel (the sliver is the box's). With foreign_points_off_arm the two, of
+  // the box's colours, are unlabelled in the arm's own voxels; the box keeps the rest and
+  // the green print stays the arm's.
+  const auto arm_off = run(true, true, -0.005, true, true);
+  ASSERT_EQ(arm_off.size(), 2u);
+  EXPECT_EQ(of_part(arm_off[0], touching_scene, 1), 2u);
+  const auto arm_points = run(true, true, -0.005, true, true, true);
+  ASSERT_EQ(arm_points.size(), 2u);
+  EXPECT_EQ(of_part(arm_points[0], touching_scene, 1), 0u);
+  EXPECT_EQ(of_part(arm_points[1], touching_scene, 1), part_size(second, 1) - 2);
+  EXPECT_EQ(of_part(arm_points[0], touching_scene, 2), part_size(second, 2));
+  EXPECT_GE(of_part(arm_points[0], touching_scene, 0), 0.97 * part_size(second, 0));
 }
 
 TEST(Rectifier, AFingertipInABoxSegmentNearTheArmThatCameInIsTheArms) {

@@ -71,7 +71,7 @@ void for_each_field(S& s, Visit&& v) {
         v("join_touching_parts", s.join_touching_parts), v("distinct_colour_parts", s.distinct_colour_parts),
         v("piece_distance", s.piece_distance),
         v("piece_edge_margin", s.piece_edge_margin), v("edge_remembered", s.edge_remembered), v("piece_beside", s.piece_beside), v("held_piece_frames", s.held_piece_frames),
-        v("entry_remembered", s.entry_remembered), v("foreign_to_arm", s.foreign_to_arm), v("foreign_off_arm", s.foreign_off_arm),
+        v("entry_remembered", s.entry_remembered), v("foreign_to_arm", s.foreign_to_arm), v("foreign_off_arm", s.foreign_off_arm), v("foreign_points_off_arm", s.foreign_points_off_arm),
         v("colours_after_foreign", s.colours_after_foreign), v("colours_from_full_views", s.colours_from_full_views), v("colours_not_of_others", s.colours_not_of_others),
         v("contain_mahalanobis", s.contain_mahalanobis), v("glimpse_mahalanobis", s.glimpse_mahalanobis),
         v("min_glimpse_points", s.min_glimpse_points);

@@ -768,6 +768,7 @@ class Rectifier {
           if (r >= 0 && r != o) note(static_cast<int>(v), r), note(u, o);
         });
     const bool arm_holds_own = params_.edge_remembered && params_.piece_edge_margin > 0;
+    const bool arm_points = params_.foreign_off_arm && params_.foreign_points_off_arm;
     // Where point i of individual q, in its own voxel v (or none: −1), goes
     // by its colour when that is none of q's: unlabelled (−2) when of a hidden
     // object's that q shows, or, in the arm with edge_remembered, of any other
@@ -781,7 +782,8 @@ class Rectifier {
       } else {
         const bool in_arm = arm_holds_own && out[q].entered;
         const bool beside_another = v >= 0 && beside[static_cast<std::size_t>(v)][0] >= 0;
-        if (out[q].colour.empty() || !(in_arm || shows_hidden[q] || beside_another)) return stay;
+        const bool points_off_arm = arm_points && out[q].entered;
+        if (out[q].colour.empty() || !(in_arm || shows_hidden[q] || beside_another || points_off_arm)) return stay;
         const Eigen::Vector3f ch = chroma_of(cloud, i);
         if (!ch.allFinite() || out[q].colour.near(ch, params_.growth_chroma)) return stay;
         if (shows_hidden[q] && of_hidden(ch)) return -2;
@@ -789,6 +791,7 @@ class Rectifier {
           for (const int r : beside[static_cast<std::size_t>(v)])
             if (r >= 0 && of_colours(out[static_cast<std::size_t>(r)].colour, ch)) return r;
         const bool off_arm = params_.foreign_off_arm && shows_hidden[q] && out[q].entered;
+        if (points_off_arm && (of_another(q, ch) || of_hidden(ch))) return -2;
         return (in_arm || off_arm) && of_another(q, ch) ? -2 : stay;
       }
     };
