@@ -336,10 +336,10 @@ TEST(ConvexRegions, MixedVoxelsDoNotBridgeAColourEdgeWhereOnlyConcaveConnections
 
 // The same pile in two oranges whose chromaticities are 39 apart (the two
 // lower boxes of unstacking seed 178, one segment from frame 0 at 20, are
-// 37 apart), above edge_chroma (30): a voxel of the front's colour edge that holds the
-// two half and half spreads by 19.5 and lies 19.5 from either side. The
-// default (16) leaves it out and the pile is two objects; at 20 it is no
-// mixed voxel, bridges the edge and the pile is one region.
+// 37 apart), above edge_chroma (30): a voxel of the front's colour edge
+// that holds the two half and half spreads by 19.5 and lies 19.5 from
+// either side. The default (16) leaves it out and the pile is two objects;
+// at 20 it is no mixed voxel, bridges the edge and the pile is one region.
 TEST(ConvexRegions, AVoxelBlendingTwoColoursJustOverAColourEdgeApartIsMixed) {
   const Scene s = boxes({{V3(-0.08f, 0, 0), V3(0.08f, 0.12f, 0.065f)}, {V3(-0.05f, 0, 0.065f), V3(0.05f, 0.12f, 0.125f)}});
   const std::vector<V3> colours{V3(178, 61, 27), V3(215, 130, 32)};
@@ -688,4 +688,3 @@ TEST(VoxelNormals, APlaneGivesItsNormalTurnedToTheEye) {
 }
 
 }  // namespace
-

@@ -499,8 +499,7 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
     } else {
       join_boundaries(Rule::gentle);
       between_roots();
-      measure_heights();  // of the joined regions, and their ledges found anew
-      ledges_found = false;
+      measure_heights();  // of the joined regions (their ledges are found anew)
       join_boundaries(Rule::print);
     }
   }

@@ -112,7 +112,7 @@ inline std::vector<std::vector<int>> cut_stacks(const VoxelGrid& grid, const std
     for (std::size_t i = 0; i < regions.size(); ++i)
       for (const int k : regions[i]) {
         region_of[static_cast<std::size_t>(k)] = static_cast<int>(i);
-        if (heights[static_cast<std::size_t>(k)] <= params.max_base) region_stands[i] = 1;
+        if (height(k) <= params.max_base) region_stands[i] = 1;
       }
   }
   // The lower part `lower` (of a region whose voxels are stamped `id`, its

@@ -774,7 +774,8 @@ class Rectifier {
     // object's that q shows, or, in the arm with edge_remembered, of any other
     // individual's; the neighbouring individual's whose colour it is; else,
     // of another individual's, in the arm with foreign_off_arm where it shows
-    // something, unlabelled; else q.
+    // something (with foreign_points_off_arm anywhere, and of a hidden
+    // object's too), unlabelled; else q.
     const auto by_colour = [&](std::size_t q, int i, int v) -> int {
       const int stay = static_cast<int>(q);
       if constexpr (!detail::has_rgb_v<std::decay_t<decltype(cloud[0])>>) {
@@ -790,9 +791,9 @@ class Rectifier {
         if (beside_another)
           for (const int r : beside[static_cast<std::size_t>(v)])
             if (r >= 0 && of_colours(out[static_cast<std::size_t>(r)].colour, ch)) return r;
-        const bool off_arm = params_.foreign_off_arm && shows_hidden[q] && out[q].entered;
-        if (points_off_arm && (of_another(q, ch) || of_hidden(ch))) return -2;
-        return (in_arm || off_arm) && of_another(q, ch) ? -2 : stay;
+        const bool off_arm = points_off_arm || (params_.foreign_off_arm && shows_hidden[q] && out[q].entered);
+        if ((in_arm || off_arm) && of_another(q, ch)) return -2;
+        return points_off_arm && of_hidden(ch) ? -2 : stay;
       }
     };
     // Whether point i is of colours `c` (true where no colour tells).
