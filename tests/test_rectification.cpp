@@ -762,6 +762,56 @@ TEST(Rectifier, AFingertipInABoxSegmentNearTheArmThatCameInIsTheArms) {
   }
 }
 
+TEST(Rectifier, AVoxelTheArmTakesBringsNoPointOfAnotherObjectsColours) {
+  // Frame 1: an arm (skin) whose left end lies at the workspace's boundary,
+  // and apart from it a red box: two objects. Frame 2: the hand has reached
+  // the box; its fingertip (skin) rests on the box's left edge and touches
+  // the arm's end, and the front end gives it to the box's segment. Two red
+  // points of the box's edge lie in a fingertip voxel, mostly skin. The
+  // fingertip's voxels go to the arm (they touch it and are of its colours);
+  // with foreign_points_off_arm the two red points do not go with them but
+  // are unlabelled: by SPEC §7 one point of a box on the arm's track, the box
+  // without a track of its own, makes the arm's points the box's false
+  // positives. Without it the arm holds them. The box keeps its other points.
+  const V3 red_at(0.21, 0, 1.0), red_size(0.04, 0.04, 0.04), tip_at(0.185, 0, 0.975);
+  const Scene first = parts({box(V3(0, 0, 1), V3(0.30, 0.06, 0.06), 61), box(red_at, red_size, 62)});
+  Scene second = parts({box(V3(0.0125, 0, 1), V3(0.325, 0.06, 0.06), 63), box(red_at, red_size, 64), box(tip_at, V3(0.02, 0.02, 0.01), 65)});
+  second.add({V3(0.184, 0.001, 0.9701), V3(0.186, -0.001, 0.9701)}, 1);  // on the fingertip's face
+  const finst::FrontEndFrame whole = frame_of(second, {{0, 1, 2}});
+  const std::size_t red_among_skin = [&] {  // the premise: the two are in a voxel mostly of the fingertip's points
+    std::size_t red = 0;
+    for (const auto& members : whole.voxels.members()) {
+      const auto of = [&](int part) { return std::count_if(members.begin(), members.end(), [&](int i) { return second.label[static_cast<std::size_t>(i)] == part; }); };
+      if (of(1) > 0 && of(2) > 3 * of(1) && of(0) == 0) red += static_cast<std::size_t>(of(1));
+    }
+    return red;
+  }();
+  EXPECT_GE(red_among_skin, 2u);
+  const auto run = [&](bool arm_points) {
+    finst::RectificationParams params;
+    params.join_fragments = false;
+    params.foreign_points_off_arm = arm_points;
+    finst::Rectifier rectifier(params);
+    const finst::Workspace workspace = arm_workspace(true);
+    EXPECT_EQ(remember_arm_and_box(rectifier, first, workspace, 10), 1);
+    finst::FrontEndFrame f2 = frame_of(second, {{0}, {1, 2}});
+    f2.workspace = workspace;
+    auto out = rectifier.rectify(coloured(second, {kSkin, kRed, kSkin}, 11), f2);
+    EXPECT_EQ(out.size(), 2u);
+    std::sort(out.begin(), out.end(), [](const auto& a, const auto& b) { return a.id < b.id; });  // the arm, then the box
+    return out;
+  };
+  const auto with = run(true);
+  ASSERT_EQ(with.size(), 2u);
+  EXPECT_GE(of_part(with[0], second, 2), 0.9 * part_size(second, 2));  // the fingertip is the arm's
+  EXPECT_EQ(of_part(with[0], second, 1), 0u);
+  EXPECT_GE(of_part(with[1], second, 1), part_size(second, 1) - red_among_skin);
+  const auto without = run(false);
+  ASSERT_EQ(without.size(), 2u);
+  EXPECT_GE(of_part(without[0], second, 2), 0.9 * part_size(second, 2));
+  EXPECT_GE(of_part(without[0], second, 1), 2u);
+}
+
 TEST(Rectifier, APieceNearNoArmJoinsTheObjectOfItsColoursBesideItAndOneNearTheArmStaysNew) {
   // Frame 1: an arm (skin) and, 8 cm beyond its right end, a red box: two
   // objects. Frame 2: a red piece nobody saw before lies between them, 2.5 cm

@@ -169,12 +169,13 @@ struct RectificationParams {
   /// individual has (a print) stays the arm's. false: they stay the arm's.
   bool foreign_off_arm = true;
   /// With foreign_off_arm: in every voxel the arm keeps, not only where it
-  /// shows foreign voxels, its points of none of its colours that are of
-  /// another individual's or a hidden object's colours are unlabelled (one
-  /// point of a box among the fingers, in a voxel mostly skin). By SPEC §7
-  /// one such point on the arm's track, of a box with no track of its own,
-  /// makes the arm's points false positives of the box. false: only where
-  /// it shows foreign voxels.
+  /// shows foreign voxels, and in every voxel it takes from another
+  /// individual, its points of none of its colours that are of another
+  /// individual's or a hidden object's colours are unlabelled (one point of
+  /// a box among the fingers, in a voxel mostly skin, or brought along by a
+  /// voxel the hand reaches into). By SPEC §7 one such point on the arm's
+  /// track, of a box with no track of its own, makes the arm's points false
+  /// positives of the box. false: only where it shows foreign voxels.
   bool foreign_points_off_arm = true;
   /// With growth_chroma: the colours of an object matched one-to-one are
   /// refreshed from its view only once foreign voxels are given away, found

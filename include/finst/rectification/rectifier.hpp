@@ -666,8 +666,10 @@ class Rectifier {
   // when it is of a hidden object's that the individual shows, and goes to
   // an individual owning a neighbouring voxel when it is of that one's (the
   // edge of a box among the fingers that grasp it, a few points in voxels
-  // mostly skin). An individual keeps at least one voxel, and its points
-  // when it would lose all of them.
+  // mostly skin). In the arm with foreign_points_off_arm, such a point of
+  // another individual's or a hidden object's colours is unlabelled in every
+  // voxel it keeps or takes. An individual keeps at least one voxel, and its
+  // points when it would lose all of them.
   template <typename Cloud>
   void reassign_foreign(const Cloud& cloud, const FrontEndFrame& f, const std::vector<int>& voxel_of_point, std::vector<Individual>& out) const {
     const auto& objects = memory_.objects();
@@ -805,6 +807,17 @@ class Rectifier {
         return !ch.allFinite() || of_colours(c, ch);
       }
     };
+    // Whether point i is of none of individual q's colours but of another
+    // individual's or a hidden object's (false where no colour tells).
+    const auto off_colours = [&](std::size_t q, int i) {
+      if constexpr (!detail::has_rgb_v<std::decay_t<decltype(cloud[0])>>) {
+        return false;
+      } else {
+        if (out[q].colour.empty()) return false;
+        const Eigen::Vector3f ch = chroma_of(cloud, i);
+        return ch.allFinite() && !of_colours(out[q].colour, ch) && (of_another(q, ch) || of_hidden(ch));
+      }
+    };
     std::vector<std::vector<int>> points(n);
     std::vector<int> to_of;
     std::vector<char> by_point;
@@ -819,6 +832,8 @@ class Rectifier {
         to = v >= 0 && first_owner[static_cast<std::size_t>(v)] == static_cast<int>(q) ? owner[static_cast<std::size_t>(v)] : static_cast<int>(q);
         if (to >= 0 && to != static_cast<int>(q) && std::binary_search(reached.begin(), reached.end(), v) && !of_point_colours(out[static_cast<std::size_t>(to)].colour, i))
           to = static_cast<int>(q);  // a point of another colour in a voxel given to the arm from afar stays
+        if (arm_points && to >= 0 && to != static_cast<int>(q) && out[static_cast<std::size_t>(to)].entered && off_colours(static_cast<std::size_t>(to), i))
+          to = -2;  // nor does the arm take with a voxel a point of none of its colours that is of another's or a hidden one's
         if (to == static_cast<int>(q)) {
           to = by_colour(q, i, v);
           by_point[j] = to != static_cast<int>(q);
