@@ -443,6 +443,50 @@ TEST(ConvexRegions, APrintRuleJudgesTheFaceASliverBelongsTo) {
   EXPECT_EQ(finst::convex_regions(grid, voxels, normals, {voxels}, params, 2, colours, nullptr, V3::UnitZ()).size(), 1u);
 }
 
+TEST(ConvexRegions, ANarrowFaceTooSmallToStandJoinsTheNeighbourOfItsColour) {
+  // Voxels made by hand, normals set: a wall facing the eye (−y) of a lower
+  // box (green, rows z 0–3, x 0–9) with a ledge facing up beside the upper
+  // box (x 7–9, one cell behind the wall, z 3). The upper box (orange, x 0–5)
+  // shows a narrow front (rows 4–5, the wall's normal) below a face that
+  // leans 25° down (rows 6–9): a crease between row 5 and row 6 too steep to
+  // be gentle. The front, 12 voxels, is too small to stand (min_region 20);
+  // it touches the lower box along a little more (17 voxel pairs) than the
+  // face above it (16). With small_alike it joins the face of its colour:
+  // two regions, one per box; without, the lower box.
+  finst::VoxelGrid grid;
+  grid.leaf = 0.01f;
+  std::vector<V3> normals, colours;
+  std::vector<int> object;  // 0 the lower box, 1 the upper one
+  const float lean = 25.0f * 3.14159265f / 180.0f;
+  const auto add = [&](int x, int y, int z, const V3& n, const V3& c, int o) {
+    grid.cells.emplace_back(x, y, z);
+    grid.centroids.push_back(0.01f * (V3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) + V3::Constant(0.5f)));
+    grid.counts.push_back(1);
+    normals.push_back(n), colours.push_back(c), object.push_back(o);
+  };
+  const V3 green(20, 145, 21), orange(180, 130, 27), wall(0, -1, 0), leaning(0, -std::cos(lean), -std::sin(lean));
+  for (int z = 0; z < 4; ++z)
+    for (int x = 0; x < 10; ++x) add(x, 0, z, wall, green, 0);
+  for (int x = 7; x < 10; ++x) add(x, 1, 3, V3::UnitZ(), green, 0);
+  for (int z = 4; z < 10; ++z)
+    for (int x = 0; x < 6; ++x) add(x, 0, z, z < 6 ? wall : leaning, orange, 1);
+  std::vector<int> voxels(grid.size());
+  std::iota(voxels.begin(), voxels.end(), 0);
+  finst::ConvexParams params;
+  ASSERT_LT(12u, params.min_region);
+  const auto regions = finst::convex_regions(grid, voxels, normals, {voxels}, params, 2, colours, nullptr, V3::UnitZ());
+  ASSERT_EQ(regions.size(), 2u);
+  for (const auto& r : regions)
+    for (const int k : r) EXPECT_EQ(object[static_cast<std::size_t>(k)], object[static_cast<std::size_t>(r[0])]);
+  params.colour.small_alike = false;
+  const auto touching_most = finst::convex_regions(grid, voxels, normals, {voxels}, params, 2, colours, nullptr, V3::UnitZ());
+  ASSERT_EQ(touching_most.size(), 2u);
+  for (const auto& r : touching_most) {  // the front (12 voxels) is the lower box's, the face above (24) alone
+    const auto upper = std::count_if(r.begin(), r.end(), [&](int k) { return object[static_cast<std::size_t>(k)] == 1; });
+    EXPECT_EQ(upper, static_cast<std::ptrdiff_t>(r.size()) == upper ? 24 : 12);
+  }
+}
+
 // The regions of `s` (shape alone, as `segment` finds them) with stacks cut
 // at their ledge; the table is z = −`raised` (0: the scenes stand on it).
 Segmented cut(const Scene& s, const finst::StackCut& params = {}, float raised = 0) {

@@ -56,6 +56,13 @@ struct ColourJoin {
   /// normals blended with both and would chain two boxes of different
   /// colours. false: every gentle boundary joins.
   bool gentle_alike = true;
+  /// A region too small or thin to stand (ConvexParams::min_region,
+  /// max_border_share) joins, of its neighbours, the one it touches most
+  /// among those of alike mean colour (within edge_rgb and edge_chroma),
+  /// where any is: the narrow front face of an upper box, its normals
+  /// blended with both edges, is of the box's colour, not of the lower box
+  /// whose face it is flush with. false: the one it touches most.
+  bool small_alike = true;
   /// In the test of two regions that only a band of mixed voxels parts
   /// (ConvexParams::min_crease_share over the band's connections), steps —
   /// convex connections the sanity criterion cannot decide — count as
@@ -584,6 +591,12 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
     return members[static_cast<std::size_t>(a)].size() < members[static_cast<std::size_t>(b)].size();
   });
   std::vector<std::pair<int, int>> contacts;  // (root, count)
+  std::vector<char> alike;  // per contact, with small_alike: of alike mean colour
+  const auto mean_colour = [&](int root) {
+    Eigen::Vector3f c = Eigen::Vector3f::Zero();
+    for (const int k : members[static_cast<std::size_t>(root)]) c += colours[static_cast<std::size_t>(k)];
+    return Eigen::Vector3f(c / std::max(1.0f, static_cast<float>(members[static_cast<std::size_t>(root)].size())));
+  };
   for (const int r : small) {
     const int root = detail::find_root(parent, r);
     if (root != r || !absorbed(static_cast<std::size_t>(r))) continue;  // joined already, or grown by joins
@@ -600,7 +613,17 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       if (!contacts.empty() || at >= reach) break;
     }
     if (contacts.empty()) continue;
+    // With small_alike, a neighbour of alike mean colour goes first.
+    alike.clear();
+    if (colour_edges && params.colour.small_alike && contacts.size() > 1) {
+      const Eigen::Vector3f own = mean_colour(r);
+      for (const auto& c : contacts) alike.push_back(no_colour_edge(own, mean_colour(c.first)) ? 1 : 0);
+    }
     const auto best = std::max_element(contacts.begin(), contacts.end(), [&](const auto& a, const auto& b) {
+      if (!alike.empty()) {
+        const char x = alike[static_cast<std::size_t>(&a - contacts.data())], y = alike[static_cast<std::size_t>(&b - contacts.data())];
+        if (x != y) return x < y;
+      }
       if (a.second != b.second) return a.second < b.second;
       return members[static_cast<std::size_t>(a.first)].size() < members[static_cast<std::size_t>(b.first)].size();
     });

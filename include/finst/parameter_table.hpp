@@ -52,7 +52,7 @@ void for_each_field(S& s, Visit&& v) {
   } else if constexpr (std::is_same_v<T, ColourJoin>) {
     v("enabled", s.enabled), v("max_rgb", s.max_rgb), v("max_chroma", s.max_chroma), v("min_contacts", s.min_contacts);
     v("edge_rgb", s.edge_rgb), v("edge_chroma", s.edge_chroma), v("mixed_chroma", s.mixed_chroma), v("gentle_alike", s.gentle_alike);
-    v("mixed_steps", s.mixed_steps), v("stack_margin", s.stack_margin);
+    v("mixed_steps", s.mixed_steps), v("stack_margin", s.stack_margin), v("small_alike", s.small_alike);
   } else if constexpr (std::is_same_v<T, OcclusionJoin>) {
     v("enabled", s.enabled), v("min_bridges", s.min_bridges), v("min_bridge_share", s.min_bridge_share);
     v("max_angle_deg", s.max_angle_deg), v("max_offset", s.max_offset), v("offset_slope", s.offset_slope), v("margin", s.margin);
