@@ -403,86 +403,82 @@ TEST(ConvexRegions, AColourEdgeWithoutACreaseCutsAStackNotAPrint) {
   EXPECT_EQ(r.regions[0].size(), r.grid.size());
 }
 
-TEST(ConvexRegions, APrintRuleJudgesTheFaceASliverBelongsTo) {
-  // Voxels made by hand, normals set: a wall facing the eye (−y), 10 cells
-  // wide, of a lower box (yellow, rows z 0–3) and an upper one (blue, rows
-  // 4–8). The upper box's bottom row (4) has the wall's normal, its rows
-  // above lean 10° down: a gentle concave crease between row 4 and row 5,
-  // within one colour. Rows 4–8 span x 0–5; beside them, on the lower box's
-  // top (z 3, one cell behind the wall), a ledge facing up at x 7–9.
+// Voxels made by hand, normals set: a wall facing the eye (−y), 10 cells
+// wide, of a lower box (rows z 0–3, x 0–9) with a ledge facing up on its top
+// beside the upper box (z 3, one cell behind the wall, x 7–9), and an upper
+// box (x 0–5) of `front_rows` rows from z 4 with the wall's normal, its rows
+// above up to z `top` (exclusive) leaning `lean_deg` down.
+struct WallPile {
   finst::VoxelGrid grid;
-  grid.leaf = 0.01f;
   std::vector<V3> normals, colours;
   std::vector<int> object;  // 0 the lower box, 1 the upper one
-  const float lean = 10.0f * 3.14159265f / 180.0f;
-  const auto add = [&](int x, int y, int z, const V3& n, const V3& c, int o) {
+  std::vector<int> voxels;
+  WallPile(float lean_deg, int front_rows, int top, const V3& lower, const V3& upper) {
+    grid.leaf = 0.01f;
+    const float lean = lean_deg * 3.14159265f / 180.0f;
+    const V3 wall(0, -1, 0), leaning(0, -std::cos(lean), -std::sin(lean));
+    for (int z = 0; z < 4; ++z)
+      for (int x = 0; x < 10; ++x) add(x, 0, z, wall, lower, 0);
+    for (int x = 7; x < 10; ++x) add(x, 1, 3, V3::UnitZ(), lower, 0);
+    for (int z = 4; z < top; ++z)
+      for (int x = 0; x < 6; ++x) add(x, 0, z, z < 4 + front_rows ? wall : leaning, upper, 1);
+    voxels.resize(grid.size());
+    std::iota(voxels.begin(), voxels.end(), 0);
+  }
+  void add(int x, int y, int z, const V3& n, const V3& c, int o) {
     grid.cells.emplace_back(x, y, z);
     grid.centroids.push_back(0.01f * (V3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) + V3::Constant(0.5f)));
     grid.counts.push_back(1);
     normals.push_back(n), colours.push_back(c), object.push_back(o);
-  };
-  const V3 yellow(170, 190, 20), blue(30, 110, 200), wall(0, -1, 0), leaning(0, -std::cos(lean), -std::sin(lean));
-  for (int z = 0; z < 4; ++z)
-    for (int x = 0; x < 10; ++x) add(x, 0, z, wall, yellow, 0);
-  for (int x = 7; x < 10; ++x) add(x, 1, 3, V3::UnitZ(), yellow, 0);
-  for (int z = 4; z < 9; ++z)
-    for (int x = 0; x < 6; ++x) add(x, 0, z, z == 4 ? wall : leaning, blue, 1);
-  std::vector<int> voxels(grid.size());
-  std::iota(voxels.begin(), voxels.end(), 0);
+  }
+  std::vector<std::vector<int>> regions(const finst::ConvexParams& params) const {
+    return finst::convex_regions(grid, voxels, normals, {voxels}, params, 2, colours, nullptr, V3::UnitZ());
+  }
+  // Voxels of the upper box in region `r`.
+  std::ptrdiff_t upper_in(const std::vector<int>& r) const {
+    return std::count_if(r.begin(), r.end(), [&](int k) { return object[static_cast<std::size_t>(k)] == 1; });
+  }
+};
+
+TEST(ConvexRegions, APrintRuleJudgesTheFaceASliverBelongsTo) {
+  // The lower box yellow, the upper one blue (rows 4–8): its bottom row (4)
+  // has the wall's normal, its rows above lean 10° down: a gentle concave
+  // crease between row 4 and row 5, within one colour.
+  const WallPile pile(10.0f, 1, 9, V3(170, 190, 20), V3(30, 110, 200));
   finst::ConvexParams params;
   params.min_region = 5;
   // The print rule alone would join the lower box and the blue row (a colour
   // edge without a crease, the row no higher than the box's top): judged
   // after the gentle crease joins the row to the upper box, the boundary is
   // a stack's (the upper box rises above the ledge) and stands.
-  const auto regions = finst::convex_regions(grid, voxels, normals, {voxels}, params, 2, colours, nullptr, V3::UnitZ());
+  const auto regions = pile.regions(params);
   ASSERT_EQ(regions.size(), 2u);
   for (const auto& r : regions)
-    for (const int k : r) EXPECT_EQ(object[static_cast<std::size_t>(k)], object[static_cast<std::size_t>(r[0])]);
+    for (const int k : r) EXPECT_EQ(pile.object[static_cast<std::size_t>(k)], pile.object[static_cast<std::size_t>(r[0])]);
   params.gentle_first = false;
-  EXPECT_EQ(finst::convex_regions(grid, voxels, normals, {voxels}, params, 2, colours, nullptr, V3::UnitZ()).size(), 1u);
+  EXPECT_EQ(pile.regions(params).size(), 1u);
 }
 
 TEST(ConvexRegions, ANarrowFaceTooSmallToStandJoinsTheNeighbourOfItsColour) {
-  // Voxels made by hand, normals set: a wall facing the eye (−y) of a lower
-  // box (green, rows z 0–3, x 0–9) with a ledge facing up beside the upper
-  // box (x 7–9, one cell behind the wall, z 3). The upper box (orange, x 0–5)
-  // shows a narrow front (rows 4–5, the wall's normal) below a face that
-  // leans 25° down (rows 6–9): a crease between row 5 and row 6 too steep to
-  // be gentle. The front, 12 voxels, is too small to stand (min_region 20);
-  // it touches the lower box along a little more (17 voxel pairs) than the
-  // face above it (16). With small_alike it joins the face of its colour:
-  // two regions, one per box; without, the lower box.
-  finst::VoxelGrid grid;
-  grid.leaf = 0.01f;
-  std::vector<V3> normals, colours;
-  std::vector<int> object;  // 0 the lower box, 1 the upper one
-  const float lean = 25.0f * 3.14159265f / 180.0f;
-  const auto add = [&](int x, int y, int z, const V3& n, const V3& c, int o) {
-    grid.cells.emplace_back(x, y, z);
-    grid.centroids.push_back(0.01f * (V3(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)) + V3::Constant(0.5f)));
-    grid.counts.push_back(1);
-    normals.push_back(n), colours.push_back(c), object.push_back(o);
-  };
-  const V3 green(20, 145, 21), orange(180, 130, 27), wall(0, -1, 0), leaning(0, -std::cos(lean), -std::sin(lean));
-  for (int z = 0; z < 4; ++z)
-    for (int x = 0; x < 10; ++x) add(x, 0, z, wall, green, 0);
-  for (int x = 7; x < 10; ++x) add(x, 1, 3, V3::UnitZ(), green, 0);
-  for (int z = 4; z < 10; ++z)
-    for (int x = 0; x < 6; ++x) add(x, 0, z, z < 6 ? wall : leaning, orange, 1);
-  std::vector<int> voxels(grid.size());
-  std::iota(voxels.begin(), voxels.end(), 0);
+  // The lower box green, the upper one orange: a narrow front (rows 4–5,
+  // the wall's normal) below a face that leans 25° down (rows 6–9): a crease
+  // between row 5 and row 6 too steep to be gentle. The front, 12 voxels, is
+  // too small to stand (min_region 20); it touches the lower box along a
+  // little more (17 voxel pairs) than the face above it (16). With
+  // small_alike it joins the face of its colour: two regions, one per box;
+  // without, the lower box.
+  const WallPile pile(25.0f, 2, 10, V3(20, 145, 21), V3(180, 130, 27));
   finst::ConvexParams params;
   ASSERT_LT(12u, params.min_region);
-  const auto regions = finst::convex_regions(grid, voxels, normals, {voxels}, params, 2, colours, nullptr, V3::UnitZ());
+  const auto regions = pile.regions(params);
   ASSERT_EQ(regions.size(), 2u);
   for (const auto& r : regions)
-    for (const int k : r) EXPECT_EQ(object[static_cast<std::size_t>(k)], object[static_cast<std::size_t>(r[0])]);
+    for (const int k : r) EXPECT_EQ(pile.object[static_cast<std::size_t>(k)], pile.object[static_cast<std::size_t>(r[0])]);
   params.colour.small_alike = false;
-  const auto touching_most = finst::convex_regions(grid, voxels, normals, {voxels}, params, 2, colours, nullptr, V3::UnitZ());
+  const auto touching_most = pile.regions(params);
   ASSERT_EQ(touching_most.size(), 2u);
   for (const auto& r : touching_most) {  // the front (12 voxels) is the lower box's, the face above (24) alone
-    const auto upper = std::count_if(r.begin(), r.end(), [&](int k) { return object[static_cast<std::size_t>(k)] == 1; });
+    const auto upper = pile.upper_in(r);
     EXPECT_EQ(upper, static_cast<std::ptrdiff_t>(r.size()) == upper ? 24 : 12);
   }
 }

@@ -591,11 +591,15 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
     return members[static_cast<std::size_t>(a)].size() < members[static_cast<std::size_t>(b)].size();
   });
   std::vector<std::pair<int, int>> contacts;  // (root, count)
-  std::vector<char> alike;  // per contact, with small_alike: of alike mean colour
-  const auto mean_colour = [&](int root) {
-    Eigen::Vector3f c = Eigen::Vector3f::Zero();
-    for (const int k : members[static_cast<std::size_t>(root)]) c += colours[static_cast<std::size_t>(k)];
-    return Eigen::Vector3f(c / std::max(1.0f, static_cast<float>(members[static_cast<std::size_t>(root)].size())));
+  // With small_alike, per root the sum of its members' colours, kept through the joins below.
+  std::vector<Eigen::Vector3f> colour_sum;
+  if (colour_edges && params.colour.small_alike && !small.empty()) {
+    colour_sum.assign(n, Eigen::Vector3f::Zero());
+    for (std::size_t k = 0; k < n; ++k)
+      if (root_of[k] >= 0) colour_sum[static_cast<std::size_t>(root_of[k])] += colours[k];
+  }
+  const auto mean_colour = [&](int root) -> Eigen::Vector3f {
+    return colour_sum[static_cast<std::size_t>(root)] / static_cast<float>(members[static_cast<std::size_t>(root)].size());
   };
   for (const int r : small) {
     const int root = detail::find_root(parent, r);
@@ -613,17 +617,13 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
       if (!contacts.empty() || at >= reach) break;
     }
     if (contacts.empty()) continue;
-    // With small_alike, a neighbour of alike mean colour goes first.
-    alike.clear();
-    if (colour_edges && params.colour.small_alike && contacts.size() > 1) {
+    // With small_alike, only the neighbours of alike mean colour, where any is.
+    if (!colour_sum.empty() && contacts.size() > 1) {
       const Eigen::Vector3f own = mean_colour(r);
-      for (const auto& c : contacts) alike.push_back(no_colour_edge(own, mean_colour(c.first)) ? 1 : 0);
+      const auto unlike = [&](const std::pair<int, int>& c) { return !no_colour_edge(own, mean_colour(c.first)); };
+      if (!std::all_of(contacts.begin(), contacts.end(), unlike)) contacts.erase(std::remove_if(contacts.begin(), contacts.end(), unlike), contacts.end());
     }
     const auto best = std::max_element(contacts.begin(), contacts.end(), [&](const auto& a, const auto& b) {
-      if (!alike.empty()) {
-        const char x = alike[static_cast<std::size_t>(&a - contacts.data())], y = alike[static_cast<std::size_t>(&b - contacts.data())];
-        if (x != y) return x < y;
-      }
       if (a.second != b.second) return a.second < b.second;
       return members[static_cast<std::size_t>(a.first)].size() < members[static_cast<std::size_t>(b.first)].size();
     });
@@ -632,6 +632,7 @@ inline std::vector<std::vector<int>> convex_regions(const VoxelGrid& grid, const
     auto& to = members[static_cast<std::size_t>(into)];
     to.insert(to.end(), members[static_cast<std::size_t>(r)].begin(), members[static_cast<std::size_t>(r)].end());
     members[static_cast<std::size_t>(r)].clear();
+    if (!colour_sum.empty()) colour_sum[static_cast<std::size_t>(into)] += colour_sum[static_cast<std::size_t>(r)];
     border[static_cast<std::size_t>(into)] += border[static_cast<std::size_t>(r)];  // a bound: some of them are inside now
   }
   if (mixed_count > 0) detail::place_mixed(mixed, parent, members, reach, any_neighbours);

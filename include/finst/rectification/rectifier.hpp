@@ -793,9 +793,9 @@ class Rectifier {
         if (beside_another)
           for (const int r : beside[static_cast<std::size_t>(v)])
             if (r >= 0 && of_colours(out[static_cast<std::size_t>(r)].colour, ch)) return r;
-        const bool off_arm = points_off_arm || (params_.foreign_off_arm && shows_hidden[q] && out[q].entered);
-        if ((in_arm || off_arm) && of_another(q, ch)) return -2;
-        return points_off_arm && of_hidden(ch) ? -2 : stay;
+        if (points_off_arm) return of_another(q, ch) || of_hidden(ch) ? -2 : stay;
+        const bool off_arm = params_.foreign_off_arm && shows_hidden[q] && out[q].entered;
+        return (in_arm || off_arm) && of_another(q, ch) ? -2 : stay;
       }
     };
     // Whether point i is of colours `c` (true where no colour tells).
@@ -830,10 +830,13 @@ class Rectifier {
         const int v = voxel_of_point[static_cast<std::size_t>(i)];
         int& to = to_of[j];
         to = v >= 0 && first_owner[static_cast<std::size_t>(v)] == static_cast<int>(q) ? owner[static_cast<std::size_t>(v)] : static_cast<int>(q);
-        if (to >= 0 && to != static_cast<int>(q) && std::binary_search(reached.begin(), reached.end(), v) && !of_point_colours(out[static_cast<std::size_t>(to)].colour, i))
-          to = static_cast<int>(q);  // a point of another colour in a voxel given to the arm from afar stays
-        if (arm_points && to >= 0 && to != static_cast<int>(q) && out[static_cast<std::size_t>(to)].entered && off_colours(static_cast<std::size_t>(to), i))
-          to = -2;  // nor does the arm take with a voxel a point of none of its colours that is of another's or a hidden one's
+        if (to >= 0 && to != static_cast<int>(q)) {
+          const auto& taker = out[static_cast<std::size_t>(to)];
+          if (std::binary_search(reached.begin(), reached.end(), v) && !of_point_colours(taker.colour, i))
+            to = static_cast<int>(q);  // a point of another colour in a voxel given to the arm from afar stays
+          else if (arm_points && taker.entered && off_colours(static_cast<std::size_t>(to), i))
+            to = -2;  // nor does the arm take with a voxel a point of none of its colours that is of another's or a hidden one's
+        }
         if (to == static_cast<int>(q)) {
           to = by_colour(q, i, v);
           by_point[j] = to != static_cast<int>(q);
